@@ -1,0 +1,1 @@
+"""Prefect flows, the ``video2bt`` command line, deployments."""

@@ -1,0 +1,56 @@
+"""Pydantic contracts: everything that crosses a stage boundary is one of these. No I/O here."""
+
+from schemas.base import LANGUAGES, Frozen, Language
+from schemas.bt import Action, BTNode, BTPlan, Condition, Selector, Sequence
+from schemas.domain import OBJECT_KINDS, ActionDef, Domain, ObjectKind, Parameter, PredicateDef, SkillDef
+from schemas.errors import Video2BTError
+from schemas.execution import ExecutionEvent, ExecutionReport
+from schemas.match import MaskMatch, MatchResult
+from schemas.media import KeyFrame, Segment, Transcript
+from schemas.pipeline import DisturbanceSpec, PipelineSpec, ReviewPolicy, StageSpec
+from schemas.review import Review
+from schemas.scene import Appearance, Pose, Scene, SceneObject
+from schemas.task import Assembly, Constraint, Subtask, TaskPlan
+from schemas.world import Fact, WorldState
+
+__all__ = [
+    "LANGUAGES",
+    "OBJECT_KINDS",
+    "Action",
+    "ActionDef",
+    "Appearance",
+    "Assembly",
+    "BTNode",
+    "BTPlan",
+    "Condition",
+    "Constraint",
+    "DisturbanceSpec",
+    "Domain",
+    "ExecutionEvent",
+    "ExecutionReport",
+    "Fact",
+    "Frozen",
+    "KeyFrame",
+    "Language",
+    "MaskMatch",
+    "MatchResult",
+    "ObjectKind",
+    "Parameter",
+    "PipelineSpec",
+    "Pose",
+    "PredicateDef",
+    "Review",
+    "ReviewPolicy",
+    "Scene",
+    "SceneObject",
+    "Segment",
+    "Selector",
+    "Sequence",
+    "SkillDef",
+    "StageSpec",
+    "Subtask",
+    "TaskPlan",
+    "Transcript",
+    "Video2BTError",
+    "WorldState",
+]

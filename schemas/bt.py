@@ -1,0 +1,63 @@
+"""Behaviour trees as a discriminated union; all composites are memory-less (reactive)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field
+
+from schemas.base import Frozen
+from schemas.task import TaskPlan
+from schemas.world import Fact, WorldState
+
+
+class Condition(Frozen):
+    """Leaf that is SUCCESS when the ground predicate holds, else FAILURE."""
+
+    kind: Literal["condition"] = "condition"
+    predicate: str
+    args: tuple[str, ...] = ()
+
+    @property
+    def fact(self) -> Fact:
+        return Fact(predicate=self.predicate, args=self.args)
+
+
+class Action(Frozen):
+    """Leaf that starts, steps and halts a domain action with ground arguments."""
+
+    kind: Literal["action"] = "action"
+    action: str
+    args: tuple[str, ...] = ()
+
+
+class Sequence(Frozen):
+    """Reactive sequence (BT.CPP ``ReactiveSequence``)."""
+
+    kind: Literal["sequence"] = "sequence"
+    name: str = ""
+    children: tuple[BTNode, ...] = Field(min_length=1)
+
+
+class Selector(Frozen):
+    """Reactive fallback (BT.CPP ``ReactiveFallback``)."""
+
+    kind: Literal["selector"] = "selector"
+    name: str = ""
+    children: tuple[BTNode, ...] = Field(min_length=1)
+
+
+BTNode = Annotated[Condition | Action | Sequence | Selector, Field(discriminator="kind")]
+
+Sequence.model_rebuild()
+Selector.model_rebuild()
+
+
+class BTPlan(Frozen):
+    """Π = ⟨b_0 … b_N⟩ with the world states ω_0 … ω_{N+1} the virtual tick passed through."""
+
+    task: TaskPlan
+    subtrees: tuple[BTNode, ...]
+    states: tuple[WorldState, ...] = Field(description="ω_0 … ω_{N+1}: before each stage and after the last")
+    domain: str = "gearset"
+    scene: str = "gearset"

@@ -1,0 +1,53 @@
+"""Pipeline specs: which stages run, which backend each uses, where a person reviews."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field
+
+from schemas.base import Frozen
+
+ReviewPolicy = Literal["auto", "ui", "none"]
+StageName = Literal["decode", "transcribe", "keyframes", "interpret", "synthesize", "match", "execute"]
+
+
+class StageSpec(Frozen):
+    """One stage of a pipeline."""
+
+    name: StageName
+    backend: str = Field(default="offline", description="offline, or a litellm model name for model stages")
+    review: ReviewPolicy = "none"
+    options: dict[str, str | int | float | bool] = Field(default_factory=dict)
+
+
+class PipelineSpec(Frozen):
+    """A pipeline: stages in order plus the scene/domain they work on."""
+
+    name: str
+    domain: str = "gearset"
+    scene: str = "gearset"
+    stages: tuple[StageSpec, ...] = Field(min_length=1)
+    review_timeout_s: float = Field(default=3600, gt=0)
+
+    def stage(self, name: str) -> StageSpec:
+        """The stage called ``name``; KeyError lists the stages of this pipeline."""
+        for s in self.stages:
+            if s.name == name:
+                return s
+        raise KeyError(f"pipeline {self.name!r} has no stage {name!r}; it has {[s.name for s in self.stages]}")
+
+
+class DisturbanceSpec(Frozen):
+    """A disturbance the external disturber applies (``specs/disturbances/*.yaml``).
+
+    I: move the part of the current action while the robot approaches it;
+    II: move a part not yet used; III: pull a previously inserted part off its shaft.
+    """
+
+    name: str
+    type: Literal["I", "II", "III"]
+    trigger: Literal["approach", "stage_start", "after_insert"] = "approach"
+    stage: int | None = Field(default=None, description="stage index that triggers it; None = chosen by seed")
+    displacement_m: tuple[float, float] = Field(default=(0.05, 0.12), description="range of the push distance")
+    description: str = ""

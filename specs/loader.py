@@ -1,0 +1,212 @@
+"""The one loader for every spec: YAML → schema, with file/line/field in every error.
+
+Schema errors come from pydantic; semantic errors (an unknown predicate in a precondition, a
+skill whose relation no action achieves, an alias two objects share …) come from the checks in
+:mod:`specs.semantics`. Both are reported against the YAML node they concern.
+"""
+
+from __future__ import annotations
+
+import types
+import typing
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from schemas import Assembly, DisturbanceSpec, Domain, PipelineSpec, Scene
+from schemas.errors import Video2BTError
+
+SPECS_ROOT = Path(__file__).resolve().parent
+"""Folder of the shipped specs (domains/, scenes/, assemblies/, disturbances/, pipelines/, prompts/)."""
+
+KINDS: dict[str, type[BaseModel]] = {
+    "domains": Domain,
+    "scenes": Scene,
+    "assemblies": Assembly,
+    "disturbances": DisturbanceSpec,
+    "pipelines": PipelineSpec,
+}
+"""Spec folders and the schema each holds."""
+
+M = TypeVar("M", bound=BaseModel)
+Loc = tuple[str | int, ...]
+
+
+class SpecError(Video2BTError):
+    """A spec file is unreadable, invalid against its schema, or semantically wrong."""
+
+    exit_code = 2
+
+    def __init__(self, path: Path | str, message: str, line: int | None = None, field: str = "") -> None:
+        self.path = str(path)
+        self.line = line
+        self.field = field
+        where = f"{self.path}:{line}" if line else self.path
+        super().__init__(f"{where}: {field + ': ' if field else ''}{message}")
+
+
+def resolve(kind: str, name_or_path: str | Path) -> Path:
+    """A shipped spec by name (``gearset``) or any path to a YAML file."""
+    if kind not in KINDS:
+        raise SpecError(str(name_or_path), f"unknown spec kind {kind!r}; valid: {sorted(KINDS)}")
+    candidate = Path(name_or_path)
+    if candidate.suffix in (".yaml", ".yml") or candidate.exists():
+        if not candidate.is_file():
+            raise SpecError(candidate, "no such file")
+        return candidate
+    shipped = SPECS_ROOT / kind / f"{name_or_path}.yaml"
+    if not shipped.is_file():
+        names = sorted(p.stem for p in (SPECS_ROOT / kind).glob("*.yaml"))
+        raise SpecError(shipped, f"no {kind[:-1]} spec named {str(name_or_path)!r}; shipped: {names}")
+    return shipped
+
+
+def load(path: str | Path, model: type[M]) -> M:
+    """Parse ``path`` and validate it as ``model``; every failure is a :class:`SpecError`."""
+    path = Path(path)
+    data, root = _read(path)
+    try:
+        value = model.model_validate(data)
+    except ValidationError as exc:
+        first = exc.errors(include_url=False)[0]
+        loc: Loc = tuple(first["loc"])
+        message = first["msg"]
+        if first["type"] == "extra_forbidden":
+            valid = _fields_at(model, loc[:-1])
+            if valid:
+                message += f"; valid fields here: {valid}"
+        raise SpecError(path, message, _line(root, loc), _dotted(loc)) from None
+    from specs.semantics import check
+
+    problems = check(value, path)
+    if problems:
+        loc, message = problems[0]
+        raise SpecError(path, message, _line(root, loc), _dotted(loc))
+    return value
+
+
+def load_domain(name_or_path: str | Path = "gearset") -> Domain:
+    """The domain spec (P, C, R, A, S)."""
+    return load(resolve("domains", name_or_path), Domain)
+
+
+def load_scene(name_or_path: str | Path = "gearset") -> Scene:
+    """The scene spec, checked against its domain."""
+    return load(resolve("scenes", name_or_path), Scene)
+
+
+def load_assembly(name_or_path: str | Path) -> Assembly:
+    """An assembly (a list of steps) checked against its scene and domain."""
+    return load(resolve("assemblies", name_or_path), Assembly)
+
+
+def load_pipeline(name_or_path: str | Path = "default") -> PipelineSpec:
+    """A pipeline spec."""
+    return load(resolve("pipelines", name_or_path), PipelineSpec)
+
+
+def load_disturbance(name_or_path: str | Path) -> DisturbanceSpec:
+    """A disturbance spec (``I``, ``II``, ``III`` are shipped)."""
+    return load(resolve("disturbances", name_or_path), DisturbanceSpec)
+
+
+def kind_of(path: Path) -> str:
+    """The spec kind of a file, from the folder it sits in."""
+    for parent in path.resolve().parents:
+        if parent.name in KINDS:
+            return parent.name
+    raise SpecError(path, f"cannot tell the spec kind: put the file in one of {sorted(KINDS)}/")
+
+
+def check_files(paths: Sequence[Path]) -> list[str]:
+    """Load each file as the kind its folder names; return the loaded names (raises on the first error)."""
+    loaded = []
+    for path in paths:
+        load(path, KINDS[kind_of(path)])
+        loaded.append(str(path))
+    return loaded
+
+
+def shipped_files() -> list[Path]:
+    """Every shipped spec file, in a stable order."""
+    return sorted(p for kind in KINDS for p in (SPECS_ROOT / kind).glob("*.yaml"))
+
+
+def _read(path: Path) -> tuple[Any, yaml.Node | None]:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(path, f"cannot read: {exc}") from None
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise SpecError(path, f"not valid YAML: {problem}", mark.line + 1 if mark else None) from None
+    if not isinstance(data, dict):
+        raise SpecError(path, f"expected a mapping at the top level, got {type(data).__name__}", 1)
+    return data, root
+
+
+def _line(root: yaml.Node | None, loc: Loc) -> int | None:
+    """1-based line of the deepest YAML node that ``loc`` reaches."""
+    node = root
+    best = node.start_mark.line + 1 if node is not None else None
+    for key in loc:
+        if isinstance(node, yaml.MappingNode) and isinstance(key, str):
+            match = [v for k, v in node.value if getattr(k, "value", None) == key]
+            if not match:
+                continue  # discriminator tags and the like are not YAML keys
+            key_node = next(k for k, v in node.value if v is match[0])
+            best = key_node.start_mark.line + 1
+            node = match[0]
+        elif isinstance(node, yaml.SequenceNode) and isinstance(key, int) and key < len(node.value):
+            node = node.value[key]
+            best = node.start_mark.line + 1
+        else:
+            continue
+    return best
+
+
+def _dotted(loc: Loc) -> str:
+    out = ""
+    for key in loc:
+        out += f"[{key}]" if isinstance(key, int) else (f".{key}" if out else str(key))
+    return out
+
+
+def _fields_at(model: type[BaseModel], loc: Loc) -> list[str]:
+    """Field names of the model that ``loc`` points into (best effort, for error messages)."""
+    current: Any = model
+    for key in loc:
+        if isinstance(key, int):
+            continue
+        if isinstance(current, type) and issubclass(current, BaseModel):
+            field = current.model_fields.get(key)
+            if field is None:
+                # a discriminator value: pick the union member whose tag matches
+                current = key
+                continue
+            current = _model_in(field.annotation)
+        elif isinstance(current, str):
+            return []
+    if isinstance(current, type) and issubclass(current, BaseModel):
+        return sorted(current.model_fields)
+    return []
+
+
+def _model_in(annotation: Any) -> Any:
+    """The first pydantic model inside an annotation such as ``tuple[X, ...]`` or ``X | None``."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _model_in(arg)
+        if found is not None:
+            return found
+    if isinstance(annotation, types.UnionType):
+        return None
+    return None

@@ -1,0 +1,134 @@
+# The gearset scene: a Franka Panda, two grippers, a base plate with three shafts and five parts.
+# World frame: the robot base at the origin, x forward, y to the robot's left, z up; the
+# table top is z = 0. "left/middle/right" are seen from the demonstrator facing the robot
+# side of the plate, which matches the robot's +y / 0 / -y.
+# Metal finishes are shared between parts on purpose: parts differ by size and shape.
+name: gearset
+domain: gearset
+robot: panda
+objects:
+  - id: panda
+    kind: robot
+    geometry: {shape: robot, menagerie_model: franka_emika_panda}
+    pose: {position: [0.0, 0.0, 0.0]}
+  - id: parallel_gripper
+    kind: tool
+    geometry: {shape: gripper, max_opening: 0.08, finger_length: 0.054, finger_width: 0.02}
+    pose: {position: [0.0, 0.0, 0.0]}
+    appearance: {material: black_plastic, rgba: [0.12, 0.12, 0.13, 1.0], specular: 0.2, shininess: 0.2}
+    aliases: {en: [parallel gripper, small gripper], de: [Parallelgreifer], zh: [平行夹爪]}
+  - id: wide_gripper
+    kind: tool
+    geometry: {shape: gripper, max_opening: 0.14, finger_length: 0.06, finger_width: 0.03}
+    pose: {position: [0.15, 0.45, 0.0]}
+    appearance: {material: black_plastic, rgba: [0.15, 0.15, 0.16, 1.0], specular: 0.2, shininess: 0.2}
+    aliases: {en: [wide gripper, large gripper], de: [Breitgreifer], zh: [宽夹爪]}
+  - id: base_plate
+    kind: fixed
+    geometry: {shape: plate, size: [0.12, 0.30, 0.012]}
+    pose: {position: [0.55, 0.0, 0.006]}
+    appearance: {material: anodized_aluminium, rgba: [0.55, 0.57, 0.6, 1.0], specular: 0.4, shininess: 0.4}
+    aliases:
+      en: [base plate, base, bottom plate]
+      de: [Grundplatte, Bodenplatte]
+      zh: [底板, 基板]
+  - id: shaft1
+    kind: fixed
+    parent: base_plate
+    geometry: {shape: shaft, radius: 0.006, height: 0.07}
+    pose: {position: [0.55, 0.085, 0.012]}
+    appearance: {material: polished_steel, rgba: [0.8, 0.8, 0.82, 1.0], specular: 0.9, shininess: 0.9}
+    aliases:
+      en: [left shaft, shaft one, first shaft, shaft 1]
+      de: [linke Welle, Welle eins, erste Welle, Welle 1]
+      zh: [左边的轴, 左轴, 一号轴, 轴一, 第一根轴]
+  - id: shaft2
+    kind: fixed
+    parent: base_plate
+    geometry: {shape: shaft, radius: 0.006, height: 0.07}
+    pose: {position: [0.55, 0.0, 0.012]}
+    appearance: {material: polished_steel, rgba: [0.8, 0.8, 0.82, 1.0], specular: 0.9, shininess: 0.9}
+    aliases:
+      en: [middle shaft, center shaft, centre shaft, shaft two, second shaft, shaft 2]
+      de: [mittlere Welle, Welle zwei, zweite Welle, Welle 2]
+      zh: [中间的轴, 中轴, 二号轴, 轴二, 第二根轴]
+  - id: shaft3
+    kind: fixed
+    parent: base_plate
+    geometry: {shape: shaft, radius: 0.006, height: 0.07}
+    pose: {position: [0.55, -0.085, 0.012]}
+    appearance: {material: polished_steel, rgba: [0.8, 0.8, 0.82, 1.0], specular: 0.9, shininess: 0.9}
+    aliases:
+      en: [right shaft, shaft three, third shaft, shaft 3]
+      de: [rechte Welle, Welle drei, dritte Welle, Welle 3]
+      zh: [右边的轴, 右轴, 三号轴, 轴三, 第三根轴]
+  - id: gear1
+    kind: part
+    geometry: {shape: gear, radius: 0.045, thickness: 0.014, bore_radius: 0.0075, teeth: 36}
+    pose: {position: [0.38, 0.22, 0.0], yaw: 0.3}
+    appearance: {material: brushed_steel, rgba: [0.66, 0.67, 0.7, 1.0], specular: 0.7, shininess: 0.6}
+    aliases:
+      en: [large gear, big gear, gear one, first gear, gear 1]
+      de: [großes Zahnrad, große Zahnrad, Zahnrad eins, erstes Zahnrad, Zahnrad 1]
+      zh: [大齿轮, 一号齿轮, 齿轮一]
+  - id: compound_gear
+    kind: part
+    geometry: {shape: gear, radius: 0.04, thickness: 0.012, bore_radius: 0.0075, teeth: 32,
+               layers: [[0.022, 0.012, 18]]}
+    pose: {position: [0.30, 0.05, 0.0], yaw: -0.4}
+    appearance: {material: brushed_steel, rgba: [0.66, 0.67, 0.7, 1.0], specular: 0.7, shininess: 0.6}
+    aliases:
+      en: [double gear, compound gear, two-layer gear, stacked gear, dual gear]
+      de: [Doppelzahnrad, Stufenzahnrad, doppeltes Zahnrad, Verbundzahnrad]
+      zh: [双层齿轮, 复合齿轮, 双联齿轮, 双齿轮]
+  - id: gear2
+    kind: part
+    geometry: {shape: gear, radius: 0.03, thickness: 0.012, bore_radius: 0.0075, teeth: 24}
+    pose: {position: [0.30, -0.12, 0.0], yaw: 0.9}
+    appearance: {material: dark_steel, rgba: [0.5, 0.51, 0.54, 1.0], specular: 0.6, shininess: 0.5}
+    aliases:
+      en: [medium gear, mid-size gear, medium-sized gear, gear two, second gear, gear 2]
+      de: [mittleres Zahnrad, mittelgroßes Zahnrad, Zahnrad zwei, zweites Zahnrad, Zahnrad 2]
+      zh: [中齿轮, 中等齿轮, 中号齿轮, 二号齿轮, 齿轮二]
+  - id: gear3
+    kind: part
+    geometry: {shape: gear, radius: 0.022, thickness: 0.012, bore_radius: 0.0075, teeth: 18}
+    pose: {position: [0.40, -0.24, 0.0], yaw: -1.1}
+    appearance: {material: dark_steel, rgba: [0.5, 0.51, 0.54, 1.0], specular: 0.6, shininess: 0.5}
+    aliases:
+      en: [small gear, little gear, tiny gear, gear three, third gear, gear 3]
+      de: [kleines Zahnrad, kleine Zahnrad, Zahnrad drei, drittes Zahnrad, Zahnrad 3]
+      zh: [小齿轮, 三号齿轮, 齿轮三]
+  - id: cover_plate
+    kind: part
+    geometry: {shape: plate, size: [0.10, 0.26, 0.006], holes: [[0.0, 0.085], [0.0, 0.0], [0.0, -0.085]],
+               hole_radius: 0.0075}
+    pose: {position: [0.22, -0.30, 0.0], yaw: 0.0}
+    appearance: {material: anodized_aluminium, rgba: [0.55, 0.57, 0.6, 1.0], specular: 0.4, shininess: 0.4}
+    aliases:
+      en: [cover plate, cover, top plate, lid]
+      de: [Deckplatte, Abdeckplatte, Deckel]
+      zh: [盖板, 顶板, 盖子]
+
+initial_state:
+  facts:
+    - hold(panda, parallel_gripper)
+    - is_empty(parallel_gripper)
+    - is_empty(wide_gripper)
+    - pose_is_known(base_plate)
+    - pose_is_known(shaft1)
+    - pose_is_known(shaft2)
+    - pose_is_known(shaft3)
+
+constraints:
+  - can_manipulate(parallel_gripper, compound_gear)
+  - can_manipulate(parallel_gripper, gear2)
+  - can_manipulate(parallel_gripper, gear3)
+  - can_manipulate(wide_gripper, gear1)
+  - can_manipulate(wide_gripper, cover_plate)
+  - can_insert_to(gear1, shaft1)
+  - can_insert_to(compound_gear, shaft2)
+  - can_insert_to(gear2, shaft2)
+  - can_insert_to(gear3, shaft3)
+  - can_engage_with(gear2, compound_gear)
+  - can_place_on(cover_plate, base_plate)

@@ -1,0 +1,226 @@
+"""Semantic checks of loaded specs, beyond what the schemas can say.
+
+Each check returns ``(loc, message)`` pairs; the loader turns the first into a
+:class:`~specs.loader.SpecError` pointing at the YAML line of ``loc``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic import BaseModel
+
+from schemas import Assembly, Domain, Fact, PipelineSpec, Scene
+from schemas.domain import Parameter
+
+Problem = tuple[tuple[str | int, ...], str]
+
+
+def check(value: BaseModel, path: Path) -> list[Problem]:
+    """Semantic problems of any loaded spec (empty when it is sound)."""
+    if isinstance(value, Domain):
+        return check_domain(value)
+    if isinstance(value, Scene):
+        return check_scene(value, _domain_for(value.domain, path))
+    if isinstance(value, Assembly):
+        scene = _scene_for(value.scene, path)
+        return check_assembly(value, scene, _domain_for(scene.domain, path))
+    if isinstance(value, PipelineSpec):
+        return check_pipeline(value, path)
+    return []
+
+
+def check_domain(domain: Domain) -> list[Problem]:
+    """Unknown predicates, wrong arity, unbound arguments, skills no action achieves."""
+    problems: list[Problem] = []
+    known = {p.name: p for p in domain.predicates}
+    for ai, action in enumerate(domain.actions):
+        params = {p.name: p for p in action.params}
+        for part in ("preconditions", "add", "delete"):
+            for fi, atom in enumerate(getattr(action, part)):
+                loc = ("actions", ai, part, fi)
+                pred = known.get(atom.predicate)
+                if pred is None:
+                    problems.append(
+                        (
+                            loc,
+                            f"action {action.name!r} uses unknown predicate {atom.predicate!r}; valid: {sorted(known)}",
+                        )
+                    )
+                    continue
+                if len(atom.args) != pred.arity:
+                    problems.append((loc, f"{atom} has {len(atom.args)} arguments; {pred.name} takes {pred.arity}"))
+                    continue
+                for arg, slot in zip(atom.args, pred.params, strict=True):
+                    if arg not in params:
+                        problems.append(
+                            (
+                                loc,
+                                f"{atom}: {arg!r} is not a parameter of {action.name!r}; parameters: {sorted(params)}",
+                            )
+                        )
+                    elif not set(params[arg].kinds) & set(slot.kinds):
+                        problems.append(
+                            (
+                                loc,
+                                f"{atom}: parameter {arg!r} is {list(params[arg].kinds)}, "
+                                f"but {pred.name}.{slot.name} takes {list(slot.kinds)}",
+                            )
+                        )
+                if part != "preconditions" and pred.category == "constraint":
+                    problems.append((loc, f"{action.name!r} changes constraint {pred.name!r}; constraints are static"))
+    actions = {a.name: a for a in domain.actions}
+    for si, skill in enumerate(domain.skills):
+        loc = ("skills", si)
+        if skill.action not in actions:
+            problems.append(
+                (
+                    (*loc, "action"),
+                    f"skill {skill.name!r} names unknown action {skill.action!r}; valid: {sorted(actions)}",
+                )
+            )
+            continue
+        rel = known.get(skill.relation)
+        if rel is None or rel.category != "relation":
+            valid = sorted(domain.names("relation"))
+            problems.append(
+                ((*loc, "relation"), f"skill {skill.name!r}: {skill.relation!r} is not a relation; valid: {valid}")
+            )
+            continue
+        achievers = [a.name for a in domain.actions if any(f.predicate == skill.relation for f in a.add)]
+        if not achievers:
+            problems.append(((*loc, "relation"), f"skill {skill.name!r}: no action achieves {skill.relation!r}"))
+        elif not any(
+            f.predicate == skill.relation and f.args == (skill.part_param, skill.target_param)
+            for f in actions[skill.action].add
+        ):
+            problems.append(
+                (
+                    (*loc, "action"),
+                    f"skill {skill.name!r}: action {skill.action!r} does not add "
+                    f"{skill.relation}({skill.part_param}, {skill.target_param})",
+                )
+            )
+    return problems
+
+
+def check_scene(scene: Scene, domain: Domain) -> list[Problem]:
+    """Facts over known predicates and objects of the right kinds; no alias shared by two objects."""
+    problems: list[Problem] = []
+    kinds = {o.id: o.kind for o in scene.objects}
+    for oi, obj in enumerate(scene.objects):
+        if obj.parent is not None and obj.parent not in kinds:
+            problems.append(
+                (
+                    ("objects", oi, "parent"),
+                    f"{obj.id!r} is mounted on unknown object {obj.parent!r}; objects: {sorted(kinds)}",
+                )
+            )
+    if kinds[scene.robot] != "robot":
+        problems.append((("robot",), f"robot {scene.robot!r} is a {kinds[scene.robot]}, not a robot"))
+    for fi, fact in enumerate(scene.initial_state.facts):
+        problems += _fact_problems(fact, ("initial_state", "facts", fi), domain, kinds, ("unary", "relation"))
+    for fi, fact in enumerate(scene.constraints):
+        problems += _fact_problems(fact, ("constraints", fi), domain, kinds, ("constraint",))
+    seen: dict[tuple[str, str], str] = {}
+    for oi, obj in enumerate(scene.objects):
+        for lang, names in obj.aliases.items():
+            for ni, name in enumerate(names):
+                key = (lang, normalise_alias(name))
+                other = seen.get(key)
+                if other is not None and other != obj.id:
+                    problems.append(
+                        (
+                            ("objects", oi, "aliases", lang, ni),
+                            f"alias {name!r} ({lang}) names both {other!r} and {obj.id!r}",
+                        )
+                    )
+                seen[key] = obj.id
+    return problems
+
+
+def check_assembly(assembly: Assembly, scene: Scene, domain: Domain) -> list[Problem]:
+    """Each step names a known skill, a part, and a target of a kind the skill's relation takes."""
+    problems: list[Problem] = []
+    kinds = {o.id: o.kind for o in scene.objects}
+    skills = {s.name: s for s in domain.skills}
+    for si, step in enumerate(assembly.steps):
+        loc = ("steps", si)
+        skill = skills.get(step.skill)
+        if skill is None:
+            problems.append(((*loc, "skill"), f"unknown skill {step.skill!r}; valid: {sorted(skills)}"))
+            continue
+        relation = domain.predicate(skill.relation)
+        for field, obj, slot in (("part", step.part, relation.params[0]), ("target", step.target, relation.params[1])):
+            if obj not in kinds:
+                problems.append(((*loc, field), f"unknown object {obj!r}; objects: {sorted(kinds)}"))
+            elif kinds[obj] not in slot.kinds:
+                valid = sorted(o for o, k in kinds.items() if k in slot.kinds)
+                problems.append(
+                    ((*loc, field), f"{obj!r} is a {kinds[obj]}; {step.skill} takes {slot.kinds} here, e.g. {valid}")
+                )
+    return problems
+
+
+def check_pipeline(pipeline: PipelineSpec, path: Path) -> list[Problem]:
+    """The pipeline's domain and scene exist; no stage appears twice."""
+    problems: list[Problem] = []
+    names = [s.name for s in pipeline.stages]
+    for i, name in enumerate(names):
+        if names.index(name) != i:
+            problems.append((("stages", i, "name"), f"stage {name!r} appears twice"))
+    from specs.loader import SpecError, load_domain, load_scene
+
+    for field, loader, name in (("domain", load_domain, pipeline.domain), ("scene", load_scene, pipeline.scene)):
+        try:
+            loader(name)
+        except SpecError as exc:
+            problems.append(((field,), str(exc)))
+    return problems
+
+
+def normalise_alias(name: str) -> str:
+    """Case- and space-insensitive form of an alias, used to find shared aliases."""
+    return " ".join(name.casefold().replace("-", " ").split())
+
+
+def _fact_problems(
+    fact: Fact, loc: tuple[str | int, ...], domain: Domain, kinds: dict[str, str], categories: tuple[str, ...]
+) -> list[Problem]:
+    valid = sorted(p.name for p in domain.predicates if p.category in categories)
+    try:
+        pred = domain.predicate(fact.predicate)
+    except KeyError:
+        return [(loc, f"unknown predicate {fact.predicate!r}; valid here: {valid}")]
+    if pred.category not in categories:
+        return [(loc, f"{pred.name!r} is a {pred.category} predicate; valid here: {valid}")]
+    if len(fact.args) != pred.arity:
+        return [(loc, f"{fact} has {len(fact.args)} arguments; {pred.name} takes {pred.arity}")]
+    out: list[Problem] = []
+    for arg, slot in zip(fact.args, pred.params, strict=True):
+        out += _arg_problems(fact, arg, slot, kinds, loc)
+    return out
+
+
+def _arg_problems(
+    fact: Fact, arg: str, slot: Parameter, kinds: dict[str, str], loc: tuple[str | int, ...]
+) -> list[Problem]:
+    if arg not in kinds:
+        return [(loc, f"{fact}: unknown object {arg!r}; objects: {sorted(kinds)}")]
+    if kinds[arg] not in slot.kinds:
+        return [(loc, f"{fact}: {arg!r} is a {kinds[arg]}, {fact.predicate}.{slot.name} takes {list(slot.kinds)}")]
+    return []
+
+
+def _domain_for(name: str, path: Path) -> Domain:
+    from specs.loader import load_domain
+
+    sibling = path.resolve().parent.parent / "domains" / f"{name}.yaml"
+    return load_domain(sibling if sibling.is_file() else name)
+
+
+def _scene_for(name: str, path: Path) -> Scene:
+    from specs.loader import load_scene
+
+    sibling = path.resolve().parent.parent / "scenes" / f"{name}.yaml"
+    return load_scene(sibling if sibling.is_file() else name)
