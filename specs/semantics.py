@@ -6,6 +6,7 @@ Each check returns ``(loc, message)`` pairs; the loader turns the first into a
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 from pydantic import BaseModel
@@ -38,7 +39,7 @@ def check_domain(domain: Domain) -> list[Problem]:
         params = {p.name: p for p in action.params}
         for part in ("preconditions", "add", "delete"):
             for fi, atom in enumerate(getattr(action, part)):
-                loc = ("actions", ai, part, fi)
+                loc: tuple[str | int, ...] = ("actions", ai, part, fi)
                 pred = known.get(atom.predicate)
                 if pred is None:
                     problems.append(
@@ -165,10 +166,10 @@ def check_assembly(assembly: Assembly, scene: Scene, domain: Domain) -> list[Pro
 def check_pipeline(pipeline: PipelineSpec, path: Path) -> list[Problem]:
     """The pipeline's domain and scene exist; no stage appears twice."""
     problems: list[Problem] = []
-    names = [s.name for s in pipeline.stages]
-    for i, name in enumerate(names):
-        if names.index(name) != i:
-            problems.append((("stages", i, "name"), f"stage {name!r} appears twice"))
+    stage_names = [s.name for s in pipeline.stages]
+    for i, stage_name in enumerate(stage_names):
+        if stage_names.index(stage_name) != i:
+            problems.append((("stages", i, "name"), f"stage {stage_name!r} appears twice"))
     from specs.loader import SpecError, load_domain, load_scene
 
     for field, loader, name in (("domain", load_domain, pipeline.domain), ("scene", load_scene, pipeline.scene)):
@@ -185,7 +186,7 @@ def normalise_alias(name: str) -> str:
 
 
 def _fact_problems(
-    fact: Fact, loc: tuple[str | int, ...], domain: Domain, kinds: dict[str, str], categories: tuple[str, ...]
+    fact: Fact, loc: tuple[str | int, ...], domain: Domain, kinds: Mapping[str, str], categories: tuple[str, ...]
 ) -> list[Problem]:
     valid = sorted(p.name for p in domain.predicates if p.category in categories)
     try:
@@ -203,7 +204,7 @@ def _fact_problems(
 
 
 def _arg_problems(
-    fact: Fact, arg: str, slot: Parameter, kinds: dict[str, str], loc: tuple[str | int, ...]
+    fact: Fact, arg: str, slot: Parameter, kinds: Mapping[str, str], loc: tuple[str | int, ...]
 ) -> list[Problem]:
     if arg not in kinds:
         return [(loc, f"{fact}: unknown object {arg!r}; objects: {sorted(kinds)}")]

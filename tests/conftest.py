@@ -1,0 +1,47 @@
+"""Test-wide environment: a private data dir and Prefect home, offline models, headless rendering.
+
+Set before anything imports prefect, litellm or mujoco.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED = Path(os.environ.get("VIDEO2BT_SHARED", REPO.parent / "shared"))
+
+_home = Path(tempfile.mkdtemp(prefix="video2bt-tests-"))
+os.environ["VIDEO2BT_HOME"] = str(_home)
+os.environ.pop("VIDEO2BT_DB", None)
+os.environ["PREFECT_HOME"] = str(_home / "prefect")
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+os.environ.setdefault("HF_HUB_OFFLINE", "1")
+if (SHARED / "menagerie").is_dir():
+    os.environ.setdefault("MENAGERIE_ROOT", str(SHARED / "menagerie"))
+
+from flows.prefect_env import configure  # noqa: E402
+
+configure()
+
+
+@pytest.fixture(scope="session")
+def shared_dir() -> Path:
+    """../shared (narrations, menagerie); tests that need it skip only when it is absent."""
+    if not SHARED.is_dir():
+        pytest.skip(f"shared data folder {SHARED} is absent")
+    return SHARED
+
+
+@pytest.fixture(scope="session")
+def prefect_server() -> Iterator[None]:
+    """One Prefect test server for the whole session (starting several at once fails on 2 cores)."""
+    from prefect.testing.utilities import prefect_test_harness
+
+    with prefect_test_harness(server_startup_timeout=120):
+        yield

@@ -1,0 +1,139 @@
+"""The one spec loader: shipped specs load; each kind of bad spec is one readable error with file, line, field."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from specs import SPECS_ROOT, SpecError, check_files, load_domain, load_scene, shipped_files
+
+
+def test_every_shipped_spec_loads() -> None:
+    files = shipped_files()
+    kinds = {p.parent.name for p in files}
+    assert {"domains", "scenes", "assemblies", "pipelines", "disturbances"} <= kinds
+    assert check_files(files) == [str(p) for p in files]
+
+
+def test_domain_has_the_papers_table_one_names() -> None:
+    d = load_domain()
+    assert set(d.names("unary")) == {"is_empty", "pose_is_known"}
+    assert set(d.names("constraint")) == {"can_manipulate", "can_insert_to", "can_engage_with", "can_place_on"}
+    assert set(d.names("relation")) == {"is_inserted_to", "is_engaged_with", "is_placed_on", "hold"}
+    assert {a.name for a in d.actions} == {
+        "change_tool", "pick_up", "put_down", "insert", "engage", "place", "retrieve_pose",
+    }  # fmt: skip
+    assert {s.name: s.relation for s in d.skills} == {
+        "insert": "is_inserted_to", "engage": "is_engaged_with", "place": "is_placed_on",
+    }  # fmt: skip
+
+
+def test_scene_has_the_contract_ids() -> None:
+    scene = load_scene()
+    assert scene.ids("part") == ("gear1", "compound_gear", "gear2", "gear3", "cover_plate")
+    assert set(scene.ids("fixed")) == {"base_plate", "shaft1", "shaft2", "shaft3"}
+    assert len(scene.ids("tool")) >= 2
+    for part in scene.ids("part"):
+        assert set(scene.object(part).aliases) == {"en", "de", "zh"}
+
+
+@pytest.fixture()
+def spec_tree(tmp_path: Path) -> Path:
+    """A writable copy of the shipped specs."""
+    root = tmp_path / "specs"
+    shutil.copytree(SPECS_ROOT, root, ignore=shutil.ignore_patterns("*.py", "__pycache__"))
+    return root
+
+
+def _edit(path: Path, old: str, new: str) -> None:
+    text = path.read_text()
+    assert old in text, f"{old!r} not in {path}"
+    path.write_text(text.replace(old, new, 1))
+
+
+def _line_of(path: Path, needle: str) -> int:
+    return next(i for i, line in enumerate(path.read_text().splitlines(), 1) if needle in line)
+
+
+def test_unknown_predicate_in_a_precondition(spec_tree: Path) -> None:
+    domain = spec_tree / "domains" / "gearset.yaml"
+    _edit(domain, '"hold(tool, part)"]\n    add: ["is_inserted_to', '"holds(tool, part)"]\n    add: ["is_inserted_to')
+    with pytest.raises(SpecError) as err:
+        check_files([domain])
+    e = err.value
+    assert e.path == str(domain) and e.field.startswith("actions[") and "preconditions" in e.field
+    assert e.line == _line_of(domain, '"holds(tool, part)"')
+    assert "'holds'" in str(e) and "is_inserted_to" in str(e)  # names the bad value and the valid ones
+
+
+def test_skill_whose_relation_no_action_achieves(spec_tree: Path) -> None:
+    domain = spec_tree / "domains" / "gearset.yaml"
+    _edit(domain, 'add: ["is_placed_on(part, target)", "is_empty(tool)"]', 'add: ["is_empty(tool)"]')
+    with pytest.raises(SpecError, match="no action achieves 'is_placed_on'") as err:
+        check_files([domain])
+    assert err.value.field == "skills[2].relation"
+    assert err.value.line == _line_of(domain, "{name: place, action: place, relation: is_placed_on}")
+
+
+def test_alias_shared_by_two_objects(spec_tree: Path) -> None:
+    scene = spec_tree / "scenes" / "gearset.yaml"
+    _edit(scene, "en: [small gear, little gear,", "en: [small gear, Big  Gear,")
+    with pytest.raises(SpecError, match="alias 'Big  Gear' \\(en\\) names both 'gear1' and 'gear3'") as err:
+        check_files([scene])
+    assert err.value.line == _line_of(scene, "Big  Gear")
+
+
+def test_schema_error_names_field_line_and_valid_values(spec_tree: Path) -> None:
+    scene = spec_tree / "scenes" / "gearset.yaml"
+    _edit(scene, "  - id: gear3\n    kind: part", "  - id: gear3\n    kind: widget")
+    with pytest.raises(SpecError) as err:
+        check_files([scene])
+    index = [o["id"] for o in yaml.safe_load(scene.read_text())["objects"]].index("gear3")
+    assert err.value.field == f"objects[{index}].kind"
+    assert err.value.line == _line_of(scene, "kind: widget")
+    assert "'part'" in str(err.value) and "'tool'" in str(err.value)
+
+
+def test_unknown_field_lists_the_valid_fields(spec_tree: Path) -> None:
+    pipeline = spec_tree / "pipelines" / "default.yaml"
+    _edit(pipeline, "review_timeout_s: 3600", "review_timeout_s: 3600\nreviwe: ui")
+    with pytest.raises(SpecError, match="valid fields here: .*'review_timeout_s'") as err:
+        check_files([pipeline])
+    assert err.value.line == _line_of(pipeline, "reviwe")
+
+
+def test_assembly_with_a_part_of_the_wrong_kind(spec_tree: Path) -> None:
+    assembly = spec_tree / "assemblies" / "gearset_1.yaml"
+    _edit(assembly, "part: gear1", "part: shaft2")
+    with pytest.raises(SpecError, match="'shaft2' is a fixed") as err:
+        check_files([assembly])
+    assert err.value.field == "steps[0].part"
+
+
+def test_broken_yaml_reports_its_line(tmp_path: Path) -> None:
+    bad = tmp_path / "scenes" / "broken.yaml"
+    bad.parent.mkdir()
+    bad.write_text("name: x\nobjects: [\n  - a\n")
+    with pytest.raises(SpecError, match="not valid YAML") as err:
+        check_files([bad])
+    assert err.value.line is not None
+
+
+def test_cli_exit_code_and_one_line_message(spec_tree: Path) -> None:
+    domain = spec_tree / "domains" / "gearset.yaml"
+    data = yaml.safe_load(domain.read_text())
+    assert data["name"] == "gearset"
+    _edit(domain, "category: unary, params: [{name: tool", "category: unary, params: [{name: Tool")
+    proc = subprocess.run(
+        [sys.executable, "-m", "flows.cli", "specs", "check", str(domain)], capture_output=True, text=True, timeout=60
+    )
+    assert proc.returncode == SpecError.exit_code
+    assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+    assert f"{domain}:{_line_of(domain, 'name: Tool')}" in proc.stderr
+    ok = subprocess.run([sys.executable, "-m", "flows.cli", "specs", "check"], capture_output=True, text=True, timeout=60)
+    assert ok.returncode == 0 and "gearset.yaml" in ok.stdout
