@@ -11,10 +11,14 @@ import os
 import sys
 from collections.abc import Sequence
 
+from flows.commands import runs as runs_commands
 from flows.commands import specs as specs_commands
 from schemas.errors import Video2BTError
 
-COMMAND_GROUPS = (specs_commands,)
+COMMAND_GROUPS = (
+    specs_commands,
+    runs_commands,
+)
 """Modules that add subcommands, in help order. Add a module here to add its commands."""
 
 

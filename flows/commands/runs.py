@@ -1,0 +1,97 @@
+"""``video2bt runs`` and ``video2bt show RUN``: read-only views of the artifact store (no server)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from typing import Any
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``runs`` and ``show``."""
+    runs = sub.add_parser("runs", help="list recorded runs")
+    runs.add_argument("--flow", help="only runs of this flow")
+    runs.add_argument("--json", action="store_true", help="print JSON")
+    runs.set_defaults(handler=_runs)
+    show = sub.add_parser("show", help="show one run: inputs, status, artifacts, reviews, metrics")
+    show.add_argument("run", help="run id (a unique prefix is enough)")
+    show.add_argument("--json", action="store_true", help="print JSON")
+    show.set_defaults(handler=_show)
+
+
+def _open() -> Any:
+    from storage import Store, StoreError, db_path
+
+    path = db_path()
+    if not path.exists():
+        raise StoreError(f"no artifact store at {path}: nothing has run yet (or pass --db PATH)")
+    return Store(path, read_only=True, lock_timeout_s=float(os.environ.get("VIDEO2BT_LOCK_TIMEOUT", "10")))
+
+
+def _runs(args: argparse.Namespace) -> int:
+    from storage import db_path
+
+    if not db_path().exists():
+        print("[]" if args.json else f"no runs yet ({db_path()})")
+        return 0
+    with _open() as store:
+        runs = store.runs(args.flow)
+    if args.json:
+        print(json.dumps([_run_json(r) for r in runs], indent=2))
+        return 0
+    if not runs:
+        print("no runs yet")
+    for r in runs:
+        took = f"{(r.finished - r.started).total_seconds():7.1f}s" if r.finished else "      - "
+        print(f"{r.id[:12]}  {r.flow:<10} {r.status:<10} {r.started:%Y-%m-%d %H:%M:%S} {took}  {r.error or ''}")
+    return 0
+
+
+def _show(args: argparse.Namespace) -> int:
+    with _open() as store:
+        run = store.run(args.run)
+        artifacts = store.artifacts(run.id)
+        reviews = store.reviews(run.id)
+        metrics = store.metrics(run.id)
+    if args.json:
+        out = _run_json(run) | {
+            "artifacts": [
+                {
+                    "stage": a.stage,
+                    "name": a.name,
+                    "kind": a.kind,
+                    "sha256": a.sha256,
+                    "bytes": len(a.blob or a.payload or ""),
+                }
+                for a in artifacts
+            ],
+            "reviews": [{"round": n, **rv.model_dump(mode="json")} for n, rv in reviews],
+            "metrics": {k: {"value": v, "unit": u} for k, (v, u) in metrics.items()},
+        }
+        print(json.dumps(out, indent=2))
+        return 0
+    print(f"run {run.id}  flow {run.flow}  status {run.status}")
+    print(f"  started {run.started:%Y-%m-%d %H:%M:%S}  finished {run.finished or '-'}")
+    if run.error:
+        print(f"  error: {run.error}")
+    print(f"  inputs: {json.dumps(run.inputs)}")
+    if run.parent:
+        print(f"  rerun of {run.parent}")
+    print("  artifacts:")
+    for a in artifacts:
+        print(f"    {a.stage:<12} {a.name:<24} {a.kind:<5} {a.sha256[:12]}")
+    for n, rv in reviews:
+        verdict = "approved" if rv.approved else f"feedback: {rv.feedback}"
+        print(f"  review {rv.stage} round {n} by {rv.reviewer}: {verdict}")
+    for k, (v, u) in metrics.items():
+        print(f"  metric {k} = {v:g} {u}")
+    return 0
+
+
+def _run_json(r: Any) -> dict[str, Any]:
+    return {
+        "id": r.id, "flow": r.flow, "status": r.status, "inputs": r.inputs, "inputs_sha256": r.inputs_sha256,
+        "started": r.started.isoformat(), "finished": r.finished.isoformat() if r.finished else None,
+        "error": r.error, "parent": r.parent, "provenance": r.provenance,
+    }  # fmt: skip
