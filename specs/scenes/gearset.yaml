@@ -1,7 +1,8 @@
 # The gearset scene: a Franka Panda, two grippers, a base plate with three shafts and five parts.
 # World frame: the robot base at the origin, x forward, y to the robot's left, z up; the
-# table top is z = 0. "left/middle/right" are seen from the demonstrator facing the robot
-# side of the plate, which matches the robot's +y / 0 / -y.
+# table top is z = 0. A pose's z is the object's bottom face (parts and plates rest at z = 0).
+# "left/middle/right" are seen from the demonstrator facing the robot side of the plate, which
+# matches the robot's +y / 0 / -y.
 # Metal finishes are shared between parts on purpose: parts differ by size and shape.
 name: gearset
 domain: gearset
@@ -26,7 +27,7 @@ objects:
   - id: base_plate
     kind: fixed
     geometry: {shape: plate, size: [0.12, 0.30, 0.012]}
-    pose: {position: [0.55, 0.0, 0.006]}
+    pose: {position: [0.55, 0.0, 0.0]}
     appearance: {material: anodized_aluminium, rgba: [0.55, 0.57, 0.6, 1.0], specular: 0.4, shininess: 0.4}
     aliases:
       en: [base plate, base, bottom plate]
