@@ -16,8 +16,10 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # must precede the first mujoco import to render headless
+import mujoco
 
 from schemas.errors import Video2BTError
 from schemas.scene import GearGeometry, GripperGeometry, PlateGeometry, Scene, SceneObject, ShaftGeometry
@@ -66,10 +68,10 @@ class CameraSpec:
     fovy: float = 42.0
 
 
-REALSENSE = CameraSpec("realsense", pos=(1.15, 0.0, 0.80), target=(0.40, 0.0, 0.0), fovy=42.0)
+REALSENSE = CameraSpec("realsense", pos=(0.98, 0.0, 0.62), target=(0.40, 0.02, 0.0), fovy=42.0)
 """An RGB-D camera like a D435i (colour vertical FOV ~42°) facing the robot over the workspace."""
 
-DEMO = CameraSpec("demo", pos=(-0.10, 0.0, 0.70), target=(0.42, 0.0, 0.0), fovy=50.0)
+DEMO = CameraSpec("demo", pos=(0.0, 0.0, 0.75), target=(0.42, 0.0, 0.0), fovy=50.0)
 """The demonstrator's view: from behind the robot base towards +x, so left = +y."""
 
 DEFAULT_CAMERAS: tuple[CameraSpec, ...] = (REALSENSE, DEMO)
@@ -98,8 +100,8 @@ def panda_spec() -> mujoco.MjSpec:
         spec.delete(key)
     hand = spec.body("hand")
     hand.add_site(name="tcp", pos=[0, 0, HAND_TCP_OFFSET], size=[0.004, 0.004, 0.004], group=4)
-    for light in spec.lights:
-        light.castshadow = False
+    for light in list(spec.lights):
+        spec.delete(light)  # the world brings its own lights, the same with and without the robot
     return spec
 
 
@@ -170,9 +172,9 @@ def _options(spec: mujoco.MjSpec) -> None:
     spec.compiler.inertiagrouprange = [3, 5]  # visual geoms (group 2) carry no mass
     spec.visual.quality.offsamples = 0
     spec.visual.quality.shadowsize = 0
-    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
-    spec.visual.headlight.diffuse = [0.45, 0.45, 0.45]
-    spec.visual.headlight.specular = [0.1, 0.1, 0.1]
+    spec.visual.headlight.ambient = [0.25, 0.25, 0.25]
+    spec.visual.headlight.diffuse = [0.25, 0.25, 0.25]
+    spec.visual.headlight.specular = [0.05, 0.05, 0.05]
     spec.visual.map.znear = 0.01
 
 
@@ -196,7 +198,7 @@ def _environment(spec: mujoco.MjSpec) -> None:
     wb.add_geom(
         name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.75, 0.8, 0.02], pos=[0.35, 0, -0.02], material="table_top"
     )
-    wb.add_light(name="key", pos=[0.6, 0.3, 1.8], dir=[-0.1, -0.15, -1], castshadow=False, diffuse=[0.5, 0.5, 0.5])
+    wb.add_light(name="key", pos=[0.6, 0.3, 1.8], dir=[-0.1, -0.15, -1], castshadow=False, diffuse=[0.4, 0.4, 0.4])
     wb.add_light(name="fill", pos=[1.2, -0.6, 1.2], dir=[-0.6, 0.4, -0.6], castshadow=False, diffuse=[0.25, 0.25, 0.25])
 
 
