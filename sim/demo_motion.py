@@ -51,10 +51,12 @@ class HandPose:
 
 @dataclass(frozen=True)
 class Grip:
-    """How the hand holds a part: palm height above the part origin and the finger half-spread when closed."""
+    """How the hand holds a part: palm height above the part origin, finger half-spread when closed, and the
+    hand's yaw relative to the part (the fingers close along the hand's x axis)."""
 
     height: float
     spread: float
+    yaw: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -111,7 +113,7 @@ class MotionPlan:
         grip, opened = m.grip, m.grip.spread + self.open_extra
         above_start = _lift(m.start, CARRY_Z)
         above_goal = _lift(m.goal, CARRY_Z)
-        grasp_hand = _hand_over(m.start, grip.height)
+        grasp_hand = _hand_over(m.start, grip)
         if f < _REACH:  # rest → hover over the part
             s = _ease(f / _REACH)
             palm = _interp(self.rest, _raise(grasp_hand, HOVER), s)
@@ -130,9 +132,9 @@ class MotionPlan:
             part = _interp(above_goal, m.goal, _ease((f - _CARRY) / (_LOWER - _CARRY)))
         else:
             part = m.goal
-        goal_hand = _hand_over(m.goal, grip.height)
+        goal_hand = _hand_over(m.goal, grip)
         if f < _LOWER:
-            return part, HandPose(_hand_over(part, grip.height), grip.spread)
+            return part, HandPose(_hand_over(part, grip), grip.spread)
         if f < _OPEN:
             s = _ease((f - _LOWER) / (_OPEN - _LOWER))
             return part, HandPose(goal_hand, grip.spread + s * (opened - grip.spread))
@@ -214,11 +216,15 @@ def _raise(p: Placement, dz: float) -> Placement:
     return Placement((p.pos[0], p.pos[1], p.pos[2] + dz), p.quat)
 
 
-def _hand_over(part: Placement, height: float) -> Placement:
-    """The palm above a part's origin, turned with the part's yaw."""
-    w, x, y, z = part.quat
-    yaw = float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
-    return Placement((part.pos[0], part.pos[1], part.pos[2] + height), yaw_quat(yaw))
+def quat_yaw(q: Quat) -> float:
+    """The yaw (rotation about +z) of a quaternion (w, x, y, z)."""
+    w, x, y, z = q
+    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
+def _hand_over(part: Placement, grip: Grip) -> Placement:
+    """The palm above a part's origin, turned with the part's yaw plus the grip's."""
+    return Placement((part.pos[0], part.pos[1], part.pos[2] + grip.height), yaw_quat(quat_yaw(part.quat) + grip.yaw))
 
 
 def _interp(a: Placement, b: Placement, s: float) -> Placement:
