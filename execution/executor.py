@@ -83,7 +83,8 @@ class _Run:
         for d in applied:
             self.disturbances.append(d)
             where = f" (part of stage {d.stage})" if d.stage is not None else ""
-            self.trace.add(self.plant.now(), self.tick, "disturbance", f"{d.type}: {d.part}{where}; {d.detail}", self.stage)
+            detail = f"{d.type}: {d.part}{where}; {d.detail}"
+            self.trace.add(self.plant.now(), self.tick, "disturbance", detail, self.stage)
 
     def listener(self, event: str, path: str, action: Action, reason: str) -> None:
         t = self.plant.now()

@@ -50,11 +50,10 @@ def _lose_pose_once(part: str, action: str) -> object:
 
     def disturber(moment: Moment, world: SymbolicWorld) -> tuple[Disturbance, ...]:
         running = moment.running
-        if not fired and moment.trigger == "tick" and running is not None and running.action == action:
-            if part in running.args:
-                fired.append(True)
-                world.remove(Fact(predicate="pose_is_known", args=(part,)))
-                return (Disturbance(type="I", part=part, stage=moment.stage, detail="moved during approach"),)
+        if not fired and moment.trigger == "tick" and running and running.action == action and part in running.args:
+            fired.append(True)
+            world.remove(Fact(predicate="pose_is_known", args=(part,)))
+            return (Disturbance(type="I", part=part, stage=moment.stage, detail="moved during approach"),)
         return ()
 
     return disturber
