@@ -11,6 +11,8 @@ import os
 import sys
 from collections.abc import Sequence
 
+from flows.commands import bt as bt_commands
+from flows.commands import demo as demo_commands
 from flows.commands import runs as runs_commands
 from flows.commands import specs as specs_commands
 from schemas.errors import Video2BTError
@@ -18,6 +20,8 @@ from schemas.errors import Video2BTError
 COMMAND_GROUPS = (
     specs_commands,
     runs_commands,
+    demo_commands,
+    bt_commands,
 )
 """Modules that add subcommands, in help order. Add a module here to add its commands."""
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.demo_types import DemoError
+from sim.demo_types import DemoError, DemoTruth
 
 
 def read_frames(video: Path, times: Sequence[float]) -> list[np.ndarray]:
@@ -63,3 +63,13 @@ def contact_sheet(video: Path, times: Sequence[float], out: Path, *, columns: in
     if not cv2.imwrite(str(out), cv2.cvtColor(sheet, cv2.COLOR_RGB2BGR)):
         raise DemoError(f"cannot write contact sheet {str(out)!r}")
     return out
+
+
+def sheet_times(truth: DemoTruth) -> list[float]:
+    """Contact-sheet times for a demonstration: the start, three moments of each step's motion, the end."""
+    times = [0.0]
+    for st in truth.step_timings:
+        span = st.settled_s - st.start_s
+        times += [st.start_s + f * span for f in (0.3, 0.6, 0.9)]
+    times.append(max(0.0, truth.duration_s - 0.1))
+    return times
