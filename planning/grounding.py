@@ -1,0 +1,214 @@
+"""Ground noun phrases in the scene: object profiles built from aliases and geometry, and scores.
+
+An object's *profile* is what the lexicon reads from its aliases in every language (``left shaft``
+→ head shaft, pos:l; ``gear one`` → idx:1) plus what its geometry says (layers of a gear, rank by
+radius, rank of a shaft from left to right, a plate that moves or not). A *mention* is what the
+narration said ("the little one" → size:s). The score of a mention against a profile rewards shared
+features and penalises contradictions in the same dimension, so a synonym the lexicon knows works
+for every scene, and a word it does not know can still match an alias word.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+from planning.text import tokenize
+from schemas import Domain, Scene, Subtask
+from schemas.scene import GearGeometry, PlateGeometry, ShaftGeometry
+
+HEAD_MATCH = 2.0
+HEAD_CLASH = -3.0
+FEAT_MATCH = 1.5
+FEAT_CLASH = -1.5
+FEAT_UNSUPPORTED = -0.5
+WORD_MATCH = 1.0
+
+
+@dataclass(frozen=True)
+class Profile:
+    """What the grounding knows about one scene object."""
+
+    id: str
+    kind: str
+    head: str | None
+    feats: frozenset[str]
+    words: frozenset[str] = frozenset()
+
+    @property
+    def dims(self) -> frozenset[str]:
+        return frozenset(f.split(":")[0] for f in self.feats)
+
+
+@dataclass(frozen=True)
+class Mention:
+    """A noun phrase of the narration: its head category, modifiers (each a set of alternatives)
+    and the words no entry knew."""
+
+    head: str | None = None
+    feats: tuple[frozenset[str], ...] = ()
+    words: tuple[str, ...] = ()
+    text: str = ""
+    side: bool = False
+    fuzzy: bool = False
+
+    @property
+    def empty(self) -> bool:
+        return self.head is None and not self.feats and not self.words
+
+    def with_head(self, head: str | None) -> Mention:
+        return Mention(head, self.feats, self.words, self.text, self.side, self.fuzzy)
+
+    def merged(self, other: Mention) -> Mention:
+        """This mention with another one's modifiers added ("the shaft" + "on the left side")."""
+        return Mention(
+            self.head or other.head,
+            self.feats + other.feats,
+            self.words + other.words,
+            f"{self.text} {other.text}".strip(),
+            self.side,
+            self.fuzzy or other.fuzzy,
+        )
+
+
+@dataclass(frozen=True)
+class Grounding:
+    """Profiles of the movable parts and fixed objects of a scene, with the domain's feasibility."""
+
+    profiles: tuple[Profile, ...]
+    feasible: frozenset[tuple[str, str, str]] = field(default_factory=frozenset)
+    skills: tuple[str, ...] = ()
+    target_kinds: tuple[tuple[str, tuple[str, ...]], ...] = ()
+
+    def parts(self) -> tuple[Profile, ...]:
+        return tuple(p for p in self.profiles if p.kind == "part")
+
+    def profile(self, object_id: str) -> Profile:
+        for p in self.profiles:
+            if p.id == object_id:
+                return p
+        raise KeyError(object_id)
+
+    def targets(self, skill: str) -> tuple[Profile, ...]:
+        kinds = dict(self.target_kinds).get(skill, ())
+        return tuple(p for p in self.profiles if p.kind in kinds)
+
+
+def score(mention: Mention | None, profile: Profile) -> float:
+    """How well a mention fits an object: positive when it fits, negative when it contradicts."""
+    if mention is None:
+        return 0.0
+    s = 0.0
+    if mention.head is not None:
+        s += HEAD_MATCH if mention.head == profile.head else HEAD_CLASH
+    for alts in mention.feats:
+        if alts & profile.feats:
+            s += FEAT_MATCH
+        elif {a.split(":")[0] for a in alts} & profile.dims:
+            s += FEAT_CLASH
+        else:
+            s += FEAT_UNSUPPORTED
+    s += sum(WORD_MATCH for w in mention.words if w in profile.words)
+    return s
+
+
+def build(scene: Scene, domain: Domain) -> Grounding:
+    """Profiles of every part and fixed object of the scene, and the (skill, part, target) triples
+    the scene's static constraints allow."""
+    profiles = tuple(_profile(scene, o.id) for o in scene.objects if o.kind in ("part", "fixed"))
+    facts = {(f.predicate, f.args) for f in scene.constraints}
+    feasible: set[tuple[str, str, str]] = set()
+    target_kinds: list[tuple[str, tuple[str, ...]]] = []
+    for skill in domain.skills:
+        action = domain.action(skill.action)
+        kinds = action.param(skill.target_param).kinds
+        target_kinds.append((skill.name, tuple(kinds)))
+        checks = [
+            a
+            for a in action.preconditions
+            if domain.predicate(a.predicate).category == "constraint"
+            and set(a.args) <= {skill.part_param, skill.target_param}
+        ]
+        for part in (p for p in profiles if p.kind == "part"):
+            for target in (p for p in profiles if p.kind in kinds and p.id != part.id):
+                binding = {skill.part_param: part.id, skill.target_param: target.id}
+                if all((a.predicate, tuple(binding.get(x, x) for x in a.args)) in facts for a in checks):
+                    feasible.add((skill.name, part.id, target.id))
+    return Grounding(profiles, frozenset(feasible), tuple(s.name for s in domain.skills), tuple(target_kinds))
+
+
+def is_feasible(grounding: Grounding, subtask: Subtask) -> bool:
+    """Whether the scene's constraints allow this subtask at all."""
+    return (subtask.skill, subtask.part, subtask.target) in grounding.feasible
+
+
+def mention_of(text: str, language: str) -> Mention:
+    """The mention a short noun phrase makes (used for aliases; the parser builds its own)."""
+    from planning.parse import mentions_in
+
+    found = mentions_in(tokenize(text, language), language)  # type: ignore[arg-type]
+    out = Mention(text=text)
+    for m in found:
+        out = out.merged(m) if not out.empty else m
+    return out
+
+
+def _profile(scene: Scene, object_id: str) -> Profile:
+    obj = scene.object(object_id)
+    heads: list[str] = []
+    feats: set[str] = set()
+    words: set[str] = set()
+    for language, names in obj.aliases.items():
+        for name in names:
+            m = mention_of(name, language)
+            if m.head and m.head != "one":
+                heads.append(m.head)
+            for alts in m.feats:
+                if len(alts) == 1:
+                    feats |= alts
+            words |= set(m.words)
+    geometry = obj.geometry
+    if isinstance(geometry, GearGeometry):
+        heads.append("gear")
+        feats.add("layers:2" if geometry.layers else "layers:1")
+        if not geometry.layers:
+            feats |= _rank(scene, object_id)
+    elif isinstance(geometry, ShaftGeometry):
+        heads.append("shaft")
+        feats |= _position(scene, object_id)
+    elif isinstance(geometry, PlateGeometry):
+        heads.append("plate")
+        feats.add("plate:cover" if obj.kind == "part" else "plate:base")
+    digits = re.findall(r"(\d+)$", object_id)
+    if digits and not any(f.startswith("idx:") for f in feats):
+        feats.add(f"idx:{int(digits[0])}")
+    head = max(sorted(set(heads)), key=heads.count) if heads else None
+    return Profile(object_id, obj.kind, head, frozenset(feats), frozenset(words))
+
+
+def _rank(scene: Scene, object_id: str) -> set[str]:
+    gears = [
+        (o.geometry.radius, o.id)
+        for o in scene.objects
+        if isinstance(o.geometry, GearGeometry) and not o.geometry.layers and o.kind == "part"
+    ]
+    if len(gears) < 2:
+        return set()
+    gears.sort()
+    if gears[-1][1] == object_id:
+        return {"size:l"}
+    if gears[0][1] == object_id:
+        return {"size:s"}
+    return {"size:m"}
+
+
+def _position(scene: Scene, object_id: str) -> set[str]:
+    shafts = [(o.pose.position[1], o.id) for o in scene.objects if isinstance(o.geometry, ShaftGeometry)]
+    if len(shafts) < 2:
+        return set()
+    shafts.sort(reverse=True)  # +y is the demonstrator's left (see the scene spec)
+    if shafts[0][1] == object_id:
+        return {"pos:l"}
+    if shafts[-1][1] == object_id:
+        return {"pos:r"}
+    return {"pos:m"}

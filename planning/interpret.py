@@ -1,0 +1,246 @@
+"""Stage A offline: the transcript (and optional visual evidence) → subtasks τ_i and constraints C.
+
+Sentences become step drafts (:mod:`planning.parse`); each draft is decoded into the
+``(skill, part, target)`` that best fits what was said, the scene's static constraints
+(``can_insert_to`` …: a triple the scene forbids needs overwhelming evidence), and the plan as a
+whole (a part is used once; a shaft holds one part unless a gear is stacked on a gear). The
+decoding is exact over all drafts, so a late, clear step can free an early, vague one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from planning.errors import PlanningError
+from planning.evidence import PART_WEIGHT, TARGET_WEIGHT, VisualEvidence
+from planning.grounding import Grounding, build, score
+from planning.parse import Sentence, StepDraft, drafts, events
+from planning.text import tokenize
+from schemas import Constraint, Domain, KeyFrame, Language, Scene, Subtask, TaskPlan, Transcript
+from schemas.scene import GearGeometry, GripperGeometry, PlateGeometry, ShaftGeometry
+
+FEASIBLE = 4.0
+"""Weight of the scene's static constraints against the narration's words."""
+VERB = 1.0
+PRONOUN = 0.8
+STACK_ON_PLACED = 0.5
+SHAFT_TAKEN = -1.0
+CANDIDATES = 12
+
+
+@dataclass(frozen=True)
+class Choice:
+    """A scored candidate subtask for one draft."""
+
+    score: float
+    subtask: Subtask
+
+
+def sentences_of(transcript: Transcript) -> list[Sentence]:
+    """The transcript's sentences with their events and interpolated times."""
+    out: list[Sentence] = []
+    language = transcript.language
+    for seg in transcript.segments:
+        tokens = tokenize(seg.text, language)
+        groups: list[list] = [[]]  # type: ignore[type-arg]
+        for tok in tokens:
+            groups[-1].append(tok)
+            if tok.sentence_end:
+                groups.append([])
+        total = max(len(tokens), 1)
+        done = 0
+        for group in groups:
+            if not group:
+                continue
+            t0 = seg.start + (seg.end - seg.start) * done / total
+            done += len(group)
+            t1 = seg.start + (seg.end - seg.start) * done / total
+            sep = "" if language == "zh" else " "
+            out.append(Sentence(tuple(events(group, language)), t0, t1, sep.join(t.text for t in group)))
+    return out
+
+
+def candidates(draft: StepDraft, grounding: Grounding, evidence: VisualEvidence | None = None) -> list[Choice]:
+    """All subtasks a draft could mean, best first (the top :data:`CANDIDATES`)."""
+    seen = evidence.near(draft.start_s, draft.end_s) if evidence is not None else ()
+    moved = seen[0] if seen else None
+    out: list[Choice] = []
+    for skill in grounding.skills:
+        for part in grounding.parts():
+            ps = score(draft.part, part) * (PRONOUN if draft.part_from_pronoun else 1.0)
+            if moved is not None and moved.part == part.id:
+                ps += PART_WEIGHT * moved.confidence
+            for target in grounding.targets(skill):
+                if target.id == part.id:
+                    continue
+                s = ps + score(draft.target, target)
+                s += VERB if skill in draft.verbs else 0.0
+                s += FEASIBLE if (skill, part.id, target.id) in grounding.feasible else 0.0
+                if moved is not None and moved.part == part.id and moved.target == target.id:
+                    s += TARGET_WEIGHT * moved.confidence
+                out.append(Choice(s, Subtask(skill=skill, part=part.id, target=target.id)))
+    out.sort(key=lambda c: (-c.score, c.subtask.skill, c.subtask.part, c.subtask.target))
+    return out[:CANDIDATES]
+
+
+def decode(
+    choices: Sequence[Sequence[Choice]], grounding: Grounding, fixed: Sequence[Subtask | None] = ()
+) -> list[Subtask | None]:
+    """The best joint assignment: one subtask (or none) per draft, each part used once.
+
+    ``fixed[i]`` pins draft ``i`` to a subtask (refinement keeps what the reviewer did not question).
+    """
+    kinds = {p.id: p.kind for p in grounding.profiles}
+    memo: dict[tuple[int, frozenset[str], frozenset[str]], tuple[float, tuple[Subtask | None, ...]]] = {}
+
+    def bonus(st: Subtask, used: frozenset[str], taken: frozenset[str]) -> float:
+        b = STACK_ON_PLACED if kinds.get(st.target) == "part" and st.target in used else 0.0
+        if kinds.get(st.target) == "fixed" and st.target in taken and st.skill != "place":
+            b += SHAFT_TAKEN
+        return b
+
+    def best(i: int, used: frozenset[str], taken: frozenset[str]) -> tuple[float, tuple[Subtask | None, ...]]:
+        if i == len(choices):
+            return 0.0, ()
+        key = (i, used, taken)
+        if key in memo:
+            return memo[key]
+        pin = fixed[i] if i < len(fixed) else None
+        options: list[tuple[float, Subtask | None]] = []
+        if pin is not None:
+            options.append((100.0, pin))
+        else:
+            options.append((0.0, None))
+            options += [(c.score, c.subtask) for c in choices[i]]
+        result: tuple[float, tuple[Subtask | None, ...]] = (-1e9, ())
+        for s, st in options:
+            if st is not None and st.part in used:
+                continue
+            if st is None:
+                rest = best(i + 1, used, taken)
+                total = s + rest[0]
+                picked: tuple[Subtask | None, ...] = (None, *rest[1])
+            else:
+                extra = bonus(st, used, taken)
+                new_taken = taken | {st.target} if kinds.get(st.target) == "fixed" else taken
+                rest = best(i + 1, used | {st.part}, new_taken)
+                total = s + extra + rest[0]
+                picked = (st, *rest[1])
+            if total > result[0]:
+                result = (total, picked)
+        memo[key] = result
+        return result
+
+    return list(best(0, frozenset(), frozenset())[1])
+
+
+def infer_constraints(subtasks: Sequence[Subtask], scene: Scene, domain: Domain) -> tuple[Constraint, ...]:
+    """C: the scene's static constraints among the objects the subtasks use (and the tools), plus
+    what geometry implies where the scene is silent (a gripper wide enough for a part, a bore that
+    fits a shaft)."""
+    used = {s.part for s in subtasks} | {s.target for s in subtasks}
+    tools = set(scene.ids("tool"))
+    relevant = used | tools
+    out: list[Constraint] = []
+    for fact in scene.constraints:
+        if len(fact.args) == 2 and set(fact.args) <= relevant and set(fact.args) & used:
+            out.append(Constraint(predicate=fact.predicate, o1=fact.args[0], o2=fact.args[1]))
+    have = {(c.predicate, c.o1, c.o2) for c in out}
+    for st in subtasks:
+        if not any(c.predicate == "can_manipulate" and c.o2 == st.part for c in out):
+            for tool in sorted(tools):
+                if _fits_gripper(scene, tool, st.part) and ("can_manipulate", tool, st.part) not in have:
+                    out.append(Constraint(predicate="can_manipulate", o1=tool, o2=st.part))
+                    break
+        skill_constraints = _skill_constraints(domain, st.skill)
+        for predicate in skill_constraints:
+            if (
+                (predicate, st.part, st.target) not in have
+                and not any(c.predicate == predicate and c.o1 == st.part for c in out)
+                and _fits(scene, predicate, st.part, st.target)
+            ):
+                out.append(Constraint(predicate=predicate, o1=st.part, o2=st.target))
+    unique = {(c.predicate, c.o1, c.o2): c for c in out}
+    return tuple(unique[k] for k in sorted(unique))
+
+
+def _skill_constraints(domain: Domain, skill: str) -> list[str]:
+    s = domain.skill(skill)
+    action = domain.action(s.action)
+    return [
+        a.predicate
+        for a in action.preconditions
+        if domain.predicate(a.predicate).category == "constraint" and a.args == (s.part_param, s.target_param)
+    ]
+
+
+def _fits_gripper(scene: Scene, tool: str, part: str) -> bool:
+    g, p = scene.object(tool).geometry, scene.object(part).geometry
+    if not isinstance(g, GripperGeometry):
+        return False
+    if isinstance(p, GearGeometry):
+        return 2 * p.radius <= g.max_opening
+    if isinstance(p, PlateGeometry):
+        return min(p.size[0], p.size[1]) <= g.max_opening
+    return False
+
+
+def _fits(scene: Scene, predicate: str, part: str, target: str) -> bool:
+    p, t = scene.object(part).geometry, scene.object(target).geometry
+    if predicate == "can_insert_to":
+        return isinstance(p, GearGeometry) and isinstance(t, ShaftGeometry) and p.bore_radius >= t.radius
+    if predicate == "can_engage_with":
+        return isinstance(p, GearGeometry) and isinstance(t, GearGeometry)
+    if predicate == "can_place_on":
+        return isinstance(p, PlateGeometry)
+    return False
+
+
+def subtasks_from(
+    sentences: Sequence[Sentence], grounding: Grounding, evidence: VisualEvidence | None = None
+) -> list[Subtask]:
+    """Decoded subtasks of a narration's sentences."""
+    steps = drafts(sentences, grounding)
+    chosen = decode([candidates(d, grounding, evidence) for d in steps], grounding)
+    return [s for s in chosen if s is not None]
+
+
+def interpret_offline(
+    transcript: Transcript,
+    scene: Scene,
+    domain: Domain,
+    keyframes: Sequence[KeyFrame] = (),
+    evidence: VisualEvidence | None = None,
+) -> TaskPlan:
+    """Stage A without a model: the subtasks the narration describes and the constraints C among them.
+
+    ``keyframes`` are accepted for symmetry with the model backend (the offline planner reads no
+    pixels); ``evidence`` (which part moved, where it ended, when) fills what the words leave vague.
+    Raises :class:`PlanningError` when the narration names no step at all.
+    """
+    del keyframes
+    grounding = build(scene, domain)
+    subtasks = subtasks_from(sentences_of(transcript), grounding, evidence)
+    if not subtasks:
+        raise PlanningError(
+            f"the {transcript.language} narration names no assembly step I can ground in scene {scene.name!r} "
+            f"(parts: {list(scene.ids('part'))}); transcript: {transcript.text[:200]!r}"
+        )
+    return TaskPlan(
+        subtasks=tuple(subtasks),
+        constraints=infer_constraints(subtasks, scene, domain),
+        language=transcript.language,
+        source="offline",
+    )
+
+
+def transcript_of(sentences: Sequence[str], language: Language, gap_s: float = 1.0) -> Transcript:
+    """A transcript from plain sentences (one segment each, evenly timed): for tests and scripts."""
+    from schemas import Segment
+
+    segments, t = [], 0.5
+    for s in sentences:
+        segments.append(Segment(start=t, end=t + 2.5, text=s))
+        t += 2.5 + gap_s
+    return Transcript(language=language, segments=tuple(segments), model="text")

@@ -1,0 +1,328 @@
+"""Per-language lexicon of the offline planner: what a word *means* for grounding, not which object it names.
+
+Words map to tags: heads (gear, shaft, plate), features (size, position, index, layers, plate role),
+verbs (which skill, or picking up / checking), prepositions (target, source, genitive), pronouns,
+correction and negation markers, sequencing words and filler. Objects are never named here: the
+scene's aliases are parsed with this same lexicon, so a new synonym helps every scene at once.
+
+Entries are normalised with :func:`planning.text.fold` (lower case, umlauts folded, ß → ss).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+from schemas import Language
+
+TagKind = Literal[
+    "head",  # a noun naming a category of object: gear, shaft, plate ("one" = any category)
+    "feat",  # a modifier: size, position, index, layers, plate role
+    "num",  # a number word; an index next to a head, a step number in feedback
+    "ord",  # an ordinal word; an index before a head, else a sequencing word
+    "verb",  # value: a skill name, "put" (any skill), "pick", "check"
+    "prep",  # value: "target", "source", "of", "obj" (Chinese 把), "ofpost" (Chinese 上的)
+    "pron",
+    "corr",  # "no, sorry", "I mean", 不对
+    "neg",  # "not"
+    "seq",  # first, then, finally
+    "side",  # "side" in "on the left side"
+    "noise",  # nouns that are not scene objects: table, teeth, alignment
+    "step",  # "step" in feedback
+    "edit",  # value: "delete", "swap", "add", "approve"
+    "where",  # value: "last", "after", "before", "end", "start"
+    "stop",
+]
+
+
+@dataclass(frozen=True)
+class Tag:
+    """What one word or phrase means to the grounding."""
+
+    kind: TagKind
+    value: str = ""
+    feats: frozenset[str] = field(default_factory=frozenset)
+    number: int = 0
+
+
+def _head(category: str, *feats: str) -> Tag:
+    return Tag("head", category, frozenset(feats))
+
+
+def _feat(*feats: str) -> Tag:
+    return Tag("feat", "", frozenset(feats))
+
+
+def _t(kind: TagKind, value: str = "") -> Tag:
+    return Tag(kind, value)
+
+
+def _n(kind: TagKind, number: int) -> Tag:
+    return Tag(kind, "", frozenset({f"idx:{number}"}), number)
+
+
+MID = ("size:m", "pos:m")
+
+# Each table row: (space-separated phrases joined by "|", tag). English and German phrases are
+# word sequences; Chinese phrases are character strings.
+_EN: tuple[tuple[str, Tag], ...] = (
+    ("gear|gears|cog|cogs|cogwheel|gearwheel|wheel|wheels|sprocket|pinion|spur gear|gear wheel", _head("gear")),
+    (
+        "shaft|shafts|axle|axles|spindle|pin|pins|rod|rods|post|posts|peg|pegs|axis|arbor|stud|pole|spike",
+        _head("shaft"),
+    ),
+    ("plate|plates|panel|board|sheet", _head("plate")),
+    ("cover|lid|cap|top|top plate|cover plate|coverplate", _head("plate", "plate:cover")),
+    ("base|bottom|baseplate|base plate|bottom plate|ground plate|mounting plate", _head("plate", "plate:base")),
+    ("one|ones|piece|part|thing|guy", _head("one")),
+    ("large|big|biggest|largest|huge|giant|bigger|larger|great|jumbo|major|fat|wide", _feat("size:l")),
+    ("small|little|tiny|smallest|smaller|mini|miniature|wee|littlest|teeny|minor", _feat("size:s")),
+    ("medium|medium sized|mid sized|mid size|midsize|midsized|middle sized|intermediate|moderate", _feat("size:m")),
+    ("middle|center|centre|central|centered|midway|inner", _feat(*MID)),
+    ("left|leftmost|left hand|lefthand", _feat("pos:l")),
+    ("right|rightmost|right hand|righthand", _feat("pos:r")),
+    (
+        "double|compound|two layer|two layered|two tier|two tiered|stacked|dual|two level|twin|layered|tiered|"
+        "two stage|double decker|stepped|step gear|cluster|combined",
+        _feat("layers:2"),
+    ),
+    ("single|plain|simple", _feat("layers:1")),
+    ("one|1|number one|no 1", _n("num", 1)),
+    ("two|2|number two|no 2|to|too", _n("num", 2)),
+    ("three|3|number three|no 3|tree", _n("num", 3)),
+    ("first", _n("ord", 1)),
+    ("second", _n("ord", 2)),
+    ("third", _n("ord", 3)),
+    (
+        "insert|slide|slid|thread|stick|stuck|mount|sleeve|plug|fit|push|press|shove|impale|install|seat|drop",
+        _t("verb", "insert"),
+    ),
+    ("engage|mesh|interlock|mate|couple|meshing|intermesh|stack|interleave|gear into", _t("verb", "engage")),
+    ("place|lay|laid|set|rest|position|lower|cover", _t("verb", "place")),
+    (
+        "put|go|goes|went|gone|sit|sits|sat|belong|belongs|move|bring|attach|add|slot|land|end up|fits",
+        _t("verb", "put"),
+    ),
+    (
+        "pick|grab|take|took|taken|lift|grasp|hold|get|got|fetch|collect|seize|pick up|picked up|reach",
+        _t("verb", "pick"),
+    ),
+    (
+        "check|look|inspect|verify|see|test|make sure|examine|confirm|spin|spins|turn|rotate|wiggle|align",
+        _t("verb", "check"),
+    ),
+    (
+        "onto|on|to|into|in|with|over|against|upon|on top of|on to|down onto|atop|around|at|toward|towards",
+        _t("prep", "target"),
+    ),
+    ("from|off|out of|away from", _t("prep", "source")),
+    ("of", _t("prep", "of")),
+    ("it|its|that|this|them|these|those|that one|this one|same one|same", _t("pron")),
+    (
+        "no|nope|sorry|i mean|actually|wait|rather|correction|scratch that|oops|my bad|i meant|or rather|"
+        "make that|instead",
+        _t("corr"),
+    ),
+    ("not|never|isnt|doesnt|wrong", _t("neg")),
+    (
+        "then|next|now|finally|lastly|last|after that|afterwards|after|start|started|begin|first of all|"
+        "to finish|to start|and then|second|third|subsequently|eventually|at the end|in the end",
+        _t("seq"),
+    ),
+    ("side|end|position|spot|slot", _t("side")),
+    ("table|desk|bench|tray|rack|hand|teeth|tooth|alignment|bore|hole|holes|robot|gripper", _t("noise")),
+    ("step|steps|stage|subtask|task", _t("step")),
+    ("drop|remove|delete|skip|omit|cut|get rid of|leave out|eliminate|erase|scrap", _t("edit", "delete")),
+    ("swap|switch|exchange|interchange|reverse|flip|trade", _t("edit", "swap")),
+    ("add|missing|forgot|forgotten|missed|append|include|lacks|lacking", _t("edit", "add")),
+    ("approve|approved|correct|fine|perfect|good|great|looks good|all good|lgtm|ok|okay", _t("edit", "approve")),
+    ("last|final|ultimate", _t("where", "last")),
+    ("before|ahead of|prior to", _t("where", "before")),
+    ("after|following|behind", _t("where", "after")),
+    ("beginning|front|start", _t("where", "start")),
+    (
+        "all right|am|the|a|an|and|so|i|im|m|ill|ll|ive|ve|id|we|you|me|my|your|our|is|are|was|were|be|been|being|s|re|d|"
+        "okay|ok|alright|right now|yeah|yes|well|um|uh|uhm|hmm|er|like|just|here|there|down|up|now|also|"
+        "let|lets|us|very|really|should|would|could|can|will|do|does|did|done|have|has|had|gently|carefully|"
+        "properly|all|way|so that|until|which|who|what|where|when|while|again|over here|over there|other|"
+        "another|by|for|about|some|any|each|every|please|thanks|kind of|sort of|basically|simply|"
+        "as|if|but|or|than|how|then|start|started|starting|by inserting|lets see|good|nice|great|great job|"
+        "little bit|bit|firmly|straight|fully|all the way|freely|down on|top|as well|together|both|one by one",
+        _t("stop"),
+    ),
+)
+
+_DE: tuple[tuple[str, Tag], ...] = (
+    ("zahnrad|zahnrader|zahnrads|rad|rader|ritzel|zahnkranz|getrieberad|zahnradchen|radchen", _head("gear")),
+    ("welle|wellen|achse|achsen|stift|stifte|bolzen|zapfen|dorn|spindel|stange|pin|schaft|stab|saule", _head("shaft")),
+    ("platte|platten|scheibe|blech|tafel", _head("plate")),
+    (
+        "deckplatte|abdeckplatte|deckel|abdeckung|deckblech|oberplatte|decke|deckscheibe|abschlussplatte",
+        _head("plate", "plate:cover"),
+    ),
+    (
+        "grundplatte|bodenplatte|basisplatte|basis|sockel|boden|unterplatte|grundkorper|montageplatte|"
+        "trager|tragerplatte|grund",
+        _head("plate", "plate:base"),
+    ),
+    ("teil|stuck|ding|bauteil", _head("one")),
+    ("gross|grosst|riesig|dick|breit|grosser|grossere|maxi|grossen|riesen", _feat("size:l")),
+    ("klein|kleinst|winzig|mini|kleiner|kleinere|schmal|kleinen", _feat("size:s")),
+    ("mittelgross|mittelgrosst|mittel|mittleres zahnrad|halbgross|normal|normalgross", _feat("size:m")),
+    ("mittler|mittl|mitte|zentral|zentrum|mittig|innen", _feat(*MID)),
+    ("link|linker hand|links|ganz links", _feat("pos:l")),
+    ("recht|rechter hand|rechts|ganz rechts", _feat("pos:r")),
+    (
+        "doppel|doppelt|zweistufig|zweilagig|zweischichtig|stufen|verbund|gestuft|zweifach|zweistockig|"
+        "zwilling|doppelstock|doppeldeck|zweiteilig|kombi|kombiniert|kombinations|stufenrad|gestapelt",
+        _feat("layers:2"),
+    ),
+    ("einfach|einzel|einlagig", _feat("layers:1")),
+    ("eins|1|nummer eins|nr 1", _n("num", 1)),
+    ("zwei|2|zwo|nummer zwei|nr 2", _n("num", 2)),
+    ("drei|3|nummer drei|nr 3", _n("num", 3)),
+    ("erst|ersten", _n("ord", 1)),
+    ("zweit", _n("ord", 2)),
+    ("dritt", _n("ord", 3)),
+    (
+        "steck|gesteckt|aufsteck|aufgesteckt|einsetz|eingesetzt|einfuhr|eingefuhrt|schieb|geschoben|schob|"
+        "aufschieb|aufgeschoben|fadel|auffadel|montier|einbau|eingebaut|aufzieh|aufgezogen|druck|gedruckt|"
+        "steckt|drauf|rauf|drauf steck|stulp|gestulpt|aufstulp|fug|gefugt|einfug|einsteck",
+        _t("verb", "insert"),
+    ),
+    (
+        "eingreif|eingegriffen|greift ein|ineinandergreif|ineinander greif|kamm|gekammt|verzahn|verzahnt|"
+        "eingriff|in eingriff|kupple|koppel|gekoppelt|einrast|eingerastet|rastet ein|staple|gestapelt|kammen",
+        _t("verb", "engage"),
+    ),
+    (
+        "leg|gelegt|aufleg|aufgelegt|platzier|platziert|abdeck|abgedeckt|positionier|deck|legt|ableg|abgelegt",
+        _t("verb", "place"),
+    ),
+    (
+        "setz|gesetzt|aufsetz|aufgesetzt|stell|gestellt|bring|gebracht|kommt|komm|kam|geh|geht|ging|sitz|"
+        "sitzt|saß|sass|gehort|anbring|angebracht|befestig|tu|tue|getan|pack|gepackt|lass|lassen|mach",
+        _t("verb", "put"),
+    ),
+    (
+        "nimm|nehm|nehme|nahm|genommen|greif|gegriffen|hol|geholt|heb|gehoben|aufheb|aufgehoben|schnapp|"
+        "fass|gefasst|halt|gehalten|pick|aufnehm|aufgenommen",
+        _t("verb", "pick"),
+    ),
+    (
+        "pruf|gepruft|kontrollier|kontrolliert|schau|geschaut|seh|sieht|gesehen|check|gecheckt|test|"
+        "getestet|dreh|gedreht|uberprufen|uberpruf|kuck|guck|probier",
+        _t("verb", "check"),
+    ),
+    (
+        "auf|an|in|mit|uber|zu|zum|zur|oben auf|darauf|drauf auf|um|bis|oben|obendrauf|hinein|ins|aufs|ans",
+        _t("prep", "target"),
+    ),
+    ("von|vom|aus|weg", _t("prep", "source")),
+    ("es|ihn|sie|ihm|das teil|dieses|dieser|diese|jenes|das da|dies|selbe|selben|dasselbe", _t("pron")),
+    (
+        "nein|sorry|entschuldigung|ich meine|quatsch|falsch|moment|halt stopp|stopp|vielmehr|pardon|"
+        "verzeihung|ich mein|korrektur|besser gesagt|oh nein|ne|nee",
+        _t("corr"),
+    ),
+    ("nicht|kein|keine|nich", _t("neg")),
+    (
+        "zuerst|dann|danach|jetzt|nun|schliesslich|zum schluss|zuletzt|anschliessend|als erstes|als nachstes|"
+        "erstens|zweitens|drittens|letztens|hinterher|daraufhin|am ende|zum abschluss|abschliessend|"
+        "nachstes|nachster|spater|weiter|und dann|sodann|nachdem|im anschluss|vorher|erstmal|zunachst",
+        _t("seq"),
+    ),
+    ("seite|ende|stelle|position|platz", _t("side")),
+    ("tisch|werkbank|ablage|zahne|zahn|ausrichtung|bohrung|loch|roboter|greifer|hand", _t("noise")),
+    ("schritt|schritte|schritts|schritten|stufe|arbeitsschritt", _t("step")),
+    (
+        "streich|gestrichen|entfern|losch|weglass|weg lassen|weglassen|raus|raus damit|uberspring|tilg",
+        _t("edit", "delete"),
+    ),
+    ("tausch|vertausch|vertauscht|getauscht|umdreh|wechsel|austausch|umkehr", _t("edit", "swap")),
+    ("fehlt|fehlen|hinzufug|erganz|vergess|vergessen|noch|zusatzlich|einfug", _t("edit", "add")),
+    (
+        "passt|gut|richtig|korrekt|ok|okay|einverstanden|genehmigt|stimmt|perfekt|prima|alles gut|in ordnung",
+        _t("edit", "approve"),
+    ),
+    ("letzt|letzten", _t("where", "last")),
+    ("vor", _t("where", "before")),
+    ("nach|hinter", _t("where", "after")),
+    ("anfang|beginn|vorne", _t("where", "start")),
+    (
+        "der|die|das|den|dem|des|ein|und|also|so|ich|wir|du|man|mir|mich|uns|dir|noch mal|nochmal|mal|ja|"
+        "genau|na|okay|ok|gut|jetzt|hier|da|dort|hab|habe|hat|haben|ist|sind|war|wird|werden|wurde|sein|"
+        "kurz|schon|eben|einfach|dann mal|sich|ob|alles|dass|sodass|so dass|damit|wie|was|wo|wenn|weil|"
+        "zusammen|richtig|vorsichtig|fest|ganz|bitte|ah|ahm|ah ja|hm|hmm|mhm|aha|also gut|los|gehts|sieht|"
+        "aus|sieht gut aus|lasst|werde|kann|muss|soll|sollte|will|noch|nun mal|sauber|gerade|fertig|"
+        "herunter|runter|hinunter|nach unten|oben|dran|daran|dabei|her|hin|durch",
+        _t("stop"),
+    ),
+)
+
+_ZH: tuple[tuple[str, Tag], ...] = (
+    ("齿轮|轮|轮子|齿轮片|轮盘|牙轮|小轮|大轮|齿盘|轮儿", _head("gear")),
+    ("轴|轴杆|杆|柱|柱子|销|销子|轴心|棒|立柱|芯轴|转轴|轴承", _head("shaft")),
+    ("板|板子|平板|板件", _head("plate")),
+    ("盖板|盖子|顶板|上盖|盖|面板|顶盖|盖片|封板", _head("plate", "plate:cover")),
+    ("底板|基板|底座|底盘|底部|基座|底|座板|母板", _head("plate", "plate:base")),
+    ("那个|这个|那只|这只|那块|这块|那根|这根|零件|部件|东西|件", _head("one")),
+    ("大|最大|大号|大型|较大|更大|粗|巨大|大大", _feat("size:l")),
+    ("小|最小|小号|小型|较小|更小|小小|细|迷你", _feat("size:s")),
+    ("中等|中号|中型|中等大小|中等尺寸|不大不小|中不溜|适中|中尺寸|中大小", _feat("size:m")),
+    ("中|中间|中央|正中|当中|正中间|中心|中部|居中", _feat(*MID)),
+    ("左|左边|左侧|最左|最左边|最左侧|左手|左面|左手边", _feat("pos:l")),
+    ("右|右边|右侧|最右|最右边|最右侧|右手|右面|右手边", _feat("pos:r")),
+    ("双层|两层|双联|复合|双|叠层|二层|双重|两级|双级|多层|塔|阶梯|组合|叠加", _feat("layers:2")),
+    ("单层|一层|单", _feat("layers:1")),
+    ("一|1", _n("num", 1)),
+    ("二|两|2", _n("num", 2)),
+    ("三|3", _n("num", 3)),
+    ("第一|第1|一号|1号", _n("ord", 1)),
+    ("第二|第2|二号|2号|两号", _n("ord", 2)),
+    ("第三|第3|三号|3号", _n("ord", 3)),
+    ("根|个|块|只|条|支|片", _t("stop", "cls")),
+    (
+        "插|插入|插进|插到|插上|装|安装|装上|装进|套|套上|套进|穿|穿上|推|推进|推到|压|压进|嵌|嵌入|塞|插好|装好",
+        _t("verb", "insert"),
+    ),
+    ("啮合|咬合|齿合|配合|叠|叠放|叠上|扣|扣合|咬住|啮住|衔接|接合|啮|咬", _t("verb", "engage")),
+    ("放|放置|放上|放好|盖上|盖在|摆|摆放|铺|搁|安放|平放|覆盖|罩", _t("verb", "place")),
+    ("弄|移|移到|挪|搬|对准|就位|归位", _t("verb", "put")),
+    ("拿|拿起|拿来|拿起来|取|取出|抓|抓起|捡|捡起|拾|拾起|提起|夹|夹起|握|举起", _t("verb", "pick")),
+    ("检查|看|看看|看一下|确认|瞧|观察|转|转一下|转动|测试|试试|试一下|核对|看起来", _t("verb", "check")),
+    ("到|在|上|和|跟|与|同|对|往|朝|至|于|到了|在了|进|进去", _t("prep", "target")),
+    ("从", _t("prep", "source")),
+    ("把|将|拿着", _t("prep", "obj")),
+    ("上的|里的|旁的|边上的|上面的", _t("prep", "ofpost")),
+    ("它|它们|他|她|他们|这|那|此|这个东西|那个东西|这一个|那一个", _t("pron")),
+    (
+        "不对|不好意思|错了|说错|说错了|我是说|应该是|哦不|抱歉|对不起|更正|纠正|搞错|弄错|不不|我的意思是|准确地说|"
+        "哎呀|等等|等一下",
+        _t("corr"),
+    ),
+    ("不是|不|没|别|并非|而不是", _t("neg")),
+    ("首先|先|然后|接着|再|最后|之后|接下来|随后|后来|最终|开始|一开始|紧接着|完了|完后|以后|末了", _t("seq")),
+    ("边|侧|面|端|头|位置", _t("side")),
+    ("桌子|桌|桌面|齿|牙齿|对齐|情况|孔|洞|机器人|夹爪|手|螺丝", _t("noise")),
+    ("步|步骤|一步|第步", _t("step")),
+    ("删除|删掉|删|去掉|去除|不要|拿掉|移除|省略|跳过|删去|取消|多了|多余", _t("edit", "delete")),
+    ("交换|调换|对调|互换|颠倒|换一下|调过来|反了|顺序反", _t("edit", "swap")),
+    ("加|加上|添加|补上|补充|漏了|少了|缺|缺了|增加|遗漏|忘了", _t("edit", "add")),
+    ("可以|没问题|对|正确|很好|不错|好的|行|同意|通过|批准", _t("edit", "approve")),
+    ("最后|末尾|最后面", _t("where", "last")),
+    ("前|前面|之前|以前", _t("where", "before")),
+    ("后|后面|之后|以后", _t("where", "after")),
+    ("开头|最前面|最前|开始", _t("where", "start")),
+    (
+        "的|了|着|过|我|我们|你|您|咱们|好|嗯|啊|呃|哦|吧|呢|吗|就|是|也|都|还|一下|一个|一根|"
+        "然后呢|这样|那样|这么|那么|这里|那里|这儿|那儿|里|面上|上面|上去|下去|进去|下|下来|起来|来|去|"
+        "刚才|刚刚|现在|已经|要|想|会|可以|得|地|让|使|使得|给|一起|好了|就是|其实|大概|一点|一些|"
+        "用|用来|很|比较|稍微|轻轻|慢慢|注意|小心|确保|一直|直到|完成|结束|没有问题|问题|没有|有|"
+        "所以|因为|如果|这次|那次|大小|尺寸|它的|外面|里面|好像|似乎|应该|能|是否|没错",
+        _t("stop"),
+    ),
+)
+
+LEXICON: dict[Language, tuple[tuple[str, Tag], ...]] = {"en": _EN, "de": _DE, "zh": _ZH}
+"""The raw tables, one per narration language."""

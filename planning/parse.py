@@ -1,0 +1,371 @@
+"""From tokens to events (noun phrases, verbs, prepositions, markers) and from events to step drafts.
+
+Mentions are built from modifiers and a head ("the little one", "shaft two", "最左边的轴"); an
+ordinal is an index only right before a head ("the first shaft"), else a sequencing word ("First,
+insert …"); a bare number before a head is a count ("三根轴"). Drafts collect, across sentences,
+the part and target of one step: a pronoun takes the part last mentioned, a correction replaces
+what was just said, a negated phrase is dropped, "pick X up … put it on Y" is one step, and talk
+with no part of its own (checks, comments, "that one's in") is no step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+from planning.grounding import Grounding, Mention, score
+from planning.text import Token
+from schemas import Language
+
+EventKind = Literal[
+    "mention", "verb", "prep", "pron", "corr", "neg", "seq", "punct", "noise", "step", "edit", "where", "num"
+]
+Mode = Literal["narration", "feedback"]
+
+PLACING = frozenset({"insert", "engage", "place", "put"})
+_GENERIC = ("verb", "prep", "pron", "corr", "neg", "seq", "noise", "step", "edit", "where")
+_FEEDBACK = ("edit", "where", "step", "verb", "prep", "pron", "corr", "neg", "seq", "noise")
+
+
+@dataclass(frozen=True)
+class Event:
+    """One meaningful unit of a sentence, in spoken order."""
+
+    kind: EventKind
+    value: str = ""
+    mention: Mention | None = None
+    number: int = 0
+
+
+@dataclass
+class _Phrase:
+    head: str | None = None
+    one: bool = False
+    feats: list[frozenset[str]] = field(default_factory=list)
+    words: list[str] = field(default_factory=list)
+    texts: list[str] = field(default_factory=list)
+    side: bool = False
+    fuzzy: bool = False
+    after_head: bool = False
+
+    def mention(self) -> Mention:
+        return Mention(self.head, tuple(self.feats), tuple(self.words), " ".join(self.texts), self.side, self.fuzzy)
+
+
+def events(tokens: Sequence[Token], language: Language, mode: Mode = "narration") -> list[Event]:
+    """The events of a token sequence (one sentence or more)."""
+    out: list[Event] = []
+    cur: _Phrase | None = None
+
+    def close() -> None:
+        nonlocal cur
+        if cur is not None:
+            m = cur.mention()
+            if m.head is None and cur.one and not m.feats and not m.words:
+                if language == "zh":
+                    out.append(Event("pron"))
+            elif not m.empty:
+                out.append(Event("mention", mention=m))
+        cur = None
+
+    def phrase() -> _Phrase:
+        nonlocal cur
+        if cur is None:
+            cur = _Phrase()
+        return cur
+
+    for i, tok in enumerate(tokens):
+        if tok.punct:
+            close()
+            out.append(Event("punct", "end" if tok.sentence_end else ","))
+            continue
+        head, num, ordinal, feat = tok.tag("head"), tok.tag("num"), tok.tag("ord"), tok.tag("feat")
+        if mode == "feedback" and tok.tag("edit", "where", "step") and not (head and head.value != "one"):
+            if not (ordinal and _before_phrase(tokens, i, language)):
+                close()
+                t = tok.tag(*_FEEDBACK)
+                assert t is not None
+                out.append(Event(t.kind, t.value))  # type: ignore[arg-type]
+                continue
+        if num and cur is not None and cur.after_head:
+            cur.feats.append(num.feats)
+            cur.texts.append(tok.text)
+            cur.after_head = False
+            continue
+        if head and head.value != "one":
+            if cur is not None and cur.head is not None and (cur.head != head.value or not cur.after_head):
+                close()
+            p = phrase()
+            p.head = head.value
+            if head.feats:
+                p.feats.append(head.feats)
+            p.texts.append(tok.text)
+            p.fuzzy = p.fuzzy or tok.fuzzy
+            p.after_head = True
+            continue
+        if head and (num is None or (cur is not None and (cur.feats or cur.words))):
+            if cur is not None and cur.head is not None:
+                close()
+            p = phrase()
+            p.one = True
+            p.texts.append(tok.text)
+            p.after_head = False
+            continue
+        if ordinal:
+            if _before_phrase(tokens, i, language):
+                if cur is not None and cur.head is not None:
+                    close()
+                p = phrase()
+                p.feats.append(ordinal.feats)
+                p.texts.append(tok.text)
+                continue
+            close()
+            out.append(Event("num", number=ordinal.number) if mode == "feedback" else Event("seq"))
+            continue
+        if feat:
+            if cur is not None and cur.head is not None:
+                close()
+            p = phrase()
+            p.feats.append(feat.feats)
+            p.texts.append(tok.text)
+            p.fuzzy = p.fuzzy or tok.fuzzy
+            p.after_head = False
+            continue
+        generic = tok.tag(*(_FEEDBACK if mode == "feedback" else _GENERIC))
+        if num and generic is None:
+            close()
+            if mode == "feedback":
+                out.append(Event("num", number=num.number))
+            continue  # a count before a head ("three shafts") says nothing about which one
+        side = tok.tag("side")
+        if side and cur is not None and generic is side:
+            cur.side = True
+            cur.texts.append(tok.text)
+            close()
+            continue
+        if not tok.tags:
+            if cur is not None and cur.head is None:
+                cur.words.append(tok.text)
+                cur.texts.append(tok.text)
+            else:
+                close()
+            continue
+        if generic is None:  # only "stop" meanings: articles, fillers, classifiers
+            if cur is not None and cur.head is not None:
+                close()
+            continue
+        close()
+        out.append(Event(generic.kind, generic.value))  # type: ignore[arg-type]
+    close()
+    return out
+
+
+def _before_phrase(tokens: Sequence[Token], i: int, language: Language) -> bool:
+    """True when the ordinal at ``i`` directly precedes a head or modifier (an index, not "First, …")."""
+    j = i + 1
+    while language == "zh" and j < len(tokens) and tokens[j].has("stop", "cls"):
+        j += 1
+    if j >= len(tokens):
+        return False
+    nxt = tokens[j]
+    return bool(nxt.tag("feat") or (nxt.tag("head") and not nxt.tag("step")))
+
+
+def mentions_in(tokens: Sequence[Token], language: Language) -> list[Mention]:
+    """Just the noun phrases of a token sequence."""
+    return [e.mention for e in events(tokens, language) if e.kind == "mention" and e.mention is not None]
+
+
+@dataclass(frozen=True)
+class StepDraft:
+    """What the narration said about one step, before it is decoded into a subtask."""
+
+    part: Mention | None
+    target: Mention | None
+    verbs: frozenset[str] = frozenset()
+    part_from_pronoun: bool = False
+    start_s: float = 0.0
+    end_s: float = 0.0
+    text: str = ""
+
+
+@dataclass
+class _Draft:
+    part: Mention | None = None
+    target: Mention | None = None
+    pron: bool = False
+    verbs: set[str] = field(default_factory=set)
+    sentences: list[int] = field(default_factory=list)
+    last: str = ""  # the slot filled last: "part" or "target"
+
+    def frozen(self, times: Sequence[tuple[float, float, str]]) -> StepDraft:
+        spans = [times[i] for i in sorted(set(self.sentences))] or [(0.0, 0.0, "")]
+        return StepDraft(
+            self.part,
+            self.target,
+            frozenset(self.verbs),
+            self.pron,
+            spans[0][0],
+            spans[-1][1],
+            " ".join(s[2] for s in spans),
+        )
+
+
+@dataclass(frozen=True)
+class Sentence:
+    """One sentence of the narration: its events and where it was said."""
+
+    events: tuple[Event, ...]
+    start_s: float
+    end_s: float
+    text: str
+
+
+def is_fixed(grounding: Grounding, mention: Mention) -> bool:
+    """True when a mention fits a fixed object (a shaft, the base) better than any movable part."""
+    best_part = max((score(mention, p) for p in grounding.profiles if p.kind == "part"), default=-99.0)
+    best_fixed = max((score(mention, p) for p in grounding.profiles if p.kind == "fixed"), default=-99.0)
+    return best_fixed > best_part
+
+
+def drafts(sentences: Sequence[Sentence], grounding: Grounding) -> list[StepDraft]:
+    """Step drafts of a narration, in spoken order."""
+    done: list[_Draft] = []
+    times = [(s.start_s, s.end_s, s.text) for s in sentences]
+    cur = _Draft()
+    last_part: Mention | None = None
+    flushed_parts: list[Mention] = []
+
+    def flush() -> None:
+        nonlocal cur
+        keep = cur.part is not None or (cur.target is not None and cur.verbs & PLACING)
+        if cur.pron and cur.part is not None and any(cur.part is m for m in flushed_parts):
+            keep = False  # "yeah, that one's in": the part already has its step
+        if keep:
+            done.append(cur)
+            if cur.part is not None:
+                flushed_parts.append(cur.part)
+        cur = _Draft()
+
+    for si, sentence in enumerate(sentences):
+        verbs = {e.value for e in sentence.events if e.kind == "verb"}
+        if "check" in verbs and not verbs & PLACING:
+            continue  # "let me check the alignment"
+        prep: str | None = None
+        neg = corr = False
+        negated: Mention | None = None
+        prev_side = False
+        placed: list[str] = []
+        for ev in sentence.events:
+            if ev.kind == "verb":
+                prep = None if prep == "obj" else prep
+                cur.verbs.add(ev.value)
+                cur.sentences.append(si)
+            elif ev.kind == "prep":
+                if ev.value == "ofpost" and placed:
+                    # Chinese "X上的Y": X only locates Y
+                    slot = placed.pop()
+                    setattr(cur, slot, None)
+                else:
+                    prep = ev.value
+            elif ev.kind == "pron":
+                prep = None
+                if cur.part is None:
+                    cur.part, cur.pron = last_part, last_part is not None
+                    cur.sentences.append(si)
+            elif ev.kind == "corr":
+                corr, neg = True, False
+            elif ev.kind == "neg":
+                neg = True
+            elif ev.kind == "punct":
+                prep = None
+                if neg and negated is None:
+                    corr, neg = True, False
+            elif ev.kind == "noise":
+                prep = None
+            elif ev.kind == "mention" and ev.mention is not None:
+                m = ev.mention
+                if prep in ("source", "of") or (prev_side and sentence_language_genitive(prep)):
+                    prep, prev_side = None, False
+                    continue
+                prev_side = m.side
+                if m.side and m.head is None and cur.last:
+                    slot_mention = getattr(cur, cur.last)
+                    if slot_mention is not None:
+                        setattr(cur, cur.last, slot_mention.merged(m))
+                        prep = None
+                        continue
+                if neg:
+                    negated, neg = m, False
+                    prep = None
+                    continue
+                if m.head is None and negated is not None and negated.head is not None:
+                    m = m.with_head(negated.head)
+                if corr:
+                    if not cur.last and done:
+                        cur = done.pop()
+                        if cur.part is not None and flushed_parts and flushed_parts[-1] is cur.part:
+                            flushed_parts.pop()
+                    slot = _role(grounding, m, prep, cur)
+                    if m.head is None and cur.last:
+                        slot = cur.last
+                        old = getattr(cur, slot)
+                        if old is not None:
+                            m = m.with_head(old.head)
+                    if slot == "new":
+                        slot = "part"
+                    setattr(cur, slot, m)
+                    corr = False
+                else:
+                    slot = _role(grounding, m, prep, cur)
+                    if slot == "new" or (slot == "part" and cur.part is not None and not cur.pron):
+                        flush()
+                        slot = "part"
+                    if slot == "target" and cur.target is not None:
+                        prep = None
+                        continue  # a second place phrase locates the first
+                    setattr(cur, slot, m)
+                    if slot == "part":
+                        cur.pron = False
+                cur.last = slot
+                placed.append(slot)
+                cur.sentences.append(si)
+                if slot == "part":
+                    last_part = cur.part
+                prep = None
+                negated = None
+        # end of sentence
+        if cur.part is not None and cur.target is not None:
+            flush()
+        elif cur.part is not None and not cur.pron:
+            if cur.verbs & (PLACING - {"put"}):
+                flush()
+        elif cur.part is not None or cur.target is not None:
+            if cur.target is not None and cur.verbs & PLACING:
+                flush()
+            else:
+                cur = _Draft()
+        else:
+            cur = _Draft()
+    flush()
+    return [d.frozen(times) for d in done]
+
+
+def sentence_language_genitive(prep: str | None) -> bool:
+    """A phrase right after "… side" with no preposition of its own is a genitive ("der Grundplatte")."""
+    return prep is None
+
+
+def _role(grounding: Grounding, m: Mention, prep: str | None, cur: _Draft) -> str:
+    if prep == "obj":
+        return "part"
+    if prep == "target":
+        return "target"
+    if m.head == "shaft" or is_fixed(grounding, m):
+        return "target"
+    if cur.part is None or cur.pron:
+        return "part"
+    if cur.target is None:
+        return "target"
+    return "new"

@@ -1,0 +1,324 @@
+"""Normalise and tokenise narration into lexicon tags, tolerant of recognition errors.
+
+English and German: words, stems (``inserted`` → ``insert``, ``linken`` → ``link``), split compounds
+(``Doppelzahnrad``, ``aufwelle``), rejoined split words (``Zahn rad``), multi-word phrases, and a
+phonetic fuzzy match for words no entry knows (``chaff`` → shaft). Chinese: Traditional characters
+folded to Simplified, longest match over characters, and a toneless-pinyin match for homophones
+that speech recognition writes (``尺轮`` → 齿轮, ``周`` → 轴).
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+import unicodedata
+from dataclasses import dataclass
+from functools import lru_cache
+
+from planning.lexicon import LEXICON, Tag
+from schemas import Language
+
+PUNCT = frozenset(",.;:!?—…，。！？、；：")
+"""Punctuation kept as tokens: clause and sentence boundaries matter to the parser."""
+
+SENTENCE_END = frozenset(".!?。！？;；")
+
+PINYIN_SINGLE = frozenset({"轴", "轮"})
+"""One-character entries that may match a homophone character (only the two category nouns: a
+single syllable is too ambiguous for anything else)."""
+
+_CONTENT = frozenset({"head", "feat", "verb", "num", "ord"})
+_EN_SUFFIXES = ("ing", "ed", "es", "s", "d", "ly")
+_DE_SUFFIXES = ("en", "er", "es", "em", "e", "n", "s", "st", "t", "et", "te", "ten", "est")
+
+
+@dataclass(frozen=True)
+class Token:
+    """One word or phrase of the narration with every meaning the lexicon gives it."""
+
+    text: str
+    tags: tuple[Tag, ...] = ()
+    fuzzy: bool = False
+
+    @property
+    def punct(self) -> bool:
+        return self.text in PUNCT
+
+    @property
+    def sentence_end(self) -> bool:
+        return self.text in SENTENCE_END
+
+    def tag(self, *kinds: str) -> Tag | None:
+        """The first meaning of one of these kinds, in the lexicon's order."""
+        for t in self.tags:
+            if t.kind in kinds:
+                return t
+        return None
+
+    def has(self, kind: str, value: str | None = None) -> bool:
+        return any(t.kind == kind and (value is None or t.value == value) for t in self.tags)
+
+
+def fold(text: str) -> str:
+    """Lower case, umlauts and accents folded (ä → a, ß → ss), apostrophes and hyphens to spaces."""
+    text = text.casefold().replace("ß", "ss")
+    text = re.sub(r"\s[-–]\s|--|–|—", " — ", text)
+    text = text.replace("’", " ").replace("'", " ").replace("-", " ").replace("_", " ")
+    decomposed = unicodedata.normalize("NFKD", text)
+    return "".join(c for c in decomposed if not unicodedata.combining(c))
+
+
+@lru_cache(maxsize=8)
+def _table(language: Language) -> dict[tuple[str, ...] | str, tuple[Tag, ...]]:
+    table: dict[tuple[str, ...] | str, tuple[Tag, ...]] = {}
+    for phrases, tag in LEXICON[language]:
+        for phrase in phrases.split("|"):
+            key: tuple[str, ...] | str = phrase if language == "zh" else tuple(fold(phrase).split())
+            table[key] = (*table.get(key, ()), tag)
+    return table
+
+
+@lru_cache(maxsize=8)
+def _max_len(language: Language) -> int:
+    return max(len(k) for k in _table(language))
+
+
+def lookup(word: str, language: Language) -> tuple[Tag, ...]:
+    """Tags of one folded English/German word, trying stems when the word itself is unknown."""
+    table = _table(language)
+    found = table.get((word,))
+    if found:
+        return found
+    suffixes = _EN_SUFFIXES if language == "en" else _DE_SUFFIXES
+    bases = [word, word[2:]] if language == "de" and word.startswith("ge") and len(word) > 5 else [word]
+    for base in bases:
+        for suffix in ("", *suffixes):
+            if suffix and not base.endswith(suffix):
+                continue
+            stem = base[: len(base) - len(suffix)] if suffix else base
+            if len(stem) < 2:
+                continue
+            for candidate in (stem, stem[:-1] if len(stem) > 3 and stem[-1] == stem[-2] else None):
+                if candidate and (candidate,) in table:
+                    return table[(candidate,)]
+    return ()
+
+
+def _content(tags: tuple[Tag, ...]) -> bool:
+    return any(t.kind in _CONTENT for t in tags)
+
+
+def _split_compound(word: str, language: Language) -> list[str] | None:
+    """Split an unknown joined word into known pieces (``aufwelle`` → auf + welle), fewest pieces first."""
+    n = len(word)
+    best: list[list[str] | None] = [None] * (n + 1)
+    best[0] = []
+    for end in range(1, n + 1):
+        for start in range(max(0, end - 16), end):
+            prev = best[start]
+            piece = word[start:end]
+            if prev is None or len(piece) < 2 or not lookup(piece, language):
+                continue
+            if len(piece) < 3 and not _table(language).get((piece,)):
+                continue
+            if best[end] is None or len(prev) + 1 < len(best[end] or []):
+                best[end] = [*prev, piece]
+    pieces = best[n]
+    if pieces and len(pieces) > 1 and any(_content(lookup(p, language)) for p in pieces):
+        return pieces
+    # keep a known head or modifier at the end of an unknown compound (``antriebswelle`` → welle)
+    for cut in range(1, n - 2):
+        tail = word[cut:]
+        if len(tail) >= 4 and any(t.kind == "head" for t in lookup(tail, language)):
+            return [word[:cut], tail]
+    return None
+
+
+def phonetic(word: str) -> str:
+    """A crude consonant skeleton for sound-alike words (``chaff`` and ``shaft`` come out close)."""
+    w = word.lower()
+    for a, b in (("sch", "S"), ("sh", "S"), ("ch", "S"), ("ph", "f"), ("ck", "k"), ("qu", "kw"), ("x", "ks")):
+        w = w.replace(a, b)
+    w = w.replace("gh", "")
+    w = w.translate(str.maketrans({"c": "k", "z": "s", "v": "f", "w": "f", "d": "t", "b": "p", "g": "k", "j": "y"}))
+    head, rest = w[:1], w[1:]
+    rest = "".join(c for c in rest if c not in "aeiouyh")
+    out = head
+    for c in rest:
+        if c != out[-1:]:
+            out += c
+    return out
+
+
+@lru_cache(maxsize=8)
+def _fuzzy_targets(language: Language) -> tuple[tuple[str, tuple[Tag, ...]], ...]:
+    out = []
+    for key, tags in _table(language).items():
+        if isinstance(key, tuple) and len(key) == 1 and key[0].isalpha():
+            word = key[0]
+            if any(t.kind == "head" for t in tags) and len(word) >= 3 or (_content(tags) and len(word) >= 4):
+                out.append((word, tags))
+    return tuple(out)
+
+
+def fuzzy_lookup(word: str, language: Language) -> tuple[Tag, ...]:
+    """Tags of the content entry that sounds or looks most like an unknown word, if one is close."""
+    if len(word) < 3 or not word.isalpha():
+        return ()
+    key = phonetic(word)
+    best, best_score = (), 0.0
+    for entry, tags in _fuzzy_targets(language):
+        raw = difflib.SequenceMatcher(None, word, entry).ratio()
+        sound = difflib.SequenceMatcher(None, key, phonetic(entry)).ratio()
+        short = len(key) <= 2 or len(phonetic(entry)) <= 2
+        score = max(raw, sound if (not short or raw >= 0.5) else 0.0)
+        if score > best_score:
+            best, best_score = tags, score
+    return best if best_score >= 0.8 else ()
+
+
+def tokenize(text: str, language: Language) -> list[Token]:
+    """Tokens of one text in one language (Chinese by characters, the others by words)."""
+    if language == "zh":
+        return _tokenize_zh(text)
+    return _tokenize_words(text, language)
+
+
+def _tokenize_words(text: str, language: Language) -> list[Token]:
+    table = _table(language)
+    raw = re.findall(r"[a-z0-9]+|[^\sa-z0-9]", fold(text))
+    words: list[str] = []
+    i = 0
+    while i < len(raw):
+        w = raw[i]
+        nxt = raw[i + 1] if i + 1 < len(raw) else ""
+        if w.isalnum() and nxt.isalnum() and not (w.isdigit() or nxt.isdigit()):
+            joined = lookup(w + nxt, language)
+            if _content(joined) and not (_content(lookup(w, language)) and _content(lookup(nxt, language))):
+                words.append(w + nxt)
+                i += 2
+                continue
+        if w.isalpha() and not lookup(w, language) and len(w) >= 5:
+            pieces = _split_compound(w, language)
+            if pieces:
+                words.extend(pieces)
+                i += 1
+                continue
+        if w.isalnum() or w in PUNCT:
+            words.append(w)
+        i += 1
+    tokens: list[Token] = []
+    i = 0
+    longest = _max_len(language)
+    while i < len(words):
+        w = words[i]
+        if w in PUNCT:
+            tokens.append(Token(w))
+            i += 1
+            continue
+        for n in range(min(longest, len(words) - i), 1, -1):
+            phrase = tuple(words[i : i + n])
+            if phrase in table:
+                tokens.append(Token(" ".join(phrase), table[phrase]))
+                i += n
+                break
+        else:
+            tags = lookup(w, language)
+            if tags:
+                tokens.append(Token(w, tags))
+            else:
+                fuzzy = fuzzy_lookup(w, language)
+                tokens.append(Token(w, fuzzy, fuzzy=bool(fuzzy)))
+            i += 1
+    return tokens
+
+
+@lru_cache(maxsize=1)
+def _t2s() -> object:
+    import opencc
+
+    return opencc.OpenCC("t2s")
+
+
+def simplified(text: str) -> str:
+    """Chinese text in Simplified characters (speech recognition often writes Traditional ones)."""
+    return str(_t2s().convert(text))  # type: ignore[attr-defined]
+
+
+def _syllable(pinyin: str) -> str:
+    s = pinyin.lower()
+    for a, b in (("zh", "z"), ("ch", "c"), ("sh", "s")):
+        if s.startswith(a):
+            s = b + s[2:]
+    return s[:-1] if s.endswith("ng") else s
+
+
+@lru_cache(maxsize=4096)
+def _char_syllable(char: str) -> str:
+    from pypinyin import lazy_pinyin
+
+    out = lazy_pinyin(char, errors=lambda s: list(s))
+    return _syllable(out[0]) if out else char
+
+
+@lru_cache(maxsize=1)
+def _pinyin_index() -> dict[tuple[str, ...], tuple[str, tuple[Tag, ...]]]:
+    index: dict[tuple[str, ...], tuple[str, tuple[Tag, ...]]] = {}
+    for key, tags in _table("zh").items():
+        assert isinstance(key, str)
+        if len(key) == 1 and key not in PINYIN_SINGLE:
+            continue
+        if not all("\u4e00" <= c <= "\u9fff" for c in key):
+            continue
+        syl = tuple(_char_syllable(c) for c in key)
+        index.setdefault(syl, (key, tags))
+    return index
+
+
+def _has_unknown(chunk: str, table: dict[tuple[str, ...] | str, tuple[Tag, ...]], longest: int) -> bool:
+    """True when reading ``chunk`` by exact entries leaves a character no entry covers (a likely mishearing)."""
+    j = 0
+    while j < len(chunk):
+        n = next((n for n in range(min(longest, len(chunk) - j), 0, -1) if chunk[j : j + n] in table), 0)
+        if n == 0:
+            return True
+        j += n
+    return False
+
+
+def _tokenize_zh(text: str) -> list[Token]:
+    table = _table("zh")
+    text = simplified(fold(text))
+    longest = _max_len("zh")
+    index = _pinyin_index()
+    tokens: list[Token] = []
+    i = 0
+    while i < len(text):
+        c = text[i]
+        if c in PUNCT or c in ",.":
+            tokens.append(Token("，" if c in ",，、" else c))
+            i += 1
+            continue
+        if c.isspace():
+            i += 1
+            continue
+        exact = next((n for n in range(min(longest, len(text) - i), 0, -1) if text[i : i + n] in table), 0)
+        sound, sound_key = 0, ""
+        for n in range(min(longest, len(text) - i), exact, -1):
+            chunk = text[i : i + n]
+            if any(ch in PUNCT or ch.isspace() for ch in chunk):
+                continue
+            hit = index.get(tuple(_char_syllable(ch) for ch in chunk))
+            if hit is not None and _has_unknown(chunk, table, longest):
+                sound, sound_key = n, hit[0]
+                break
+        if sound > exact:
+            tokens.append(Token(text[i : i + sound], table[sound_key], fuzzy=True))
+            i += sound
+        elif exact:
+            tokens.append(Token(text[i : i + exact], table[text[i : i + exact]]))
+            i += exact
+        else:
+            tokens.append(Token(c))
+            i += 1
+    return tokens
