@@ -35,17 +35,21 @@ def check_lcr(
     *,
     root: str = "root",
     max_ticks: int = 500,
+    ticks_per_action: int = 1,
 ) -> LogicCheck:
     """LCR of one subtree from ω = ``state``: ticks it in the symbolic world and reports problems.
 
     ``goal`` is the subtask (its skill's relation is the goal) or the goal relation itself;
     ``earlier`` are r_0 … r_{i-1}, which must hold in ω and must never be deleted.
+    ``ticks_per_action`` > 1 makes actions run over several ticks (exercises pre-emption).
     """
     parsed = parse_tree(tree, root)
     if isinstance(parsed, tuple):
         raise BTError(f"cannot check logic of a tree that does not validate: {'; '.join(map(str, parsed))}")
     target = goal_of(goal, domain) if isinstance(goal, Subtask) else goal
-    status, after, trace = virtual_tick(parsed, state, domain, scene, max_ticks, root=root, goals=0)
+    status, after, trace = virtual_tick(
+        parsed, state, domain, scene, max_ticks, ticks_per_action=ticks_per_action, root=root, goals=0
+    )
     out: list[Diagnostic] = []
     for event in trace.events:
         if event.event == "start" and event.unmet:
