@@ -68,7 +68,7 @@ def build_demo_world(narration: Narration, scene: Scene) -> DemoWorld:
     mujoco.mj_forward(model, data)
     parts = tuple(p for p in scene.ids("part"))
     starts = {p: placement(data, p) for p in parts}
-    goals = settle_goals(model, narration.steps)
+    goals = settle_goals(model, narration.steps, scene)
     grips = {s.part: part_grip(scene, s.part, starts[s.part]) for s in narration.steps}
     plan = plan_motion(
         narration.steps,

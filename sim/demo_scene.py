@@ -15,6 +15,7 @@ import numpy as np
 
 from schemas.scene import GearGeometry, PlateGeometry, Scene
 from schemas.task import Subtask
+from sim.demo_mesh import meshing_yaw
 from sim.demo_motion import Grip, HandPose, Placement, quat_yaw, yaw_quat
 from sim.demo_types import DemoError
 
@@ -116,13 +117,20 @@ def placement(data: mujoco.MjData, body: str) -> Placement:
     return Placement((float(p[0]), float(p[1]), float(p[2])), (float(q[0]), float(q[1]), float(q[2]), float(q[3])))
 
 
-def settle_goals(model: mujoco.MjModel, steps: Sequence[Subtask]) -> tuple[Placement, ...]:
-    """The assembled pose of each step's part: dropped aligned over its target, in order, settled by physics."""
+def settle_goals(model: mujoco.MjModel, steps: Sequence[Subtask], scene: Scene) -> tuple[Placement, ...]:
+    """The assembled pose of each step's part: dropped aligned over its target, in order, settled by physics.
+
+    A gear inserted next to a seated gear it meshes with is turned so that the teeth interleave.
+    """
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     goals: list[Placement] = []
     for i, step in enumerate(steps):
         xy, yaw, z_drop = _drop_pose(model, data, step)
+        if step.skill == "insert":
+            seated = {s.part: g for s, g in zip(steps, goals, strict=False)}
+            base_z = float(data.body(step.target).xpos[2])
+            yaw = meshing_yaw(scene, step.part, (xy[0], xy[1], base_z), yaw, seated)
         joint = model.joint(f"{step.part}_free")
         adr, vadr = int(joint.qposadr[0]), int(joint.dofadr[0])
         data.qpos[adr : adr + 7] = [xy[0], xy[1], z_drop, *yaw_quat(yaw)]
