@@ -69,6 +69,13 @@ def check_steps(steps: Sequence[Subtask], scene: Scene) -> None:
     dup = sorted({p for p in seen if seen.count(p) > 1})
     if dup:
         raise DemoError(f"parts moved twice in one demonstration: {dup}")
+    for i, step in enumerate(steps):
+        later = [j for j in range(i + 1, len(steps)) if steps[j].part == step.target]
+        if later:
+            raise DemoError(
+                f"step {i} ({step}) puts {step.part} on {step.target}, which step {later[0]} ({steps[later[0]]}) "
+                f"moves afterwards; move {step.target} first"
+            )
 
 
 def read_wav(path: Path) -> tuple[np.ndarray, int]:

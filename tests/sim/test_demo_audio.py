@@ -49,6 +49,10 @@ def test_parse_steps_reads_semicolon_separated_triples() -> None:
         ("twist gear1 shaft1", r"unknown skill 'twist'; valid: \['insert', 'engage', 'place'\]"),
         ("insert gear1 shaft3", r"cannot be inserted onto 'shaft3'; valid targets: \['shaft1'\]"),
         ("insert gear1 shaft1; insert gear1 shaft1", r"moved twice.*gear1"),
+        (
+            "engage gear2 compound_gear; insert compound_gear shaft2",
+            r"step 0 \(engage gear2 compound_gear\) puts gear2 on compound_gear, which step 1 .* moves afterwards",
+        ),
     ],
 )
 def test_check_steps_names_the_bad_value_and_the_valid_ones(scene, text: str, message: str) -> None:
