@@ -7,6 +7,7 @@ are checked for motion during each step and stillness between steps.
 
 from __future__ import annotations
 
+import importlib.util
 import itertools
 import json
 import re
@@ -118,6 +119,11 @@ def _error_rate(ref: list[str], hyp: list[str]) -> float:
 
 
 def _transcribe(whisper, video: Path, language: str) -> str:
+    """The front end's transcriber when it is there (perception.transcribe), else Whisper directly."""
+    if all(importlib.util.find_spec(m) for m in ("perception.transcribe", "perception.media")):
+        from perception.transcribe import TranscribeOptions, transcribe
+
+        return transcribe(video, TranscribeOptions(language=language)).text
     segments, _ = whisper.transcribe(str(video), language=language, beam_size=5, vad_filter=False)
     return " ".join(s.text.strip() for s in segments)
 
