@@ -67,13 +67,17 @@ def test_every_port_matches_the_tree_nodes_model(plan5: BTPlan, domain: Domain) 
     assert ports["engage"] == ["tool", "part", "target", "shaft"]
 
 
-def test_real_btcpp_parser_loads_and_ticks_the_export(plan5: BTPlan, domain: Domain, scene: Scene) -> None:
+@pytest.mark.parametrize(("name", "actions"), [("gearset_1", 4), ("gearset_3", 11), ("gearset_5", 18)])
+def test_real_btcpp_parser_loads_and_ticks_the_export(
+    plans: dict[str, BTPlan], domain: Domain, scene: Scene, name: str, actions: int
+) -> None:
     """The export runs in BehaviorTree.CPP on the symbolic world and assembles the gearset.
 
     behaviortreepy's Python nodes cannot declare ports, so port attributes are set aside (they
     are checked against <TreeNodesModel> above); each leaf keeps its ground ``name``.
     """
-    root = ET.fromstring(to_btcpp_xml(plan5, domain))
+    plan = plans[name]
+    root = ET.fromstring(to_btcpp_xml(plan, domain))
     model = root.find("TreeNodesModel")
     assert model is not None
     kinds = {e.get("ID", ""): e.tag for e in model}
@@ -81,7 +85,7 @@ def test_real_btcpp_parser_loads_and_ticks_the_export(plan5: BTPlan, domain: Dom
         if element.tag in kinds:
             for key in [k for k in element.attrib if k != "name"]:
                 del element.attrib[key]
-    world = SymbolicWorld(domain, scene, plan5.states[0], ticks_per_action=2)
+    world = SymbolicWorld(domain, scene, plan.states[0], ticks_per_action=2)
     calls: list[str] = []
 
     def condition(node: btcpp.TreeNode) -> btcpp.NodeStatus:
@@ -115,14 +119,14 @@ def test_real_btcpp_parser_loads_and_ticks_the_export(plan5: BTPlan, domain: Dom
         status = tree.tick_once()
         ticks += 1
     assert status == btcpp.NodeStatus.SUCCESS
-    assert all(world.state.holds(goal_of(t, domain)) for t in plan5.task.subtasks)
+    assert all(world.state.holds(goal_of(t, domain)) for t in plan.task.subtasks)
     assert calls[:4] == [
         "change_tool(panda, parallel_gripper, wide_gripper)",
         "retrieve_pose(gear1)",
         "pick_up(panda, wide_gripper, gear1)",
         "insert(wide_gripper, gear1, shaft1)",
     ]
-    assert len(calls) == 18  # every action of the plan started exactly once: 4 + 4 + 3 + 3 + 4
+    assert len(calls) == actions  # every action of the plan started exactly once (5 steps: 4 + 4 + 3 + 3 + 4)
 
 
 def test_bad_documents_raise_readable_errors(plan5: BTPlan, domain: Domain) -> None:
