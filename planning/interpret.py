@@ -61,8 +61,10 @@ def sentences_of(transcript: Transcript) -> list[Sentence]:
     return out
 
 
-def candidates(draft: StepDraft, grounding: Grounding, evidence: VisualEvidence | None = None) -> list[Choice]:
-    """All subtasks a draft could mean, best first (the top :data:`CANDIDATES`)."""
+def candidates(
+    draft: StepDraft, grounding: Grounding, evidence: VisualEvidence | None = None, limit: int = CANDIDATES
+) -> list[Choice]:
+    """All subtasks a draft could mean, best first (the top ``limit``)."""
     seen = evidence.near(draft.start_s, draft.end_s) if evidence is not None else ()
     moved = seen[0] if seen else None
     out: list[Choice] = []
@@ -81,7 +83,7 @@ def candidates(draft: StepDraft, grounding: Grounding, evidence: VisualEvidence 
                     s += TARGET_WEIGHT * moved.confidence
                 out.append(Choice(s, Subtask(skill=skill, part=part.id, target=target.id)))
     out.sort(key=lambda c: (-c.score, c.subtask.skill, c.subtask.part, c.subtask.target))
-    return out[:CANDIDATES]
+    return out[:limit]
 
 
 def decode(

@@ -61,6 +61,15 @@ def _n(kind: TagKind, number: int) -> Tag:
     return Tag(kind, "", frozenset({f"idx:{number}"}), number)
 
 
+def _numbers(words: str, ordinals: str) -> tuple[tuple[str, Tag], ...]:
+    """Rows for the numbers 4 … 10 (step numbers in feedback): the word or digit, and the ordinal."""
+    rows: list[tuple[str, Tag]] = []
+    for n, (word, ordinal) in enumerate(zip(words.split(), ordinals.split(), strict=True), start=4):
+        rows.append((f"{word}|{n}", _n("num", n)))
+        rows.append((f"{ordinal}|第{n}" if ordinal.startswith("第") else ordinal, _n("ord", n)))
+    return tuple(rows)
+
+
 MID = ("size:m", "pos:m")
 
 # Each table row: (space-separated phrases joined by "|", tag). English and German phrases are
@@ -93,6 +102,7 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ("first", _n("ord", 1)),
     ("second", _n("ord", 2)),
     ("third", _n("ord", 3)),
+    *_numbers("four five six seven eight nine ten", "fourth fifth sixth seventh eighth ninth tenth"),
     (
         "insert|slide|slid|thread|stick|stuck|mount|sleeve|plug|fit|push|press|shove|impale|install|seat|drop",
         _t("verb", "insert"),
@@ -120,7 +130,7 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ("it|its|that|this|them|these|those|that one|this one|same one|same", _t("pron")),
     (
         "no|nope|sorry|i mean|actually|wait|rather|correction|scratch that|oops|my bad|i meant|or rather|"
-        "make that|instead",
+        "make that|instead|that is|i e|in other words|namely",
         _t("corr"),
     ),
     ("not|never|isnt|doesnt|wrong", _t("neg")),
@@ -155,7 +165,7 @@ _EN: tuple[tuple[str, Tag], ...] = (
 _DE: tuple[tuple[str, Tag], ...] = (
     ("zahnrad|zahnrader|zahnrads|rad|rader|ritzel|zahnkranz|getrieberad|zahnradchen|radchen", _head("gear")),
     ("welle|wellen|achse|achsen|stift|stifte|bolzen|zapfen|dorn|spindel|stange|pin|schaft|stab|saule", _head("shaft")),
-    ("platte|platten|scheibe|blech|tafel", _head("plate")),
+    ("platte|platten|blech|tafel", _head("plate")),
     (
         "deckplatte|abdeckplatte|deckel|abdeckung|deckblech|oberplatte|decke|deckscheibe|abschlussplatte",
         _head("plate", "plate:cover"),
@@ -184,6 +194,7 @@ _DE: tuple[tuple[str, Tag], ...] = (
     ("erst|ersten", _n("ord", 1)),
     ("zweit", _n("ord", 2)),
     ("dritt", _n("ord", 3)),
+    *_numbers("vier funf sechs sieben acht neun zehn", "viert funft sechst siebt acht neunt zehnt"),
     (
         "steck|gesteckt|aufsteck|aufgesteckt|einsetz|eingesetzt|einfuhr|eingefuhrt|schieb|geschoben|schob|"
         "aufschieb|aufgeschoben|fadel|auffadel|montier|einbau|eingebaut|aufzieh|aufgezogen|druck|gedruckt|"
@@ -222,7 +233,7 @@ _DE: tuple[tuple[str, Tag], ...] = (
     ("es|ihn|sie|ihm|das teil|dieses|dieser|diese|jenes|das da|dies|selbe|selben|dasselbe", _t("pron")),
     (
         "nein|sorry|entschuldigung|ich meine|quatsch|falsch|moment|halt stopp|stopp|vielmehr|pardon|"
-        "verzeihung|ich mein|korrektur|besser gesagt|oh nein|ne|nee",
+        "verzeihung|ich mein|korrektur|besser gesagt|oh nein|ne|nee|das heisst|sprich|beziehungsweise|bzw",
         _t("corr"),
     ),
     ("nicht|kein|keine|nich", _t("neg")),
@@ -281,6 +292,7 @@ _ZH: tuple[tuple[str, Tag], ...] = (
     ("第一|第1|一号|1号", _n("ord", 1)),
     ("第二|第2|二号|2号|两号", _n("ord", 2)),
     ("第三|第3|三号|3号", _n("ord", 3)),
+    *_numbers("四 五 六 七 八 九 十", "第四 第五 第六 第七 第八 第九 第十"),
     ("根|个|块|只|条|支|片", _t("stop", "cls")),
     (
         "插|插入|插进|插到|插上|装|安装|装上|装进|套|套上|套进|穿|穿上|推|推进|推到|压|压进|嵌|嵌入|塞|插好|装好",
@@ -298,7 +310,7 @@ _ZH: tuple[tuple[str, Tag], ...] = (
     ("它|它们|他|她|他们|这|那|此|这个东西|那个东西|这一个|那一个", _t("pron")),
     (
         "不对|不好意思|错了|说错|说错了|我是说|应该是|哦不|抱歉|对不起|更正|纠正|搞错|弄错|不不|我的意思是|准确地说|"
-        "哎呀|等等|等一下",
+        "哎呀|等等|等一下|也就是|也就是说|就是说",
         _t("corr"),
     ),
     ("不是|不|没|别|并非|而不是", _t("neg")),

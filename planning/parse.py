@@ -259,7 +259,7 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding) -> list[StepDraf
         placed: list[str] = []
         for ev in sentence.events:
             if ev.kind == "verb":
-                prep = None if prep == "obj" else prep
+                prep = None  # "going to take X": a preposition before a verb is no place phrase
                 cur.verbs.add(ev.value)
                 cur.sentences.append(si)
             elif ev.kind == "prep":
@@ -307,12 +307,10 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding) -> list[StepDraf
                         cur = done.pop()
                         if cur.part is not None and flushed_parts and flushed_parts[-1] is cur.part:
                             flushed_parts.pop()
-                    slot = _role(grounding, m, prep, cur)
-                    if m.head is None and cur.last:
-                        slot = cur.last
-                        old = getattr(cur, slot)
-                        if old is not None:
-                            m = m.with_head(old.head)
+                    slot = _corrected_slot(grounding, m, prep, cur)
+                    old = getattr(cur, slot) if slot in ("part", "target") else None
+                    if m.head is None and old is not None:
+                        m = m.with_head(old.head)
                     if slot == "new":
                         slot = "part"
                     setattr(cur, slot, m)
@@ -355,6 +353,22 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding) -> list[StepDraf
 def sentence_language_genitive(prep: str | None) -> bool:
     """A phrase right after "… side" with no preposition of its own is a genitive ("der Grundplatte")."""
     return prep is None
+
+
+def _corrected_slot(grounding: Grounding, m: Mention, prep: str | None, cur: _Draft) -> str:
+    """The slot a correction replaces: the filled one of the same category, else the one said last."""
+    filled = [slot for slot in ("part", "target") if getattr(cur, slot) is not None]
+    if not filled:
+        return _role(grounding, m, prep, cur)
+    if m.head is not None and m.head != "one":
+        same = [slot for slot in filled if getattr(cur, slot).head == m.head]
+        if len(same) == 1:
+            return same[0]
+        if prep == "target" and "target" in filled:
+            return "target"
+        if is_fixed(grounding, m) and "target" in filled:
+            return "target"
+    return cur.last or filled[-1]
 
 
 def _role(grounding: Grounding, m: Mention, prep: str | None, cur: _Draft) -> str:

@@ -49,10 +49,11 @@ class Token:
         return self.text in SENTENCE_END
 
     def tag(self, *kinds: str) -> Tag | None:
-        """The first meaning of one of these kinds, in the lexicon's order."""
-        for t in self.tags:
-            if t.kind in kinds:
-                return t
+        """The meaning of the first of these kinds that this token has (kinds in priority order)."""
+        for kind in kinds:
+            for t in self.tags:
+                if t.kind == kind:
+                    return t
         return None
 
     def has(self, kind: str, value: str | None = None) -> bool:
@@ -156,7 +157,7 @@ def _fuzzy_targets(language: Language) -> tuple[tuple[str, tuple[Tag, ...]], ...
     for key, tags in _table(language).items():
         if isinstance(key, tuple) and len(key) == 1 and key[0].isalpha():
             word = key[0]
-            if any(t.kind == "head" for t in tags) and len(word) >= 3 or (_content(tags) and len(word) >= 4):
+            if (any(t.kind == "head" for t in tags) and len(word) >= 3) or (_content(tags) and len(word) >= 4):
                 out.append((word, tags))
     return tuple(out)
 

@@ -1,0 +1,201 @@
+"""One round of refinement of Stage A's answer from a reviewer's words, offline.
+
+Feedback is parsed with the same tokeniser, lexicon and grounding as the narration. Each sentence
+is one edit; step numbers always refer to the plan the reviewer saw:
+
+- replace: "the second step is the small gear onto the right shaft", "step 3 goes on the middle
+  shaft" (only the target changes), "Schritt 2: kleines Zahnrad auf die rechte Welle", "第二步是…";
+- delete: "drop the last step", "remove step 3", "lösche den letzten Schritt", "删除最后一步";
+- swap: "swap steps 2 and 3", "tausche Schritt 2 und 3", "交换第二步和第三步";
+- add: "after step 1, add: insert the double gear onto the middle shaft", "am Ende fehlt: …", "在最后加上…";
+- approve: "looks good", "passt", "可以".
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from planning.errors import PlanningError
+from planning.grounding import Grounding, build, score
+from planning.interpret import candidates, infer_constraints
+from planning.parse import Event, Sentence, StepDraft, drafts, events, is_fixed
+from planning.text import tokenize
+from schemas import Domain, Language, Scene, Subtask, TaskPlan
+
+KEEP_OLD = 2.0
+"""Bonus for keeping the part/target/skill of the step being replaced when the feedback is silent on it."""
+
+
+@dataclass
+class _Edits:
+    replace: list[tuple[int, StepDraft]] = field(default_factory=list)
+    delete: set[int] = field(default_factory=set)
+    swap: list[tuple[int, int]] = field(default_factory=list)
+    add: list[tuple[float, StepDraft]] = field(default_factory=list)
+    approve: bool = False
+
+
+def refine_offline(plan: TaskPlan, feedback: str, language: Language | None, scene: Scene, domain: Domain) -> TaskPlan:
+    """The plan after one round of feedback; the same plan when the feedback approves it.
+
+    Raises :class:`PlanningError` when the feedback asks for nothing this parser can apply.
+    """
+    language = language or plan.language or "en"
+    grounding = build(scene, domain)
+    edits = parse_feedback(feedback, language, len(plan.subtasks), grounding)
+    nothing = not (edits.replace or edits.delete or edits.swap or edits.add)
+    if nothing:
+        if edits.approve or not feedback.strip():
+            return plan
+        raise PlanningError(
+            f"cannot apply the feedback {feedback!r}: name a step and what it should be "
+            '("the second step is the small gear onto the right shaft"), or say drop/swap/add a step'
+        )
+    steps: list[tuple[float, Subtask | None]] = [(float(i), s) for i, s in enumerate(plan.subtasks)]
+    pending = {i for i, _ in edits.replace} | edits.delete
+    for i, draft in edits.replace:
+        if 0 <= i < len(steps):
+            old = steps[i][1]
+            others = [s for j, (_, s) in enumerate(steps) if j not in pending and s is not None]
+            steps[i] = (float(i), _choose(draft, grounding, others, old))
+            pending.discard(i)
+    for i, j in edits.swap:
+        if 0 <= i < len(steps) and 0 <= j < len(steps):
+            (ki, si), (kj, sj) = steps[i], steps[j]
+            steps[i], steps[j] = (ki, sj), (kj, si)
+    kept = [(k, s) for j, (k, s) in enumerate(steps) if j not in edits.delete]
+    for position, draft in edits.add:
+        others = [s for _, s in kept if s is not None]
+        kept.append((position, _choose(draft, grounding, others, None)))
+    kept.sort(key=lambda ks: ks[0])
+    subtasks = tuple(s for _, s in kept if s is not None)
+    if not subtasks:
+        raise PlanningError(f"the feedback {feedback!r} leaves no step; a plan needs at least one")
+    return TaskPlan(
+        subtasks=subtasks,
+        constraints=infer_constraints(subtasks, scene, domain),
+        language=plan.language,
+        source=f"{plan.source}+refined" if plan.source else "refined",
+    )
+
+
+def parse_feedback(feedback: str, language: Language, n_steps: int, grounding: Grounding) -> _Edits:
+    """The edits a feedback text asks for (indices 0-based, referring to the reviewed plan)."""
+    # German ordinals written as digits: "der 2. Schritt" is no sentence end
+    text = re.sub(
+        r"\b(der|den|dem|im|beim|zum|vom|ab|des|die)\s+(\d+)\.\s*(?=schritt)", r"\1 \2 ", feedback, flags=re.IGNORECASE
+    )
+    tokens = tokenize(text, language)
+    groups: list[list] = [[]]  # type: ignore[type-arg]
+    for tok in tokens:
+        groups[-1].append(tok)
+        if tok.sentence_end:
+            groups.append([])
+    edits = _Edits()
+    for group in groups:
+        if group:
+            _parse_sentence(events(group, language, mode="feedback"), n_steps, grounding, edits)
+    return edits
+
+
+def _refs(evs: Sequence[Event], n_steps: int) -> list[int]:
+    """0-based step indices named in a sentence ("step 2", "the second step", "第二步", "the last step")."""
+    out: list[int] = []
+    for k, e in enumerate(evs):
+        if e.kind != "step":
+            continue
+        prev = evs[k - 1] if k > 0 else None
+        nxt = evs[k + 1] if k + 1 < len(evs) else None
+        if prev is not None and prev.kind == "num":
+            out.append(prev.number - 1)
+        elif prev is not None and prev.kind == "where" and prev.value == "last":
+            out.append(n_steps - 1)
+        if nxt is not None and nxt.kind == "num" and not (prev is not None and prev.kind == "num"):
+            out.append(nxt.number - 1)
+            for later in evs[k + 2 :]:
+                if later.kind == "num":
+                    out.append(later.number - 1)
+                elif later.kind not in ("prep", "step"):
+                    break
+    if not out and any(e.kind == "where" and e.value == "last" for e in evs):
+        out.append(n_steps - 1)
+    seen: list[int] = []
+    for i in out:
+        if i not in seen:
+            seen.append(i)
+    return seen
+
+
+def _position(evs: Sequence[Event], refs: list[int], n_steps: int) -> float:
+    where = [e.value for e in evs if e.kind == "where"]
+    if "after" in where and refs:
+        return refs[0] + 0.5
+    if "before" in where and refs:
+        return refs[0] - 0.5
+    if "start" in where:
+        return -0.5
+    return n_steps - 0.5 + 1
+
+
+def _parse_sentence(evs: list[Event], n_steps: int, grounding: Grounding, edits: _Edits) -> None:
+    kinds = {e.value for e in evs if e.kind == "edit"}
+    refs = _refs(evs, n_steps)
+    content = [e for e in evs if e.kind not in ("step", "num", "edit", "where")]
+    draft = _draft(content, grounding)
+    if "swap" in kinds and len(refs) >= 2:
+        edits.swap.append((refs[0], refs[1]))
+    elif "delete" in kinds and refs and draft is None:
+        edits.delete.update(refs)
+    elif "add" in kinds and draft is not None:
+        edits.add.append((_position(evs, refs, n_steps), draft))
+    elif draft is not None and refs:
+        edits.replace.append((refs[0], draft))
+    elif draft is not None and "delete" in kinds:
+        edits.replace.append((-1, draft))  # "remove the small gear" without a step number: ignored below
+    elif "approve" in kinds and not refs:
+        edits.approve = True
+
+
+def _draft(content: list[Event], grounding: Grounding) -> StepDraft | None:
+    if not any(e.kind == "mention" for e in content):
+        return None
+    found = drafts([Sentence(tuple(content), 0.0, 0.0, "")], grounding)
+    if found:
+        return found[0]
+    part = target = None
+    verbs = frozenset(e.value for e in content if e.kind == "verb")
+    prep = None
+    for e in content:
+        if e.kind == "prep":
+            prep = e.value
+        elif e.kind == "mention" and e.mention is not None:
+            if prep == "target" or is_fixed(grounding, e.mention):
+                target = target or e.mention
+            else:
+                part = part or e.mention
+            prep = None
+    return StepDraft(part, target, verbs)
+
+
+def _choose(draft: StepDraft, grounding: Grounding, others: Sequence[Subtask], old: Subtask | None) -> Subtask:
+    used = {s.part for s in others}
+    best: tuple[float, Subtask] | None = None
+    for choice in candidates(draft, grounding, limit=10_000):
+        st = choice.subtask
+        if st.part in used:
+            continue
+        s = choice.score
+        if old is not None:
+            s += KEEP_OLD if draft.part is None and st.part == old.part else 0.0
+            s += KEEP_OLD if draft.target is None and st.target == old.target else 0.0
+            s += 0.5 if st.skill == old.skill else 0.0
+        if best is None or s > best[0]:
+            best = (s, st)
+    if best is None:
+        raise PlanningError(f"no subtask fits the feedback phrase {draft.text!r} without reusing a part")
+    return best[1]
+
+
+__all__ = ["parse_feedback", "refine_offline", "score"]
