@@ -7,7 +7,7 @@ Depends only on :mod:`schemas` and py_trees; never on the simulator.
 from bt.btcpp import Imported, from_btcpp_xml, to_btcpp_xml
 from bt.build import ActionLeaf, ConditionLeaf, ReactiveSelector, ReactiveSequence, build, halt_tree
 from bt.checks import check_lcr, check_plan, check_svr
-from bt.diagnostics import Diagnostic, LogicCheck, PlanCheck, StageCheck
+from bt.diagnostics import Diagnostic, LogicCheck, PlanCheck, StageCheck, diagnostics_json
 from bt.errors import BTError
 from bt.failure import FailedNode, failed_node
 from bt.model import GroundAction, goal_of, ground
@@ -40,6 +40,7 @@ __all__ = [
     "check_lcr",
     "check_plan",
     "check_svr",
+    "diagnostics_json",
     "extend",
     "failed_node",
     "from_btcpp_xml",

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+from collections.abc import Iterable
+
 from pydantic import computed_field
 
 from bt.virtual_tick import Trace
@@ -108,3 +111,8 @@ class PlanCheck(Frozen):
     def diagnostics(self) -> tuple[Diagnostic, ...]:
         """Every diagnostic, plan-level first."""
         return self.plan + tuple(d for s in self.stages for d in (*s.svr, *s.lcr))
+
+
+def diagnostics_json(diagnostics: Iterable[Diagnostic]) -> str:
+    """Diagnostics as a JSON array of ``{path, rule, message}`` (what a model is given as feedback)."""
+    return json.dumps([d.model_dump() for d in diagnostics], ensure_ascii=False)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import itertools
-import json
 from collections.abc import Mapping
 from typing import Any
 
@@ -186,8 +185,3 @@ def _check_args(
                     message=f"{text}: {arg!r} is a {kinds[arg]}; {param.name} takes {list(param.kinds)}, e.g. {valid}",
                 )
             )
-
-
-def dumps(diagnostics: tuple[Diagnostic, ...]) -> str:
-    """Diagnostics as a JSON array (what a model is given as feedback)."""
-    return json.dumps([d.model_dump() for d in diagnostics])

@@ -7,8 +7,7 @@ import json
 import pydantic
 import pytest
 
-from bt import Diagnostic, check_lcr, check_plan, check_svr
-from bt.svr import dumps
+from bt import Diagnostic, check_lcr, check_plan, check_svr, diagnostics_json
 from schemas import Action, BTNode, BTPlan, Condition, Domain, Fact, Scene, Selector, Sequence
 from schemas.domain import ActionDef, Parameter
 
@@ -176,7 +175,7 @@ def test_schema_errors_become_diagnostics(domain: Domain, scene: Scene, plan5: B
 def test_diagnostics_are_frozen_json_values(plan5: BTPlan, domain: Domain, scene: Scene) -> None:
     mutated = _mutate(plan5, "b0/1/1/1/2", None)
     result = check_plan(mutated, domain, scene)
-    payload = json.loads(dumps(result.diagnostics))
+    payload = json.loads(diagnostics_json(result.diagnostics))
     assert payload[0] == {"path": "b0/1/1/1/3", "rule": "missing_precondition", "message": payload[0]["message"]}
     assert Diagnostic.model_validate(payload[0]) == result.diagnostics[0]
     with pytest.raises(pydantic.ValidationError):
@@ -184,3 +183,11 @@ def test_diagnostics_are_frozen_json_values(plan5: BTPlan, domain: Domain, scene
     summary = json.loads(result.model_dump_json())
     assert summary["svr_rate"] == pytest.approx(0.8) and summary["ok"] is False
     assert summary["stages"][0]["svr_ok"] is False
+
+
+def test_recorded_states_must_match_the_virtual_tick(plan5: BTPlan, domain: Domain, scene: Scene) -> None:
+    states = list(plan5.states)
+    states[2] = states[2].apply(delete=[Fact.parse("pose_is_known(gear1)")])
+    result = check_plan(plan5.model_copy(update={"states": tuple(states)}), domain, scene)
+    assert [(d.path, d.rule) for d in result.diagnostics] == [("b1", "state_mismatch")]
+    assert "pose_is_known(gear1)" in result.diagnostics[0].message
