@@ -1,0 +1,223 @@
+"""M2: object poses from depth + mask, the stand-in for FoundationPose.
+
+The masked depth pixels are back-projected with the camera's pinhole model (intrinsics from the
+MjModel camera's ``fovy`` and the render size, extrinsics from the camera pose) into world
+points. The part's *top surface* (the points within ``top_band`` of the highest ones) gives the
+position: its xy centroid is the part's axis, its height minus the part's CAD height (scene spec)
+is the bottom face. Plates get their yaw from a 2-D PCA of the top surface (modulo π, a plate is
+symmetric); gears are rotationally symmetric, so their yaw is reported as 0.
+
+The error is realistic because the depth is: :class:`DepthNoise` adds D435-like noise growing
+with the square of the distance (default σ = 2.5 mm · z², i.e. ≈1.6 mm per pixel at 0.8 m) plus
+invalid pixels, and occlusion biases the centroid. :attr:`PoseEstimate.completeness` (visible
+top pixels / the pixels the CAD top face would cover at that pose) tells a trusted estimate from
+a partial or merged one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from perception.masks import InstanceMask, PerceptionError
+from schemas.scene import GearGeometry, PlateGeometry, Pose, Scene, SceneObject
+from sim.parts import height
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class CameraModel:
+    """A pinhole camera: image size, vertical field of view (deg), world position and rotation.
+
+    ``rot`` maps camera axes to world axes (MuJoCo's ``cam_xmat``): the camera looks along its −z
+    with +y up; pixel v grows downwards.
+    """
+
+    width: int
+    height: int
+    fovy: float
+    pos: FloatArray
+    rot: FloatArray
+
+    @property
+    def focal(self) -> float:
+        """Focal length in pixels (square pixels, as MuJoCo renders)."""
+        return 0.5 * self.height / math.tan(math.radians(self.fovy) / 2)
+
+    @property
+    def pixel_area_at_1m(self) -> float:
+        """Area (m²) one pixel covers on a fronto-parallel plane 1 m away."""
+        return 1.0 / self.focal**2
+
+    def back_project(self, us: NDArray[np.integer], vs: NDArray[np.integer], depth: FloatArray) -> FloatArray:
+        """World points (N, 3) of pixels (u, v) with depth along the optical axis (m)."""
+        f = self.focal
+        x = (us + 0.5 - 0.5 * self.width) / f * depth
+        y = -(vs + 0.5 - 0.5 * self.height) / f * depth
+        cam = np.stack([x, y, -depth], axis=1)
+        return cam @ self.rot.T + self.pos
+
+    def project(self, points: FloatArray) -> FloatArray:
+        """Pixel coordinates (N, 2) of world points (u right, v down; continuous, pixel centres at +0.5)."""
+        cam = (np.asarray(points, float) - self.pos) @ self.rot
+        d = -cam[:, 2]
+        f = self.focal
+        u = cam[:, 0] / d * f + 0.5 * self.width
+        v = -cam[:, 1] / d * f + 0.5 * self.height
+        return np.stack([u, v], axis=1)
+
+
+@dataclass(frozen=True)
+class DepthNoise:
+    """A D435-like depth error model: Gaussian σ = ``sigma_per_m2`` · z² per pixel, and holes (0)."""
+
+    sigma_per_m2: float = 0.0025
+    """Default: 2.5 mm at 1 m, ≈1.6 mm at the 0.8 m to the parts (the D435 spec is < 2 % at 2 m)."""
+    invalid_p: float = 0.01
+    """Fraction of pixels with no depth (reported as 0)."""
+
+    def apply(self, depth: NDArray[np.float32], rng: np.random.Generator) -> NDArray[np.float32]:
+        """A noisy copy of a metric depth image."""
+        if self.sigma_per_m2 < 0 or not 0 <= self.invalid_p < 1:
+            raise PerceptionError(f"bad depth noise {self}: sigma must be ≥ 0, invalid_p in [0, 1)")
+        noisy = depth + rng.standard_normal(depth.shape).astype(np.float32) * np.float32(self.sigma_per_m2) * depth**2
+        if self.invalid_p > 0:
+            noisy[rng.random(depth.shape) < self.invalid_p] = 0.0
+        return noisy.astype(np.float32)
+
+
+@dataclass(frozen=True)
+class PoseConfig:
+    """Parameters of the pose estimator."""
+
+    min_points: int = 40
+    """Fewer valid masked depth pixels than this: no estimate (pose lost)."""
+    top_band: float = 0.004
+    """Points within this height (m) below the top are the top surface."""
+    top_percentile: float = 95.0
+    """Percentile of the point heights taken as the top (robust to depth noise)."""
+
+
+@dataclass(frozen=True)
+class PoseEstimate:
+    """M2's answer for one object at one time."""
+
+    name: str
+    pose: Pose
+    """Bottom-face centre (the part frame's origin) and yaw (gears: 0, symmetric)."""
+    t: float
+    points: int
+    """Top-surface points used."""
+    completeness: float
+    """Visible top-surface pixels / pixels the CAD top face covers at this pose (≈1 fully seen)."""
+    top_z: float
+
+    @property
+    def position(self) -> FloatArray:
+        """The position as an array."""
+        return np.asarray(self.pose.position, float)
+
+    def quat(self) -> FloatArray:
+        """Orientation (w, x, y, z): a rotation by the yaw about world z."""
+        return np.array([math.cos(self.pose.yaw / 2), 0.0, 0.0, math.sin(self.pose.yaw / 2)])
+
+
+PoseEstimates = dict[str, PoseEstimate | None]
+"""M2 for one frame: object name → estimate, ``None`` when the object's pose is lost."""
+
+
+def top_outline(obj: SceneObject, center: FloatArray, yaw: float, top_z: float) -> tuple[FloatArray, float]:
+    """World polygon (N, 3) of the CAD top face at a pose, and the fraction of it that is material."""
+    g = obj.geometry
+    if isinstance(g, GearGeometry):
+        radius = g.layers[-1][0] if g.layers else g.radius
+        a = np.linspace(0, 2 * math.pi, 48, endpoint=False)
+        pts = np.stack([center[0] + radius * np.cos(a), center[1] + radius * np.sin(a), np.full(48, top_z)], axis=1)
+        return pts, 1.0 - (g.bore_radius / radius) ** 2
+    if isinstance(g, PlateGeometry):
+        sx, sy = 0.5 * g.size[0], 0.5 * g.size[1]
+        c, s = math.cos(yaw), math.sin(yaw)
+        corners = np.array([[sx, sy], [-sx, sy], [-sx, -sy], [sx, -sy]]) @ np.array([[c, s], [-s, c]])
+        pts = np.column_stack([corners + center[:2], np.full(4, top_z)])
+        holes = len(g.holes) * (2 * g.hole_radius) ** 2
+        return pts, 1.0 - holes / (g.size[0] * g.size[1])
+    raise PerceptionError(f"no pose template for {obj.id!r} ({g.shape}); valid shapes: gear, plate")
+
+
+class PoseEstimator:
+    """Estimates part poses from one frame's depth and a mask, with the scene spec's CAD templates."""
+
+    def __init__(self, scene: Scene, camera: CameraModel, config: PoseConfig | None = None) -> None:
+        self.scene = scene
+        self.camera = camera
+        self.config = config or PoseConfig()
+
+    def estimate(
+        self, name: str, mask: InstanceMask | None, depth: NDArray[np.float32], t: float
+    ) -> PoseEstimate | None:
+        """The pose of ``name`` seen through ``mask``; ``None`` when the mask is missing or too small."""
+        if mask is None:
+            return None
+        obj = self.scene.object(name)
+        cfg = self.config
+        vs, us = np.nonzero(mask.pixels)
+        d = depth[vs, us].astype(np.float64)
+        ok = np.isfinite(d) & (d > 0)
+        if int(np.count_nonzero(ok)) < cfg.min_points:
+            return None
+        d = d[ok]
+        pts = self.camera.back_project(us[ok], vs[ok], d)
+        z = pts[:, 2]
+        band = z > np.percentile(z, cfg.top_percentile) - cfg.top_band
+        top = pts[band]
+        if len(top) < cfg.min_points // 2:
+            return None
+        # a pixel covers d³ / (f² |n·(p − c)|) of a horizontal face (d: depth, c: the camera): weight
+        # by it, or the near part of the face, seen by more pixels, pulls the centroid towards the camera
+        weight = d[band] ** 3 / np.maximum(np.abs(self.camera.pos[2] - top[:, 2]), 1e-3)
+        center = (top * weight[:, None]).sum(axis=0) / weight.sum()
+        top_z = float(np.median(top[:, 2]))
+        yaw = _plate_yaw(obj, top) if isinstance(obj.geometry, PlateGeometry) else 0.0
+        bottom = top_z - height(obj)
+        completeness = len(top) / max(1.0, self._expected_pixels(obj, center, yaw, top_z) * _valid_fraction(ok))
+        return PoseEstimate(
+            name=name,
+            pose=Pose(position=(float(center[0]), float(center[1]), bottom), yaw=yaw),
+            t=t,
+            points=len(top),
+            completeness=float(completeness),
+            top_z=top_z,
+        )
+
+    def _expected_pixels(self, obj: SceneObject, center: FloatArray, yaw: float, top_z: float) -> float:
+        outline, material = top_outline(obj, center, yaw, top_z)
+        uv = self.camera.project(outline)
+        x, y = uv[:, 0], uv[:, 1]
+        return 0.5 * abs(float(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1)))) * material
+
+
+def _valid_fraction(ok: NDArray[np.bool_]) -> float:
+    return float(np.count_nonzero(ok)) / max(1, ok.size)
+
+
+def _plate_yaw(obj: SceneObject, top: FloatArray) -> float:
+    """Yaw of a plate from the main axis of its top surface, modulo π, in (−π/2, π/2]."""
+    g = obj.geometry
+    assert isinstance(g, PlateGeometry)
+    xy = top[:, :2] - top[:, :2].mean(axis=0)
+    w, v = np.linalg.eigh(np.cov(xy.T))
+    major = v[:, int(np.argmax(w))]
+    angle = math.atan2(major[1], major[0])
+    if g.size[1] > g.size[0]:
+        angle -= math.pi / 2  # the plate's long side is its local y
+    return wrap_half_turn(angle)
+
+
+def wrap_half_turn(angle: float) -> float:
+    """An angle modulo π, in (−π/2, π/2]."""
+    a = (angle + math.pi / 2) % math.pi - math.pi / 2
+    return a if a > -math.pi / 2 else a + math.pi

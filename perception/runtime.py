@@ -1,0 +1,274 @@
+"""The perception runtime on the simulated camera: render → M1 (masks + tracker) → M2 (poses) → UpdateState.
+
+:class:`PerceptionRuntime` renders only what perception needs — segmentation and depth from the
+RGB-D camera, in *one* render pass at 320×240 (the id colours and the depth buffer of the same
+draw) — adds depth noise, segments, tracks and estimates poses. It is also a ``PoseSource`` for
+the skills (:meth:`PerceptionRuntime.pose`) and serves ``retrieve_pose``.
+
+When no matching stage ran, :func:`spec_prior_match` seeds the tracker by assigning the first
+frame's masks to the scene spec's initial part poses (nearest, Hungarian): the "spec prior" seed.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Collection
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import linear_sum_assignment
+
+from perception.masks import InstanceFrame, MaskConfig, MaskGenerator, MaskTruth, PerceptionError, layout_from_model
+from perception.pose import CameraModel, DepthNoise, PoseConfig, PoseEstimate, PoseEstimates, PoseEstimator
+from perception.tracker import MaskObservation, Tracker, TrackerConfig
+from perception.update_state import RuleMemory, UpdateRules, action_parts, confirm, trusted, update_memory, update_state
+from schemas.bt import Action
+from schemas.match import MaskMatch, MatchResult
+from schemas.scene import Pose, Scene
+from schemas.world import WorldState
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from sim.world import SimWorld
+
+PoseTuple = tuple[NDArray[np.float64], NDArray[np.float64]]
+
+
+@dataclass(frozen=True)
+class PerceptionConfig:
+    """Everything perception can be tuned by; the defaults are the documented noise levels."""
+
+    camera: str = "realsense"
+    width: int = 320
+    height: int = 240
+    seed: int = 0
+    masks: MaskConfig = field(default_factory=MaskConfig)
+    tracker: TrackerConfig = field(default_factory=TrackerConfig)
+    pose: PoseConfig = field(default_factory=PoseConfig)
+    depth_noise: DepthNoise = field(default_factory=DepthNoise)
+    rules: UpdateRules = field(default_factory=UpdateRules)
+    pose_scope: Literal["all", "action"] = "all"
+    """M2 for every tracked object each frame ("all", cheap here) or only the current action's parts."""
+
+    @classmethod
+    def noiseless(cls, **kw: object) -> PerceptionConfig:
+        """Perfect masks and depth (for tests that isolate one effect)."""
+        base = cls(masks=MaskConfig.perfect(), depth_noise=DepthNoise(sigma_per_m2=0.0, invalid_p=0.0))
+        return _replace(base, **kw)
+
+
+def _replace(cfg: PerceptionConfig, **kw: object) -> PerceptionConfig:
+    from dataclasses import replace
+
+    return replace(cfg, **kw)  # type: ignore[arg-type]
+
+
+class DepthSegRenderer:
+    """Segmentation (geom ids) and metric depth from one draw of a fixed camera."""
+
+    def __init__(self, model: mujoco.MjModel, camera: str, width: int, height: int) -> None:
+        os.environ.setdefault("MUJOCO_GL", "egl")
+        import mujoco
+
+        self._mj = mujoco
+        self.model = model
+        cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+        if cam_id < 0:
+            names = [model.camera(i).name for i in range(model.ncam)]
+            raise PerceptionError(f"unknown camera {camera!r}; cameras: {names}")
+        self.cam_id = int(cam_id)
+        model.vis.global_.offwidth = max(width, model.vis.global_.offwidth)
+        model.vis.global_.offheight = max(height, model.vis.global_.offheight)
+        self.width, self.height = width, height
+        self._gl = mujoco.GLContext(width, height)
+        self._gl.make_current()
+        self._ctx = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150.value)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self._ctx)
+        self._ctx.readDepthMap = mujoco.mjtDepthMap.mjDEPTH_ZEROFAR
+        self._scene = mujoco.MjvScene(model, maxgeom=10000)
+        self._opt = mujoco.MjvOption()
+        self._cam = mujoco.MjvCamera()
+        self._cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        self._cam.fixedcamid = self.cam_id
+        self._rect = mujoco.MjrRect(0, 0, width, height)
+        self._rgb = np.empty((height, width, 3), np.uint8)
+        self._depth = np.empty((height, width), np.float32)
+
+    def camera_model(self, data: mujoco.MjData) -> CameraModel:
+        """The pinhole model of the camera now (intrinsics from fovy and the render size)."""
+        return CameraModel(
+            width=self.width,
+            height=self.height,
+            fovy=float(self.model.cam_fovy[self.cam_id]),
+            pos=data.cam_xpos[self.cam_id].copy(),
+            rot=data.cam_xmat[self.cam_id].reshape(3, 3).copy(),
+        )
+
+    def render(self, data: mujoco.MjData) -> tuple[NDArray[np.int32], NDArray[np.float32]]:
+        """(segmentation (H, W, 2) as (geom id, type) with −1 for background, depth (H, W) in metres)."""
+        mj = self._mj
+        self._gl.make_current()
+        mj.mjv_updateScene(self.model, data, self._opt, None, self._cam, mj.mjtCatBit.mjCAT_ALL.value, self._scene)
+        flags = self._scene.flags
+        flags[mj.mjtRndFlag.mjRND_SHADOW] = 0
+        flags[mj.mjtRndFlag.mjRND_REFLECTION] = 0
+        flags[mj.mjtRndFlag.mjRND_SEGMENT] = 1
+        flags[mj.mjtRndFlag.mjRND_IDCOLOR] = 1
+        mj.mjr_render(self._rect, self._scene, self._ctx)
+        mj.mjr_readPixels(self._rgb, self._depth, self._rect, self._ctx)
+        rgb = np.flipud(self._rgb).astype(np.int32)
+        segid = rgb[..., 0] + (rgb[..., 1] << 8) + (rgb[..., 2] << 16)
+        n = self._scene.ngeom
+        lut = np.full((n + 1, 2), -1, np.int32)
+        geoms = self._scene.geoms
+        for i in range(n):
+            g = geoms[i]
+            if g.segid >= 0:
+                lut[g.segid + 1] = (g.objid, g.objtype)
+        seg = lut[np.clip(segid, 0, n)]
+        extent = self.model.stat.extent
+        near = np.float32(self.model.vis.map.znear * extent)
+        far = np.float32(self.model.vis.map.zfar * extent)
+        c = -(far + near) / (far - near)
+        d = -(np.float32(2) * far * near) / (far - near)
+        c, d = np.float32(-0.5) * c - np.float32(0.5), np.float32(-0.5) * d
+        raw = np.flipud(self._depth).astype(np.float64)
+        depth = (d / (raw + c)).astype(np.float32)
+        return seg, depth
+
+    def close(self) -> None:
+        """Free the GL context."""
+        self._gl.make_current()
+        self._ctx.free()
+        self._gl.free()
+
+
+class PerceptionRuntime:
+    """M1 + M2 + UpdateState on a :class:`sim.world.SimWorld`'s RGB-D camera."""
+
+    def __init__(
+        self,
+        world: SimWorld,
+        scene: Scene | None = None,
+        match: MatchResult | None = None,
+        config: PerceptionConfig | None = None,
+        *,
+        first_frame: InstanceFrame | None = None,
+    ) -> None:
+        self.world = world
+        self.scene = scene or world.scene
+        self.config = config or PerceptionConfig()
+        cfg = self.config
+        self._renderer = DepthSegRenderer(world.model, cfg.camera, cfg.width, cfg.height)
+        self._rng = np.random.default_rng(cfg.seed)
+        layout = layout_from_model(world.model, self.scene, cfg.masks.kinds)
+        self._masks = MaskGenerator(layout, cfg.masks, seed=cfg.seed + 1)
+        self.camera = self._renderer.camera_model(world.data)
+        self.estimator = PoseEstimator(self.scene, self.camera, cfg.pose)
+        if first_frame is None:
+            first_frame, self.first_truth = self.frame(errors=False)
+        self.first_frame = first_frame
+        self.match = match or spec_prior_match(self.scene, first_frame, self.estimator)
+        self.tracker = Tracker(self.match, first_frame, cfg.tracker)
+        self.memory = RuleMemory()
+        self.last: tuple[MaskObservation, PoseEstimates] | None = None
+        self.last_truth: MaskTruth | None = None
+        """What the last frame's masks really showed: for tests and benchmarks only, never read here."""
+
+    # ------------------------------------------------------------------ frames
+    def frame(self, *, errors: bool = True) -> tuple[InstanceFrame, MaskTruth]:
+        """Render and segment one frame at the world's current time (no tracking)."""
+        seg, depth = self._renderer.render(self.world.data)
+        noisy = self.config.depth_noise.apply(depth, self._rng)
+        return self._masks.generate(seg, noisy, self.world.time, errors=errors)
+
+    def observe(self, now: float | None = None, action: Action | None = None) -> tuple[MaskObservation, PoseEstimates]:
+        """One perception frame: M1 (tracked masks) and M2 (poses; of the action's parts when scoped)."""
+        frame, truth = self.frame()
+        if now is not None:
+            frame = InstanceFrame(t=now, masks=frame.masks, depth=frame.depth)
+        m1 = self.tracker.update(frame)
+        if self.config.pose_scope == "action":
+            names: Collection[str] = action_parts(action, self.scene)
+        else:
+            names = self.tracker.names
+        m2: PoseEstimates = {n: self.estimator.estimate(n, m1.mask(n), frame.depth, frame.t) for n in names}
+        self.last, self.last_truth = (m1, m2), truth
+        return m1, m2
+
+    def update_state(
+        self, state: WorldState, action: Action | None, now: float | None = None, *, moving: Collection[str] = ()
+    ) -> WorldState:
+        """Observe a frame and apply the three rules: ω^t from ω^{t−1} (``moving``: parts the robot carries)."""
+        m1, m2 = self.observe(now, action)
+        new = update_state(
+            state, action, m1, m2, scene=self.scene, memory=self.memory, rules=self.config.rules, moving=moving
+        )
+        self.memory = update_memory(self.memory, new, action, m2, self.scene, self.config.rules, moving=moving)
+        return new
+
+    # ------------------------------------------------------------------ poses
+    def estimate(self, name: str) -> PoseEstimate | None:
+        """A trusted estimate of ``name`` from the latest frame (observing one if none was taken now)."""
+        if self.last is None or self.last[0].t != self.world.time:
+            self.observe()
+        assert self.last is not None
+        m1, m2 = self.last
+        est = m2.get(name)
+        if est is None and name in self.tracker.names:
+            est = self.estimator.estimate(name, m1.mask(name), m1.frame.depth, m1.t)
+        return est if trusted(est, self.config.rules) else None
+
+    def retrieve_pose(self, name: str) -> Pose | None:
+        """``retrieve_pose``: the object's pose now, anchored as confirmed; ``None`` when it is lost."""
+        obj = self.scene.object(name)
+        if obj.kind == "fixed":
+            return obj.pose
+        est = self.estimate(name)
+        if est is None:
+            return None
+        self.memory = confirm(self.memory, est)
+        return est.pose
+
+    def pose(self, name: str) -> PoseTuple | None:
+        """``PoseSource`` for the skills: fixed objects from the spec, parts from the last trusted estimate."""
+        obj = self.scene.object(name)
+        if obj.kind == "fixed":
+            yaw = obj.pose.yaw
+            return np.asarray(obj.pose.position, float), np.array([math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)])
+        est = self.memory.previous.get(name)
+        if est is None:
+            est = self.estimate(name)
+        if est is None:
+            return None
+        return est.position.copy(), est.quat()
+
+    def close(self) -> None:
+        """Free the renderer."""
+        self._renderer.close()
+
+
+def spec_prior_match(scene: Scene, frame: InstanceFrame, estimator: PoseEstimator, gate: float = 0.06) -> MatchResult:
+    """The "spec prior" seed, used only when the matching stage is skipped: each mask of the first
+    frame goes to the part whose scene-spec initial position is nearest its estimated position."""
+    parts = [o for o in scene.objects if o.kind == "part"]
+    if not frame.masks or not parts:
+        raise PerceptionError(f"cannot seed the tracker: {len(frame.masks)} masks, parts {[o.id for o in parts]}")
+    cost = np.full((len(frame.masks), len(parts)), 1e6)
+    for i, m in enumerate(frame.masks):
+        for j, obj in enumerate(parts):
+            est = estimator.estimate(obj.id, m, frame.depth, frame.t)
+            if est is not None:
+                dist = math.dist(est.pose.position[:2], obj.pose.position[:2])
+                if dist <= gate:
+                    cost[i, j] = dist
+    rows, cols = linear_sum_assignment(cost)
+    pairs = [MaskMatch(mask=frame.masks[r].number, name=parts[c].id) for r, c in zip(rows, cols, strict=True)]
+    pairs = [p for p, r, c in zip(pairs, rows, cols, strict=True) if cost[r, c] < 1e6]
+    if not pairs:
+        raise PerceptionError(f"no mask of the first frame lies within {gate} m of a part's initial pose")
+    return MatchResult(pairs=tuple(pairs), matcher="spec_prior")

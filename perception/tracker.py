@@ -1,0 +1,151 @@
+"""M1, second half: associate anonymous masks over time with object names (the SAM2 tracking stand-in).
+
+The tracker is seeded once from the matching stage (``MatchResult``: mask number of the first
+frame → object name). Every later frame it matches the tracks it sees to the new masks by IoU,
+centroid and depth continuity (Hungarian assignment, scipy); a track with no acceptable mask is
+*lost* (it keeps its last mask and the time it was last seen). A lost track is re-detected from
+the masks nobody claimed, by size and nearness to where it was last seen. Nothing here knows
+which object a mask really shows, so merged masks, long occlusions and parts moved past each
+other really produce losses and identity swaps.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from perception.masks import InstanceFrame, InstanceMask, PerceptionError
+from schemas.match import MatchResult
+
+INFEASIBLE = 1e6
+CostFn = Callable[[InstanceMask, InstanceMask], float]
+
+
+@dataclass(frozen=True)
+class TrackerConfig:
+    """Gates and weights of the frame-to-frame association (pixels refer to the render size)."""
+
+    min_iou: float = 0.05
+    """A visible track accepts a mask that overlaps it at least this much …"""
+    gate_px: float = 30.0
+    """… or whose centroid moved at most this many pixels."""
+    depth_gate: float = 0.08
+    """Largest change of a mask's median depth (m) between frames."""
+    area_ratio: float = 0.45
+    """Masks whose area differs by more than this factor (either way) from the track's are no match."""
+    reacquire_px: float = 160.0
+    """A lost track is re-detected only within this distance (pixels) of where it was last seen."""
+
+
+@dataclass(frozen=True)
+class ObjectTrack:
+    """The state of one named object's track after a frame."""
+
+    name: str
+    mask: InstanceMask | None
+    """This frame's mask; ``None`` when the object was not seen in this frame."""
+    last_mask: InstanceMask
+    """The last mask the track was associated with."""
+    last_seen: float
+    """Time of the last frame the object was seen in (s)."""
+    lost: bool
+
+
+@dataclass(frozen=True, eq=False)
+class MaskObservation:
+    """M1 for one frame: the frame's anonymous masks and each tracked object's state."""
+
+    t: float
+    frame: InstanceFrame
+    tracks: dict[str, ObjectTrack]
+
+    def mask(self, name: str) -> InstanceMask | None:
+        """This frame's mask of ``name`` (``None`` when lost or not tracked)."""
+        track = self.tracks.get(name)
+        return None if track is None else track.mask
+
+    def lost(self, name: str) -> bool:
+        """True when ``name`` is tracked and was not seen in this frame (or is not tracked at all)."""
+        track = self.tracks.get(name)
+        return track is None or track.lost
+
+
+class Tracker:
+    """Keeps object names on anonymous masks frame after frame."""
+
+    def __init__(self, match: MatchResult, first: InstanceFrame, config: TrackerConfig | None = None) -> None:
+        self.config = config or TrackerConfig()
+        numbers = [m.number for m in first.masks]
+        tracks: dict[str, ObjectTrack] = {}
+        for pair in match.pairs:
+            if pair.mask not in numbers:
+                raise PerceptionError(
+                    f"match pairs mask {pair.mask} with {pair.name!r}, but the first frame has masks {numbers}"
+                )
+            m = first.mask(pair.mask)
+            tracks[pair.name] = ObjectTrack(pair.name, m, m, first.t, lost=False)
+        self._tracks = tracks
+        self.first = MaskObservation(t=first.t, frame=first, tracks=dict(tracks))
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The tracked object names."""
+        return tuple(self._tracks)
+
+    def update(self, frame: InstanceFrame) -> MaskObservation:
+        """Associate a new frame's masks with the tracks; returns the tracks' states after it."""
+        masks = list(frame.masks)
+        visible = [n for n, tr in self._tracks.items() if not tr.lost]
+        lost = [n for n, tr in self._tracks.items() if tr.lost]
+        claimed: dict[str, InstanceMask] = {}
+        free = set(range(len(masks)))
+        for name, k in self._assign(visible, masks, self._continuity_cost):
+            claimed[name] = masks[k]
+            free.discard(k)
+        rest = sorted(free)
+        for name, k in self._assign(lost, [masks[i] for i in rest], self._redetection_cost):
+            claimed[name] = masks[rest[k]]
+        new: dict[str, ObjectTrack] = {}
+        for name, tr in self._tracks.items():
+            m = claimed.get(name)
+            if m is None:
+                new[name] = ObjectTrack(name, None, tr.last_mask, tr.last_seen, lost=True)
+            else:
+                new[name] = ObjectTrack(name, m, m, frame.t, lost=False)
+        self._tracks = new
+        return MaskObservation(t=frame.t, frame=frame, tracks=dict(new))
+
+    def _assign(self, names: list[str], masks: list[InstanceMask], cost_fn: CostFn) -> list[tuple[str, int]]:
+        if not names or not masks:
+            return []
+        cost = np.array([[cost_fn(self._tracks[n].last_mask, m) for m in masks] for n in names], dtype=float)
+        rows, cols = linear_sum_assignment(cost)
+        return [(names[r], int(c)) for r, c in zip(rows, cols, strict=True) if cost[r, c] < INFEASIBLE]
+
+    def _area_term(self, last: InstanceMask, m: InstanceMask) -> float | None:
+        ratio = m.area / max(1, last.area)
+        if ratio < self.config.area_ratio or ratio > 1.0 / self.config.area_ratio:
+            return None
+        return abs(math.log(ratio))
+
+    def _continuity_cost(self, last: InstanceMask, m: InstanceMask) -> float:
+        cfg = self.config
+        area = self._area_term(last, m)
+        iou = last.iou(m)
+        dist = math.dist(last.centroid, m.centroid) / cfg.gate_px
+        dd = abs(last.depth - m.depth) / cfg.depth_gate
+        if area is None or dd > 1.0 or (iou < cfg.min_iou and dist > 1.0):
+            return INFEASIBLE
+        return (1.0 - iou) + 0.5 * dist + 0.5 * dd + 0.3 * area
+
+    def _redetection_cost(self, last: InstanceMask, m: InstanceMask) -> float:
+        cfg = self.config
+        area = self._area_term(last, m)
+        dist = math.dist(last.centroid, m.centroid) / cfg.reacquire_px
+        if area is None or dist > 1.0:
+            return INFEASIBLE
+        return area + dist

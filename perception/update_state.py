@@ -1,0 +1,331 @@
+"""UpdateState: keep ω^t consistent with what perception sees — the paper's three rules.
+
+1. :func:`position_invariance` — an object not involved in the current action whose observed
+   position moved more than ``move_threshold`` since it was last anchored loses ``pose_is_known``
+   and every relation that depends on its position; objects that did not move keep their facts.
+2. :func:`relation_validity` — ``is_inserted_to``, ``is_engaged_with`` and ``is_placed_on`` are
+   re-checked from the estimated poses against the scene geometry (concentric with and low on a
+   shaft; stacked on or meshing with a gear; resting on the target's support); a relation that
+   perception contradicts is removed, one newly observed (allowed by the scene's constraints, for
+   a part nobody holds or moves) is added. Removing uses looser tolerances than adding.
+3. :func:`pose_consistency` — a part of the current action that is lost (no mask / no pose for
+   longer than ``lost_grace_s``) or whose pose jumped inconsistently loses ``pose_is_known``, so
+   the BT's action unit re-estimates it (``retrieve_pose``).
+
+Only *trusted* estimates act (completeness within [min, max]: not half hidden, not merged with a
+neighbour). The rules read perception (M1, M2), ω, the scene spec (CAD sizes, the fixed fixtures'
+poses and the constraints) and :class:`RuleMemory` — never the simulator's ground truth.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Mapping
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from perception.pose import PoseEstimate, PoseEstimates, wrap_half_turn
+from perception.tracker import MaskObservation
+from schemas.bt import Action
+from schemas.scene import GearGeometry, PlateGeometry, Scene, SceneObject, ShaftGeometry
+from schemas.world import Fact, WorldState
+from sim.parts import height, support_top
+
+RELATIONS = ("is_inserted_to", "is_engaged_with", "is_placed_on")
+"""Relations that depend on positions (``hold`` does not: the grasp is the robot's own state)."""
+
+
+@dataclass(frozen=True)
+class UpdateRules:
+    """Thresholds of the three rules (metres, radians, seconds)."""
+
+    move_threshold: float = 0.02
+    """Rule 1: displacement since the anchor that counts as moved."""
+    min_completeness: float = 0.6
+    """A trusted estimate sees at least this fraction of the CAD top face …"""
+    max_completeness: float = 1.6
+    """… and at most this much (more: the mask is merged with a neighbour)."""
+    insert_xy_tol: float = 0.004
+    """Rule 2, adding ``is_inserted_to``: axis offset from the shaft."""
+    insert_keep_xy_tol: float = 0.009
+    """Rule 2, keeping ``is_inserted_to``: a larger offset contradicts it."""
+    insert_min_overlap: float = 0.01
+    """The bore overlaps the shaft by at least this much (bottom this far below the shaft top)."""
+    stack_xy_tol: float = 0.006
+    """``is_engaged_with`` by stacking: axis offset from the target gear."""
+    mesh_tol: float = 0.006
+    """``is_engaged_with`` by meshing: error of the centre distance against the pitch radii sum."""
+    z_tol: float = 0.008
+    """Resting heights (stacked, placed) within this of the support."""
+    place_xy_tol: float = 0.012
+    """``is_placed_on``: centre offset from the target (keeping: twice this)."""
+    place_yaw_tol: float = 0.12
+    """``is_placed_on`` a plate on a plate: yaw difference modulo π."""
+    lost_grace_s: float = 0.5
+    """Rule 3: an action's part unseen this long is lost."""
+    jump_threshold: float = 0.015
+    """Rule 3: horizontal jump of a resting action part from its anchor."""
+    held_max_speed: float = 1.0
+    """Rule 3: fastest plausible motion of a part the robot moves (m/s)."""
+    add_relations: bool = True
+    """Rule 2 may add newly observed relations."""
+
+
+@dataclass(frozen=True)
+class RuleMemory:
+    """What the rules remember between frames: anchors (where each object's facts were confirmed)
+    and the last trusted estimate of each object."""
+
+    anchors: Mapping[str, tuple[float, float, float]] = field(default_factory=dict)
+    previous: Mapping[str, PoseEstimate] = field(default_factory=dict)
+
+
+def action_parts(action: Action | None, scene: Scene) -> frozenset[str]:
+    """The movable parts among the current action's arguments."""
+    if action is None:
+        return frozenset()
+    ids = set(scene.ids("part"))
+    return frozenset(a for a in action.args if a in ids)
+
+
+def held_parts(state: WorldState) -> frozenset[str]:
+    """Parts some tool holds in ω (``hold(tool, part)``)."""
+    return frozenset(f.args[1] for f in state.with_predicate("hold") if len(f.args) == 2)
+
+
+def trusted(est: PoseEstimate | None, rules: UpdateRules) -> bool:
+    """True for an estimate complete enough to act on."""
+    return est is not None and rules.min_completeness <= est.completeness <= rules.max_completeness
+
+
+def _moved(est: PoseEstimate, anchor: tuple[float, float, float] | None, threshold: float) -> bool:
+    return anchor is not None and float(np.linalg.norm(est.position - np.asarray(anchor))) > threshold
+
+
+def position_facts(state: WorldState, name: str) -> tuple[Fact, ...]:
+    """``pose_is_known(name)`` and every position relation ``name`` takes part in."""
+    out = [f for f in state.facts if f.predicate in RELATIONS and name in f.args]
+    pk = Fact(predicate="pose_is_known", args=(name,))
+    return (pk, *out) if state.holds(pk) else tuple(out)
+
+
+def position_invariance(
+    state: WorldState,
+    estimates: PoseEstimates,
+    memory: RuleMemory,
+    rules: UpdateRules,
+    *,
+    involved: Collection[str] = (),
+) -> WorldState:
+    """Rule 1: objects not involved in the action that moved lose their position facts."""
+    drop: list[Fact] = []
+    for name, est in estimates.items():
+        if name in involved or est is None or not trusted(est, rules):
+            continue
+        if _moved(est, memory.anchors.get(name), rules.move_threshold):
+            drop.extend(position_facts(state, name))
+    return state.apply(delete=drop) if drop else state
+
+
+def relation_validity(
+    state: WorldState,
+    estimates: PoseEstimates,
+    memory: RuleMemory,
+    scene: Scene,
+    rules: UpdateRules,
+    *,
+    involved: Collection[str] = (),
+) -> WorldState:
+    """Rule 2: remove relations perception contradicts; add relations it newly observes."""
+
+    def pose_of(name: str) -> PoseEstimate | None:
+        est = estimates.get(name)
+        return est if trusted(est, rules) else memory.previous.get(name)
+
+    drop = []
+    for fact in state.facts:
+        if fact.predicate not in RELATIONS or len(fact.args) != 2:
+            continue
+        part, target = fact.args
+        est = estimates.get(part)
+        if est is None or not trusted(est, rules) or part in involved:
+            continue
+        verdict = relation_holds(
+            fact.predicate, scene.object(part), est, scene.object(target), pose_of(target), rules, keep=True
+        )
+        if verdict is False:
+            drop.append(fact)
+    add = []
+    if rules.add_relations:
+        busy = set(involved) | held_parts(state)
+        for c in scene.constraints:
+            rel = {"can_insert_to": "is_inserted_to", "can_engage_with": "is_engaged_with"}.get(c.predicate)
+            rel = rel or ("is_placed_on" if c.predicate == "can_place_on" else None)
+            if rel is None or len(c.args) != 2:
+                continue
+            part, target = c.args
+            fact = Fact(predicate=rel, args=(part, target))
+            est = estimates.get(part)
+            if part in busy or state.holds(fact) or est is None or not trusted(est, rules):
+                continue
+            if relation_holds(rel, scene.object(part), est, scene.object(target), pose_of(target), rules, keep=False):
+                add.append(fact)
+    return state.apply(add=add, delete=drop) if (add or drop) else state
+
+
+def pose_consistency(
+    state: WorldState,
+    m1: MaskObservation,
+    estimates: PoseEstimates,
+    memory: RuleMemory,
+    rules: UpdateRules,
+    *,
+    involved: Collection[str] = (),
+    moving: Collection[str] = (),
+) -> WorldState:
+    """Rule 3: an action's part that is lost or jumped loses ``pose_is_known``.
+
+    ``moving``: parts the robot itself moves now (held, or grasped by a running skill) — they are
+    not declared lost (the fingers hide them) and may move as fast as ``held_max_speed``.
+    """
+    drop = []
+    carried = set(moving) | held_parts(state)
+    for name in involved:
+        pk = Fact(predicate="pose_is_known", args=(name,))
+        if not state.holds(pk):
+            continue
+        est = estimates.get(name)
+        track = m1.tracks.get(name)
+        unseen = track is None or (track.lost and m1.t - track.last_seen > rules.lost_grace_s)
+        if name in carried:
+            prev = memory.previous.get(name)
+            if trusted(est, rules) and prev is not None and est is not None:
+                dt = max(est.t - prev.t, 1e-3)
+                if (
+                    float(np.linalg.norm(est.position - prev.position))
+                    > rules.held_max_speed * dt + rules.jump_threshold
+                ):
+                    drop.append(pk)
+            continue
+        if unseen or (est is None and track is not None and m1.t - track.last_seen > rules.lost_grace_s):
+            drop.append(pk)
+            continue
+        anchor = memory.anchors.get(name)
+        jumped = est is not None and anchor is not None and math.dist(est.pose.position[:2], anchor[:2])
+        if trusted(est, rules) and jumped and jumped > rules.jump_threshold:
+            drop.append(pk)
+    return state.apply(delete=drop) if drop else state
+
+
+def update_state(
+    state: WorldState,
+    current_action: Action | None,
+    m1: MaskObservation,
+    m2: PoseEstimates,
+    *,
+    scene: Scene,
+    memory: RuleMemory,
+    rules: UpdateRules | None = None,
+    moving: Collection[str] = (),
+) -> WorldState:
+    """ω^t from ω^{t−1}: rule 1, then rule 2, then rule 3 (each a pure function of its inputs)."""
+    rules = rules or UpdateRules()
+    involved = action_parts(current_action, scene)
+    carried = involved | set(moving) | held_parts(state)
+    state = position_invariance(state, m2, memory, rules, involved=carried)
+    state = relation_validity(state, m2, memory, scene, rules, involved=carried)
+    return pose_consistency(state, m1, m2, memory, rules, involved=involved, moving=moving)
+
+
+def update_memory(
+    memory: RuleMemory,
+    state: WorldState,
+    current_action: Action | None,
+    m2: PoseEstimates,
+    scene: Scene,
+    rules: UpdateRules,
+    *,
+    moving: Collection[str] = (),
+) -> RuleMemory:
+    """Anchors follow the parts the robot moves, start at an object's first trusted sighting and
+    move on once rule 1 has fired; ``previous`` keeps each object's last trusted estimate."""
+    anchors = dict(memory.anchors)
+    previous = dict(memory.previous)
+    carried = set(moving) | held_parts(state)
+    for name, est in m2.items():
+        if est is None or not trusted(est, rules):
+            continue
+        previous[name] = est
+        anchor = anchors.get(name)
+        if name in carried or anchor is None or _moved(est, anchor, rules.move_threshold):
+            anchors[name] = est.pose.position
+    return replace(memory, anchors=anchors, previous=previous)
+
+
+def confirm(memory: RuleMemory, est: PoseEstimate) -> RuleMemory:
+    """Memory after ``retrieve_pose`` confirmed an estimate: the object is anchored there."""
+    return replace(
+        memory, anchors={**memory.anchors, est.name: est.pose.position}, previous={**memory.previous, est.name: est}
+    )
+
+
+def relation_holds(
+    predicate: str,
+    part_obj: SceneObject,
+    part: PoseEstimate,
+    target: SceneObject,
+    target_pose: PoseEstimate | None,
+    rules: UpdateRules,
+    *,
+    keep: bool,
+) -> bool | None:
+    """Does the geometry support ``predicate(part, target)``? ``None`` when it cannot be judged.
+
+    ``keep=True`` uses the looser tolerances for an existing relation (hysteresis).
+    """
+    p = part.position
+    if target.kind == "fixed":
+        t_pos = np.asarray(target.pose.position, float)
+        t_yaw = target.pose.yaw
+    elif target_pose is not None:
+        t_pos, t_yaw = target_pose.position, target_pose.pose.yaw
+    else:
+        return None
+    offset = float(np.linalg.norm(p[:2] - t_pos[:2]))
+    g = target.geometry
+    if predicate == "is_inserted_to":
+        if not isinstance(g, ShaftGeometry):
+            return None
+        tol = rules.insert_keep_xy_tol if keep else rules.insert_xy_tol
+        overlap = rules.insert_min_overlap * (0.5 if keep else 1.0)
+        return offset <= tol and p[2] <= t_pos[2] + g.height - overlap
+    if predicate == "is_placed_on":
+        top = t_pos[2] + support_top(target)
+        tol = rules.place_xy_tol * (2.0 if keep else 1.0)
+        level = abs(p[2] - top) <= rules.z_tol * (2.0 if keep else 1.0)
+        yaw_ok = True
+        if isinstance(g, PlateGeometry) and target.kind == "fixed":
+            yaw_ok = abs(wrap_half_turn(part.pose.yaw - t_yaw)) <= rules.place_yaw_tol * (2.0 if keep else 1.0)
+        return offset <= tol and level and yaw_ok
+    if predicate == "is_engaged_with":
+        if not isinstance(g, GearGeometry):
+            return None
+        scale = 1.5 if keep else 1.0
+        top = t_pos[2] + height(target)
+        stacked = offset <= rules.stack_xy_tol * scale and abs(p[2] - top) <= rules.z_tol * scale
+        return stacked or _meshing(offset, part_obj, p, t_pos, rules.mesh_tol * scale, g)
+    return None
+
+
+def _meshing(offset: float, part: SceneObject, p: np.ndarray, t_pos: np.ndarray, tol: float, g: GearGeometry) -> bool:
+    """True when the part's pitch circle touches a target layer's at the observed centre distance and height."""
+    pg = part.geometry
+    if not isinstance(pg, GearGeometry):
+        return False
+    z = t_pos[2]
+    for r, thick, _ in [(g.radius, g.thickness, g.teeth), *g.layers]:
+        if abs(offset - (r + pg.radius)) <= tol and z - 0.01 <= p[2] <= z + thick:
+            return True
+        z += thick
+    return False
