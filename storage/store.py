@@ -250,6 +250,14 @@ class Store:
         )
         return [self._run(r) for r in rows]
 
+    def input_values(self, flow: str, key: str, status: str = "completed") -> set[str]:
+        """Values of one input (e.g. ``video_sha256``) over the runs of a flow with this status."""
+        rows = self._rows(
+            "SELECT DISTINCT json_extract_string(inputs, ?) AS v FROM runs WHERE flow = ? AND status = ?",
+            [f"$.{key}", flow, status],
+        )
+        return {r["v"] for r in rows if r["v"] is not None}
+
     # -- artifacts --------------------------------------------------------------------------------
 
     def save_stage(self, run_id: str, stage: str, artifacts: Mapping[str, ArtifactValue]) -> dict[str, str]:
