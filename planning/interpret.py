@@ -203,7 +203,7 @@ def subtasks_from(
     sentences: Sequence[Sentence], grounding: Grounding, evidence: VisualEvidence | None = None
 ) -> list[Subtask]:
     """Decoded subtasks of a narration's sentences."""
-    steps = drafts(sentences, grounding)
+    steps = drafts(sentences, grounding, vague=evidence is not None)
     chosen = decode([candidates(d, grounding, evidence) for d in steps], grounding)
     return [s for s in chosen if s is not None]
 

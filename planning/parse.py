@@ -198,6 +198,7 @@ class _Draft:
     verbs: set[str] = field(default_factory=set)
     sentences: list[int] = field(default_factory=list)
     last: str = ""  # the slot filled last: "part" or "target"
+    deictic: bool = False  # "put this one there" with nothing to resolve it
 
     def frozen(self, times: Sequence[tuple[float, float, str]]) -> StepDraft:
         spans = [times[i] for i in sorted(set(self.sentences))] or [(0.0, 0.0, "")]
@@ -229,8 +230,9 @@ def is_fixed(grounding: Grounding, mention: Mention) -> bool:
     return best_fixed > best_part
 
 
-def drafts(sentences: Sequence[Sentence], grounding: Grounding) -> list[StepDraft]:
-    """Step drafts of a narration, in spoken order."""
+def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = False) -> list[StepDraft]:
+    """Step drafts of a narration, in spoken order. With ``vague`` (visual evidence is at hand), a
+    placing verb with only a pointing word ("put this one there") is a step too."""
     done: list[_Draft] = []
     times = [(s.start_s, s.end_s, s.text) for s in sentences]
     cur = _Draft()
@@ -240,6 +242,7 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding) -> list[StepDraf
     def flush() -> None:
         nonlocal cur
         keep = cur.part is not None or (cur.target is not None and cur.verbs & PLACING)
+        keep = keep or (vague and cur.deictic and bool(cur.verbs & PLACING))
         if cur.pron and cur.part is not None and any(cur.part is m for m in flushed_parts):
             keep = False  # "yeah, that one's in": the part already has its step
         if keep:
@@ -273,6 +276,7 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding) -> list[StepDraf
                 prep = None
                 if cur.part is None:
                     cur.part, cur.pron = last_part, last_part is not None
+                    cur.deictic = last_part is None
                     cur.sentences.append(si)
             elif ev.kind == "corr":
                 corr, neg = True, False
@@ -339,8 +343,8 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding) -> list[StepDraf
         elif cur.part is not None and not cur.pron:
             if cur.verbs & (PLACING - {"put"}):
                 flush()
-        elif cur.part is not None or cur.target is not None:
-            if cur.target is not None and cur.verbs & PLACING:
+        elif cur.part is not None or cur.target is not None or cur.deictic:
+            if (cur.target is not None or (vague and cur.deictic)) and cur.verbs & PLACING:
                 flush()
             else:
                 cur = _Draft()
