@@ -161,12 +161,20 @@ def _stages(run: _Run, scene: Scene, synthesizer: Synthesizer) -> str:
     n = len(run.subtasks)
     if len(run.subtrees) != n:
         return f"the plan has {len(run.subtrees)} subtrees for {n} subtasks"
-    while run.stage < n:
+    while True:
         i = run.stage
-        run.attempts[i] += 1
-        if run.attempts[i] > config.max_attempts_per_stage:
-            return f"stage {i} ({run.subtasks[i]}) did not succeed in {config.max_attempts_per_stage} attempts"
-        outcome, why = _run_stage(run)
+        if i == n:
+            if not config.recovery:
+                return ""
+            outcome, why = _verify(run)  # the goals r_0 … r_{N-1} once more, after the scene settled
+            if outcome == "success":
+                return ""
+            i = n - 1
+        else:
+            run.attempts[i] += 1
+            if run.attempts[i] > config.max_attempts_per_stage:
+                return f"stage {i} ({run.subtasks[i]}) did not succeed in {config.max_attempts_per_stage} attempts"
+            outcome, why = _run_stage(run)
         if outcome == "success":
             run.trace.add(plant.now(), run.tick, "stage", f"done {i}: {run.subtasks[i]}", i)
             run.completed.append(i)
@@ -181,16 +189,34 @@ def _stages(run: _Run, scene: Scene, synthesizer: Synthesizer) -> str:
             return f"gave up after {run.replans} replans; last failure at stage {i}: {failure}"
         run.replans += 1
         target = run.failed_stage if run.failed_stage is not None else i
-        if target != i:
+        if target != i or run.stage == n:
             run.trace.add(plant.now(), run.tick, "rollback", f"{run.goals[target]} violated: back to stage {target}", i)
             run.completed = [j for j in run.completed if j < target]
             run.stage = target
+        plant.perceive(run.moment("replan"))  # ω^t as it is now, the gripper's facts included
         try:
             run.subtrees[target] = synthesizer(run.subtasks[target], plant.belief(), run.domain, scene)
         except BTError as exc:
             return f"cannot replan stage {target} ({run.subtasks[target]}) from ω^t: {exc}"
         run.trace.add(plant.now(), run.tick, "replan", f"b_{target} from ω^t after: {failure}", target)
-    return ""
+
+
+def _verify(run: _Run) -> tuple[str, str]:
+    """After the last stage: let the scene settle while perception watches, then tick Sequence(r_0 … r_{N-1})."""
+    plant, n = run.plant, len(run.subtasks)
+    run.failed_stage = None
+    dt = 1.0 / run.config.tick_hz
+    for _ in range(max(1, round(run.config.settle_s / dt))):
+        run.disturb("verify")
+        plant.perceive(run.moment("verify"))
+        plant.advance(dt)
+    plant.perceive(run.moment("verify"))
+    for j, goal in enumerate(run.goals[:n]):
+        if not plant.world.evaluate(goal):
+            run.failed_stage = j
+            return "failure", f"final check: r_{j} = {goal} does not hold"
+    run.trace.add(plant.now(), run.tick, "stage", "verified: every goal holds", n)
+    return "success", ""
 
 
 def _run_stage(run: _Run) -> tuple[str, str]:

@@ -14,7 +14,7 @@ from typing import Literal, Protocol
 from bt.world import World
 from schemas import Action, Fact, Subtask, WorldState
 
-Trigger = Literal["tick", "stage_start", "action_done"]
+Trigger = Literal["tick", "stage_start", "action_done", "replan", "verify"]
 """When the executor offers the disturber a chance to act."""
 
 

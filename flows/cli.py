@@ -13,6 +13,7 @@ from collections.abc import Sequence
 
 from flows.commands import bt as bt_commands
 from flows.commands import demo as demo_commands
+from flows.commands import execute as execute_commands
 from flows.commands import runs as runs_commands
 from flows.commands import specs as specs_commands
 from schemas.errors import Video2BTError
@@ -22,6 +23,7 @@ COMMAND_GROUPS = (
     runs_commands,
     demo_commands,
     bt_commands,
+    execute_commands,
 )
 """Modules that add subcommands, in help order. Add a module here to add its commands."""
 

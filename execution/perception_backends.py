@@ -1,0 +1,153 @@
+"""Perception for the executor: thread B's ω^t update, the skills' pose source, and ``retrieve_pose``.
+
+Two backends with one interface (:class:`Perception`):
+
+- :class:`RuntimePerception` (the default): ``perception.runtime.PerceptionRuntime`` — M1 masks and
+  tracker, M2 poses from depth, ``update_state`` with the paper's three rules — on frames rendered
+  from the RGB-D camera (segmentation + depth, 320×240, one render per tick at the tick rate).
+- :class:`OraclePerception`: noisy true poses and the simplified rules of :mod:`execution.update_rules`;
+  no rendering, for quick checks of the executor itself.
+
+Tools and fixed fixtures are known a priori (the cell's calibration); a part the robot holds is
+estimated live, so the skills can check an alignment while carrying it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Protocol
+
+import numpy as np
+
+from execution.estimates import DEFAULT_NOISE, BeliefPoses, Noise, NoisyObserver, RetrieveSource
+from execution.update_rules import track
+from schemas import Action, Fact, Scene, WorldState
+from sim.poses import PoseSource, PoseTuple
+from sim.robot import Robot
+from sim.world import SimWorld
+
+
+class Perception(Protocol):
+    """What the plant needs from perception."""
+
+    @property
+    def poses(self) -> PoseSource:
+        """Pose source for the skills (estimates; ``None`` when unknown)."""
+        ...
+
+    @property
+    def retrieve(self) -> PoseSource:
+        """Pose source for ``retrieve_pose``: a fresh estimate that becomes the belief."""
+        ...
+
+    def update(self, state: WorldState, running: Action | None, moving: frozenset[str]) -> WorldState:
+        """ω^t from ω^{t−1} and a new observation (``moving``: parts the robot itself carries now)."""
+        ...
+
+    def forget(self, name: str) -> None:
+        """The pose of ``name`` is no longer trusted (a failed grasp touched it)."""
+        ...
+
+    def close(self) -> None:
+        """Free renderers."""
+        ...
+
+
+def _yaw_quat(yaw: float) -> np.ndarray:
+    return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+
+
+class _RuntimePoses:
+    def __init__(self, owner: RuntimePerception) -> None:
+        self.owner = owner
+
+    def pose(self, name: str) -> PoseTuple | None:
+        o = self.owner
+        kind = o.kinds.get(name)
+        if kind == "tool":
+            return o.world.body_pose(name)  # the tool station is calibrated
+        if name == o.robot.held:
+            est = o.runtime.estimate(name)
+            return None if est is None else (est.position.copy(), est.quat())
+        result: PoseTuple | None = o.runtime.pose(name)
+        return result
+
+
+class _RuntimeRetrieve:
+    def __init__(self, owner: RuntimePerception) -> None:
+        self.owner = owner
+
+    def pose(self, name: str) -> PoseTuple | None:
+        if self.owner.kinds.get(name) == "tool":
+            return self.owner.world.body_pose(name)
+        self.owner.runtime.observe()  # a fresh frame for the re-estimation
+        pose = self.owner.runtime.retrieve_pose(name)
+        return None if pose is None else (np.asarray(pose.position, float), _yaw_quat(pose.yaw))
+
+
+class RuntimePerception:
+    """The perception runtime on the plant's camera (seeded per trial)."""
+
+    def __init__(self, world: SimWorld, robot: Robot, scene: Scene, seed: int = 0) -> None:
+        from perception.runtime import PerceptionConfig, PerceptionRuntime
+
+        self.world = world
+        self.robot = robot
+        self.kinds = {o.id: o.kind for o in scene.objects}
+        self.runtime = PerceptionRuntime(world, scene, config=PerceptionConfig(seed=seed))
+        self._poses = _RuntimePoses(self)
+        self._retrieve = _RuntimeRetrieve(self)
+
+    @property
+    def poses(self) -> PoseSource:
+        """Skills' pose source."""
+        return self._poses
+
+    @property
+    def retrieve(self) -> PoseSource:
+        """``retrieve_pose``'s pose source."""
+        return self._retrieve
+
+    def update(self, state: WorldState, running: Action | None, moving: frozenset[str]) -> WorldState:
+        """One frame through M1, M2 and ``update_state``."""
+        result: WorldState = self.runtime.update_state(state, running, moving=moving)
+        return result
+
+    def forget(self, name: str) -> None:
+        """The runtime re-anchors on the next ``retrieve_pose``; nothing to drop here."""
+
+    def close(self) -> None:
+        """Free the renderer."""
+        self.runtime.close()
+
+
+class OraclePerception:
+    """Noisy true poses (:data:`execution.estimates.DEFAULT_NOISE`) and :func:`execution.update_rules.track`."""
+
+    def __init__(self, world: SimWorld, robot: Robot, scene: Scene, seed: int = 0, noise: Noise = DEFAULT_NOISE):
+        self.robot = robot
+        self.scene = scene
+        self.belief = BeliefPoses(world, NoisyObserver(world, noise, seed), lambda: robot.held)
+        self._retrieve = RetrieveSource(self.belief)
+
+    @property
+    def poses(self) -> PoseSource:
+        """Skills' pose source."""
+        return self.belief
+
+    @property
+    def retrieve(self) -> PoseSource:
+        """``retrieve_pose``'s pose source."""
+        return self._retrieve
+
+    def update(self, state: WorldState, running: Action | None, moving: frozenset[str]) -> WorldState:
+        """Track the estimated parts and apply the simplified rules."""
+        facts: set[Fact] = track(set(state.facts), self.belief, self.robot)
+        return WorldState(facts=tuple(facts))
+
+    def forget(self, name: str) -> None:
+        """Drop the estimate."""
+        self.belief.forget(name)
+
+    def close(self) -> None:
+        """Nothing rendered."""

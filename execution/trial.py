@@ -1,0 +1,69 @@
+"""One execution trial on the simulated Panda: plant + disturber + executor → report (the library entry point).
+
+:func:`run_trial` is what ``tasks.execute`` and the study call; it builds a fresh simulation per call
+(no state survives between trials), and returns the report — storing it is the caller's business.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from execution.config import ExecutorConfig
+from execution.disturber import Disturber
+from execution.errors import ExecutionError
+from execution.executor import execute
+from execution.plant import Profile
+from schemas import BTPlan, ExecutionReport
+
+DISTURBANCE_CHOICES = ("none", "I", "II", "III")
+PERCEPTION_CHOICES = ("runtime", "oracle")
+
+
+def run_trial(
+    plan: BTPlan,
+    *,
+    disturbance: str = "none",
+    seed: int = 0,
+    recovery: bool = True,
+    config: ExecutorConfig | None = None,
+    perception: str = "runtime",
+    video: Path | None = None,
+    profile: Profile | None = None,
+) -> ExecutionReport:
+    """Execute ``plan`` once on a fresh simulated cell.
+
+    ``disturbance``: none, I, II or III (``specs/disturbances``); ``recovery=False`` is the ablation
+    (no rollback/replan, no world-state update). ``video``: write the robot camera as MP4 there.
+    """
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from execution.sim_plant import SimPlant
+    from execution.video import CameraVideo
+    from specs import load_disturbance, load_domain, load_scene
+
+    if disturbance not in DISTURBANCE_CHOICES:
+        raise ExecutionError(f"unknown disturbance {disturbance!r}; valid: {list(DISTURBANCE_CHOICES)}")
+    if perception not in PERCEPTION_CHOICES:
+        raise ExecutionError(f"unknown perception {perception!r}; valid: {list(PERCEPTION_CHOICES)}")
+    config = (config or ExecutorConfig()).model_copy(update={"recovery": recovery})
+    domain, scene = load_domain(plan.domain), load_scene(plan.scene)
+    disturber = Disturber(load_disturbance(disturbance), seed) if disturbance != "none" else None
+    recorder = CameraVideo() if video is not None else None
+    profile = profile if profile is not None else Profile()
+    plant = SimPlant(
+        domain,
+        scene,
+        seed=seed,
+        perception=perception,
+        update_state=recovery,
+        disturber=disturber,
+        profile=profile,
+        recorder=recorder,
+    )
+    try:
+        report = execute(plan, plant, domain, scene, config, seed=seed, disturbance=disturbance, profile=profile)
+    finally:
+        plant.close()
+    if recorder is not None and video is not None:
+        report = report.model_copy(update={"video": str(recorder.write(video))})
+    return report

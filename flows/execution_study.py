@@ -1,0 +1,45 @@
+"""The execution-study flow: every trial of :func:`execution.study.grid` as a Prefect task, in parallel.
+
+Trials run in a process pool (``workers`` processes: MuJoCo, IK and rendering are CPU-bound and hold
+the GIL), each on a fresh simulated cell; results come back to the flow process, which stores them.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+from execution.study import ASSEMBLIES, TrialSpec, grid
+from schemas import BTPlan, ExecutionReport
+
+
+def run_study(
+    trials: int,
+    *,
+    first_seed: int = 0,
+    subtasks: Sequence[int] = (1, 3, 5),
+    workers: int = 2,
+    perception: str = "runtime",
+    fresh: bool = False,
+) -> tuple[list[tuple[TrialSpec, ExecutionReport]], float]:
+    """Run the grid; returns (spec, report) per trial in grid order and the wall time in seconds."""
+    from prefect import flow
+
+    from bt.synthesize import synthesize_plan
+    from flows.runners import task_runner
+    from specs import load_assembly, load_domain, load_scene
+    from tasks.execute import execution_trial
+
+    domain, scene = load_domain(), load_scene()
+    plans: dict[int, BTPlan] = {n: synthesize_plan(load_assembly(ASSEMBLIES[n]).steps, domain, scene) for n in subtasks}
+    specs = grid(trials, first_seed=first_seed, subtasks=subtasks)
+    trial = execution_trial.with_options(refresh_cache=fresh)
+
+    @flow(name="eval-execution", task_runner=task_runner("processes", workers=workers))
+    def study() -> list[ExecutionReport]:
+        futures = [trial.submit(plans[s.subtasks], s.disturbance, s.seed, s.recovery, perception) for s in specs]
+        return [f.result() for f in futures]
+
+    start = time.perf_counter()
+    reports = study()
+    return list(zip(specs, reports, strict=True)), time.perf_counter() - start

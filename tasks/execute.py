@@ -1,0 +1,48 @@
+"""Stage ``execute``: run a BT plan on the simulated Panda (Algorithm 1 with recovery) → ExecutionReport.
+
+Thin wrappers over :func:`execution.trial.run_trial`; cached on their inputs and source like every
+stage (pass ``refresh_cache=True`` through ``.with_options`` to force a fresh run). The flow process
+stores the returned reports (``storage.Store.save_execution``).
+"""
+
+from __future__ import annotations
+
+from schemas import BTPlan, ExecutionReport
+from tasks.conventions import stage_task
+
+
+@stage_task("execute", timeout_seconds=1800)
+def execute_stage(
+    plan: BTPlan,
+    disturbance: str = "none",
+    seed: int = 0,
+    recovery: bool = True,
+    video: str | None = None,
+    perception: str = "runtime",
+    tick_hz: float = 10.0,
+) -> ExecutionReport:
+    """Execute ``plan`` once on a fresh simulated cell; ``video``: write the robot camera MP4 there."""
+    from pathlib import Path
+
+    from execution.config import ExecutorConfig
+    from execution.trial import run_trial
+
+    return run_trial(
+        plan,
+        disturbance=disturbance,
+        seed=seed,
+        recovery=recovery,
+        config=ExecutorConfig(tick_hz=tick_hz),
+        perception=perception,
+        video=Path(video) if video else None,
+    )
+
+
+@stage_task("execution-trial", timeout_seconds=1800)
+def execution_trial(
+    plan: BTPlan, disturbance: str, seed: int, recovery: bool, perception: str = "runtime"
+) -> ExecutionReport:
+    """One trial of the execution study (no video)."""
+    from execution.trial import run_trial
+
+    return run_trial(plan, disturbance=disturbance, seed=seed, recovery=recovery, perception=perception)
