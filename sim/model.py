@@ -37,12 +37,17 @@ TCP_SITE = {"parallel_gripper": "tcp", "wide_gripper": "wide_gripper_tcp"}
 HAND_TCP_OFFSET = 0.1034
 """tcp below the Panda hand flange (between the finger pads)."""
 
-STANDOFF_HEIGHT = 0.05
-"""Cover-plate standoffs on the base plate corners (the cover plate rests on them)."""
+STANDOFF_HEIGHT = 0.045
+"""Cover-plate standoffs on the base plate (the cover plate rests on them, above the gear stacks)."""
+STANDOFF_XY = (0.042, 0.122)
+"""Standoff positions (±x, ±y) on the base plate: under the cover plate's corners, clear of the gears."""
 
 STEEL_DENSITY = 7800.0
 ALUMINIUM_DENSITY = 2700.0
 TOOL_DENSITY = 1200.0
+
+WELD_SOLREF = [0.004, 1.0]
+"""Grasp and mount welds: stiff (a 1 kg part sags ~0.1 mm), yet stable at the 2 ms timestep."""
 
 # wide gripper (a finger tool the Panda fingers clamp by its handle) — tool frame = handle centre
 WIDE_HANDLE_HALF = (0.01, 0.012, 0.012)
@@ -226,7 +231,7 @@ def _fixed(spec: mujoco.MjSpec, scene: Scene, obj: SceneObject) -> None:
         box = dict(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.5 * v for v in geo.size], pos=[0, 0, 0.5 * geo.size[2]])
         _geom(body, obj.id, visual=True, material=mat, **box)
         _geom(body, f"{obj.id}_c0", visual=False, **box)
-        sx, sy = 0.5 * geo.size[0] - 0.012, 0.5 * geo.size[1] - 0.012
+        sx, sy = STANDOFF_XY
         for k, (x, y) in enumerate(((sx, sy), (-sx, sy), (sx, -sy), (-sx, -sy))):
             post = dict(
                 type=mujoco.mjtGeom.mjGEOM_CYLINDER,
@@ -395,6 +400,7 @@ def _welds(spec: mujoco.MjSpec, scene: Scene, with_robot: bool) -> None:
                 name2=tool,
                 objtype=mujoco.mjtObj.mjOBJ_BODY,
                 active=False,
+                solref=WELD_SOLREF,
             )
         for part in scene.ids("part"):
             spec.add_equality(
@@ -404,4 +410,5 @@ def _welds(spec: mujoco.MjSpec, scene: Scene, with_robot: bool) -> None:
                 name2=part,
                 objtype=mujoco.mjtObj.mjOBJ_BODY,
                 active=False,
+                solref=WELD_SOLREF,
             )

@@ -21,6 +21,8 @@ Pose = tuple[NDArray[np.float64], NDArray[np.float64]]
 PANDA_JOINTS = tuple(f"joint{i}" for i in range(1, 8))
 PANDA_ACTUATORS = tuple(f"actuator{i}" for i in range(1, 8))
 HAND_ACTUATOR = "actuator8"
+WARNING_CHECK_EVERY = 20
+"""``step_physics`` calls between two reads of MuJoCo's warning counters."""
 HAND_OPEN_CTRL = 255.0
 """``actuator8`` control that opens the Panda fingers fully (0 closes them)."""
 
@@ -47,6 +49,7 @@ class SimWorld:
         self.data = mujoco.MjData(self.model)
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
         self._mj = mujoco
+        self._calls = 0
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -78,15 +81,23 @@ class SimWorld:
         return float(self.model.opt.timestep)
 
     def step_physics(self, n: int = 1) -> None:
-        """Advance physics by ``n`` steps; raise if MuJoCo reports a warning (instability, overflow)."""
+        """Advance physics by ``n`` steps; raise :class:`SimError` once MuJoCo has warned (instability…).
+
+        Warnings are cumulative in MuJoCo, so they are checked every few calls (reading them costs
+        as much as a physics step).
+        """
         mj = self._mj
-        before = [int(w.number) for w in self.data.warning]
         for _ in range(n):
             mj.mj_step(self.model, self.data)
-        after = [int(w.number) for w in self.data.warning]
-        if after != before:
-            kinds = [mj.mjtWarning(i).name for i, (a, b) in enumerate(zip(after, before, strict=True)) if a != b]
-            raise SimError(f"MuJoCo warned while stepping at t={self.time:.3f}s: {kinds}")
+        self._calls += 1
+        if self._calls % WARNING_CHECK_EVERY == 0:
+            self.check_warnings()
+
+    def check_warnings(self) -> None:
+        """Raise :class:`SimError` when MuJoCo has warned since the last reset."""
+        found = self.warnings()
+        if found:
+            raise SimError(f"MuJoCo warned while stepping (t={self.time:.3f}s): {found}")
 
     def forward(self) -> None:
         """Recompute derived quantities (poses, contacts) after writing the state."""

@@ -21,7 +21,7 @@ objects:
   - id: wide_gripper
     kind: tool
     geometry: {shape: gripper, max_opening: 0.14, finger_length: 0.06, finger_width: 0.03}
-    pose: {position: [0.15, 0.45, 0.0]}
+    pose: {position: [0.15, 0.45, 0.0], yaw: 1.5708}
     appearance: {material: black_plastic, rgba: [0.15, 0.15, 0.16, 1.0], specular: 0.2, shininess: 0.2}
     aliases: {en: [wide gripper, large gripper], de: [Breitgreifer], zh: [宽夹爪]}
   - id: base_plate
@@ -36,7 +36,7 @@ objects:
   - id: shaft1
     kind: fixed
     parent: base_plate
-    geometry: {shape: shaft, radius: 0.006, height: 0.07}
+    geometry: {shape: shaft, radius: 0.006, height: 0.05}
     pose: {position: [0.55, 0.085, 0.012]}
     appearance: {material: polished_steel, rgba: [0.8, 0.8, 0.82, 1.0], specular: 0.9, shininess: 0.9}
     aliases:
@@ -46,7 +46,7 @@ objects:
   - id: shaft2
     kind: fixed
     parent: base_plate
-    geometry: {shape: shaft, radius: 0.006, height: 0.07}
+    geometry: {shape: shaft, radius: 0.006, height: 0.05}
     pose: {position: [0.55, 0.0, 0.012]}
     appearance: {material: polished_steel, rgba: [0.8, 0.8, 0.82, 1.0], specular: 0.9, shininess: 0.9}
     aliases:
@@ -56,7 +56,7 @@ objects:
   - id: shaft3
     kind: fixed
     parent: base_plate
-    geometry: {shape: shaft, radius: 0.006, height: 0.07}
+    geometry: {shape: shaft, radius: 0.006, height: 0.05}
     pose: {position: [0.55, -0.085, 0.012]}
     appearance: {material: polished_steel, rgba: [0.8, 0.8, 0.82, 1.0], specular: 0.9, shininess: 0.9}
     aliases:

@@ -1,0 +1,29 @@
+"""``retrieve_pose(obj)``: clear the camera's view, then ask the pose source for the object's pose."""
+
+from __future__ import annotations
+
+from sim.poses import top_down
+from sim.skills.base import SUCCESS, Program, Skill, failure
+from sim.skills.motion import hold_still, move
+
+OBSERVE_TCP = (0.30, 0.0, 0.45)
+"""Where the tool waits while the camera looks (out of the way of the workspace)."""
+
+
+class RetrievePose(Skill):
+    """Move out of the camera's way, let the scene settle, estimate ``obj``'s pose."""
+
+    action = "retrieve_pose"
+
+    def program(self) -> Program:
+        (obj,) = self.args
+        robot = self.robot
+        self.phase = "observe"
+        pos = robot.tool_tcp().translation()
+        if pos[0] > 0.4 or pos[2] < 0.3:
+            yield from move(robot, top_down(OBSERVE_TCP, robot.home_yaw()), speed=0.4, settle_s=0.2)
+        yield from hold_still(robot, 0.1)
+        self.result = self.poses.pose(obj)
+        if self.result is None:
+            return failure("pose_unknown", f"the camera cannot locate {obj!r}")
+        return SUCCESS
