@@ -243,8 +243,27 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
         nonlocal cur
         keep = cur.part is not None or (cur.target is not None and cur.verbs & PLACING)
         keep = keep or (vague and cur.deictic and bool(cur.verbs & PLACING))
+        if cur.target is None and cur.part is not None and not cur.part.feats and not cur.part.words and not vague:
+            keep = False  # a bare "gear" with nowhere to go ("轮，这样就插好了": a misheard filler) says too little
         if cur.pron and cur.part is not None and any(cur.part is m for m in flushed_parts):
             keep = False  # "yeah, that one's in": the part already has its step
+        if (
+            keep
+            and cur.part is None
+            and cur.target is not None
+            and done
+            and done[-1].target is None
+            and done[-1].part is not None
+            and cur.sentences
+            and done[-1].sentences
+            and min(cur.sentences) - max(done[-1].sentences) <= 1
+        ):
+            # "中等大小的齿轮放上去" / "跟两层齿轮啮合": the place of the step just before
+            done[-1].target = cur.target
+            done[-1].verbs |= cur.verbs
+            done[-1].sentences += cur.sentences
+            cur = _Draft()
+            return
         if keep:
             done.append(cur)
             if cur.part is not None:
@@ -325,6 +344,8 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
                         flush()
                         slot = "part"
                     if slot == "target" and cur.target is not None:
+                        if cur.target.head is None and m.head is not None:
+                            cur.target = m  # "中到最左边的轴": a stray modifier gives way to a real phrase
                         prep = None
                         continue  # a second place phrase locates the first
                     setattr(cur, slot, m)
