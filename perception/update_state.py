@@ -299,22 +299,22 @@ def relation_holds(
             return None
         tol = rules.insert_keep_xy_tol if keep else rules.insert_xy_tol
         overlap = rules.insert_min_overlap * (0.5 if keep else 1.0)
-        return offset <= tol and p[2] <= t_pos[2] + g.height - overlap
+        return bool(offset <= tol and p[2] <= t_pos[2] + g.height - overlap)
     if predicate == "is_placed_on":
         top = t_pos[2] + support_top(target)
         tol = rules.place_xy_tol * (2.0 if keep else 1.0)
-        level = abs(p[2] - top) <= rules.z_tol * (2.0 if keep else 1.0)
+        level = bool(abs(p[2] - top) <= rules.z_tol * (2.0 if keep else 1.0))
         yaw_ok = True
         if isinstance(g, PlateGeometry) and target.kind == "fixed":
             yaw_ok = abs(wrap_half_turn(part.pose.yaw - t_yaw)) <= rules.place_yaw_tol * (2.0 if keep else 1.0)
-        return offset <= tol and level and yaw_ok
+        return bool(offset <= tol and level and yaw_ok)
     if predicate == "is_engaged_with":
         if not isinstance(g, GearGeometry):
             return None
         scale = 1.5 if keep else 1.0
         top = t_pos[2] + height(target)
         stacked = offset <= rules.stack_xy_tol * scale and abs(p[2] - top) <= rules.z_tol * scale
-        return stacked or _meshing(offset, part_obj, p, t_pos, rules.mesh_tol * scale, g)
+        return bool(stacked) or _meshing(offset, part_obj, p, t_pos, rules.mesh_tol * scale, g)
     return None
 
 
@@ -325,7 +325,7 @@ def _meshing(offset: float, part: SceneObject, p: np.ndarray, t_pos: np.ndarray,
         return False
     z = t_pos[2]
     for r, thick, _ in [(g.radius, g.thickness, g.teeth), *g.layers]:
-        if abs(offset - (r + pg.radius)) <= tol and z - 0.01 <= p[2] <= z + thick:
+        if abs(offset - (r + pg.radius)) <= tol and z - 0.01 <= float(p[2]) <= z + thick:
             return True
         z += thick
     return False

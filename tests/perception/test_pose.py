@@ -1,0 +1,147 @@
+"""M2 poses from depth + mask: camera model, depth noise, error statistics against ground truth.
+
+Ground truth (the simulator's body poses) is read only here, to score the estimates.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from perception.masks import InstanceMask
+from perception.pose import DepthNoise, PoseEstimator, wrap_half_turn
+from perception.runtime import PerceptionConfig, PerceptionRuntime
+from schemas.match import MaskMatch, MatchResult
+from sim.world import SimWorld
+
+PARTS = ("gear1", "compound_gear", "gear2", "gear3", "cover_plate")
+
+
+@pytest.fixture(scope="module")
+def world() -> Iterator[SimWorld]:
+    w = SimWorld()
+    yield w
+    w.close()
+
+
+@pytest.fixture(scope="module")
+def rt(world: SimWorld) -> Iterator[PerceptionRuntime]:
+    world.reset()
+    r = PerceptionRuntime(world, config=PerceptionConfig(seed=11))
+    yield r
+    r.close()
+
+
+def test_camera_model_round_trips_pixels(rt: PerceptionRuntime) -> None:
+    cam = rt.camera
+    assert cam.focal == pytest.approx(120 / math.tan(math.radians(21)))
+    us, vs = np.array([0, 100, 319]), np.array([0, 120, 239])
+    pts = cam.back_project(us, vs, np.array([0.7, 0.8, 0.9]))
+    uv = cam.project(pts)
+    assert np.allclose(uv, np.stack([us + 0.5, vs + 0.5], axis=1), atol=1e-9)
+
+
+def test_depth_noise_has_the_documented_magnitude() -> None:
+    rng = np.random.default_rng(0)
+    depth = np.ones((200, 200), np.float32)
+    noisy = DepthNoise().apply(depth, rng)
+    valid = noisy > 0
+    assert 1 - valid.mean() == pytest.approx(0.01, abs=0.005)
+    assert float(np.std(noisy[valid] - 1.0)) == pytest.approx(0.0025, rel=0.1)  # 2.5 mm at 1 m
+    far = DepthNoise(invalid_p=0.0).apply(np.full((200, 200), 2.0, np.float32), rng)
+    assert float(np.std(far - 2.0)) == pytest.approx(0.01, rel=0.1)  # grows with z²
+
+
+def _errors(world: SimWorld, rt: PerceptionRuntime, part: str, trials: int, rng: np.random.Generator) -> np.ndarray:
+    """(trials, 4): x, y, z and yaw error of M2 for random placements of one part (others hidden)."""
+    out = []
+    for k in range(trials):
+        for i, other in enumerate(PARTS):
+            if other != part:
+                world.set_body_pose(other, (0.3 + 0.1 * i, 0.0, -0.4))
+        x, y, yaw = rng.uniform(0.26, 0.4), rng.uniform(-0.2, 0.2), rng.uniform(-math.pi, math.pi)
+        world.set_body_pose(part, (x, y, 0.0), (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)))
+        frame, truth = rt.frame()
+        mask = next((m for m in frame.masks if truth.names[m.number] == (part,)), None)
+        est = rt.estimator.estimate(part, mask, frame.depth, float(k))
+        if est is None:  # a drop-out of the segmenter
+            continue
+        pos, quat = world.body_pose(part)
+        true_yaw = 2 * math.atan2(quat[3], quat[0])
+        dyaw = wrap_half_turn(est.pose.yaw - true_yaw) if part == "cover_plate" else 0.0
+        out.append([*(np.asarray(est.pose.position) - pos), dyaw])
+        assert 0.6 <= est.completeness <= 1.6
+    return np.asarray(out)
+
+
+def test_m2_error_statistics_against_ground_truth(world: SimWorld, rt: PerceptionRuntime) -> None:
+    rng = np.random.default_rng(5)
+    stats = {}
+    for part in PARTS:
+        err = _errors(world, rt, part, 8, rng)
+        assert len(err) >= 6
+        xy = np.linalg.norm(err[:, :2], axis=1)
+        stats[part] = (
+            float(xy.mean()),
+            float(xy.max()),
+            float(np.abs(err[:, 2]).max()),
+            float(np.abs(err[:, 3]).max()),
+        )
+    world.reset()
+    for mean_xy, max_xy, max_z, max_yaw in stats.values():
+        assert mean_xy < 0.004, stats  # a few mm, like FoundationPose on a good view
+        assert max_xy < 0.008, stats
+        assert max_z < 0.003, stats
+        assert max_yaw < math.radians(3), stats
+    assert max(s[0] for s in stats.values()) > 0.0003, stats  # the error is real, not zero
+
+
+def test_missing_or_tiny_masks_give_no_pose(world: SimWorld, rt: PerceptionRuntime) -> None:
+    world.reset()
+    frame, _ = rt.frame(errors=False)
+    est = PoseEstimator(rt.scene, rt.camera)
+    assert est.estimate("gear1", None, frame.depth, 0.0) is None
+    speck = np.zeros(frame.shape, bool)
+    speck[100:104, 100:105] = True
+    tiny = InstanceMask(number=1, pixels=speck, area=20, centroid=(102, 101.5), depth=0.8, bbox=(100, 100, 105, 104))
+    assert est.estimate("gear1", tiny, frame.depth, 0.0) is None
+
+
+def test_half_hidden_part_is_flagged_incomplete(world: SimWorld, rt: PerceptionRuntime) -> None:
+    world.reset()
+    frame, truth = rt.frame(errors=False)
+    mask = next(m for m in frame.masks if truth.names[m.number] == ("gear1",))
+    half = mask.pixels.copy()
+    half[:, : int(mask.centroid[0])] = False  # the left half occluded
+    cut = InstanceMask(1, half, int(half.sum()), mask.centroid, mask.depth, mask.bbox)
+    full = rt.estimator.estimate("gear1", mask, frame.depth, 0.0)
+    part = rt.estimator.estimate("gear1", cut, frame.depth, 0.0)
+    assert full is not None and part is not None
+    assert 0.8 < full.completeness < 1.4
+    assert part.completeness < 0.6  # too partial to trust (update_state ignores it)
+
+
+def test_retrieve_pose_and_pose_source(world: SimWorld) -> None:
+    world.reset()
+    frame = None
+    r = PerceptionRuntime(world, config=PerceptionConfig(seed=2))
+    frame = r.first_frame
+    assert isinstance(r.match, MatchResult) and all(isinstance(p, MaskMatch) for p in r.match.pairs)
+    pose = r.retrieve_pose("gear2")
+    assert pose is not None
+    assert math.dist(pose.position, world.body_pose("gear2")[0]) < 0.006
+    assert r.memory.anchors["gear2"] == pose.position
+    shaft = r.pose("shaft1")
+    assert shaft is not None and np.allclose(shaft[0], r.scene.object("shaft1").pose.position)
+    pos_quat = r.pose("gear2")
+    assert pos_quat is not None and np.allclose(pos_quat[0], pose.position)
+    world.set_body_pose("gear2", (0.4, 0.0, -0.4))  # gone from view
+    world.step_physics(1)
+    r.observe()
+    world.step_physics(1)
+    assert r.retrieve_pose("gear2") is None
+    assert frame.t == 0.0
+    r.close()
