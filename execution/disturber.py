@@ -33,8 +33,10 @@ INSERTING = ("insert", "engage")
 TABLE_X = (0.22, 0.66)
 TABLE_Y = (-0.40, 0.40)
 REACH = 0.72
-PLATE_KEEP_OUT = ((0.44, 0.66), (-0.20, 0.20))
+PLATE_KEEP_OUT = ((0.47, 0.63), (-0.17, 0.17))
 RACK_KEEP_OUT = ((0.05, 0.25), (0.33, 0.57))
+FINGER_MARGIN = 0.04
+"""Room around a moved part for the fingers to close on it (m)."""
 
 
 def footprint(scene: Scene, part: str) -> float:
@@ -168,7 +170,8 @@ class Disturber:
             return False
         if math.hypot(x, y) > REACH:
             return False
+        room = radius + FINGER_MARGIN
         for (x0, x1), (y0, y1) in (PLATE_KEEP_OUT, RACK_KEEP_OUT):
-            if x0 - radius < x < x1 + radius and y0 - radius < y < y1 + radius:
+            if x0 - room < x < x1 + room and y0 - room < y < y1 + room:
                 return False
-        return all(math.hypot(x - float(p[0]), y - float(p[1])) > radius + r + 0.015 for p, r in others)
+        return all(math.hypot(x - float(p[0]), y - float(p[1])) > room + r for p, r in others)
