@@ -1,0 +1,378 @@
+"""Visual evidence from a demonstration video: which part moved, where it came to rest, and when.
+
+Method (analysis by synthesis, from prior knowledge only: the scene spec and the demo camera):
+
+1. Decode the video, downscale each frame to a working grid (≤ 320 px wide) and find *still runs*:
+   stretches where consecutive frames barely differ. Between steps the scene is still and the hand
+   is out of view, so each still run shows one arrangement of the parts.
+2. Keep a belief of where every part rests (ω_0 from the scene spec). For each still run, render with
+   MuJoCo from the demo camera every hypothesis "part p went to site L" (sites: the shafts and the
+   base plate, heights from stacking the part geometry) and "nothing moved", and keep the hypothesis
+   whose render is closest to the observed frame. A run no hypothesis explains better than "nothing
+   moved" adds no movement.
+3. Name the target from the site: among the parts already stacked there, the shaft and the plate, the
+   first one the scene's constraints let this part go onto (``can_engage_with`` / ``can_insert_to`` /
+   ``can_place_on``). Confidence comes from the margins between the best hypothesis and the best one
+   with another part, or the same part at another site, and from how well the best one fits.
+
+Nothing here reads the video's ground-truth sidecar or the narration.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from perception.evidence_errors import EvidenceError
+from perception.evidence_render import PartPose, State, StateRenderer, initial_state, rest_height
+from planning.evidence import Movement, VisualEvidence
+from schemas.media import KeyFrame
+from schemas.scene import PlateGeometry, Scene, ShaftGeometry
+
+WORK_WIDTH = 320
+"""Frames wider than this are downscaled to it (aspect kept) before any comparison."""
+MOTION_WIDTH = 80
+"""Width of the tiny grey frames used to tell still from moving."""
+STILL_THRESHOLD = 12.0
+"""A pair of tiny frames whose largest grey difference is below this is 'still' (0–255 scale)."""
+MIN_EXPLAINED = 0.3
+"""Smallest share of the observed change (where the two renders differ) a move must explain to count."""
+FIT_TOLERANCE = 0.2
+"""A still run shows a settled arrangement only if its best render error is within this fraction of the error
+of the first still run against ω_0 (a pause with the hand in view fits no arrangement that well)."""
+MIN_STILL_S = 0.3
+"""Still runs shorter than this are ignored (pauses mid-motion), unless the video is too slow to show one."""
+RELATIONS = ("can_engage_with", "can_insert_to", "can_place_on")
+SAME_SITE_M = 0.012
+
+
+@dataclass(frozen=True)
+class StillRun:
+    """Frames ``start_s``..``end_s`` that barely differ; ``image`` is their mean on the working grid (float32)."""
+
+    start_s: float
+    end_s: float
+    image: NDArray[np.float32]
+    n_frames: int
+
+
+@dataclass(frozen=True)
+class Site:
+    """A place a part can be put: an xy position and the fixed objects there (a shaft, a plate, or both)."""
+
+    name: str
+    xy: tuple[float, float]
+    objects: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Hypothesis:
+    """Part ``part`` moved to ``site`` (None: nothing moved), and the error of its render against the frame."""
+
+    part: str | None
+    site: Site | None
+    pose: PartPose | None
+    error: float
+
+
+def sites(scene: Scene) -> tuple[Site, ...]:
+    """Every shaft and fixed plate as a place to put a part; a plate whose centre is on a shaft shares its site."""
+    found: list[Site] = []
+    fixed = [o for o in scene.objects if o.kind == "fixed"]
+    fixed.sort(key=lambda o: 0 if isinstance(o.geometry, ShaftGeometry) else 1)
+    for o in fixed:
+        if not isinstance(o.geometry, ShaftGeometry | PlateGeometry):
+            continue
+        xy = (o.pose.position[0], o.pose.position[1])
+        for i, s in enumerate(found):
+            if math.dist(s.xy, xy) < SAME_SITE_M:
+                found[i] = Site(s.name, s.xy, (*s.objects, o.id))
+                break
+        else:
+            found.append(Site(o.id, xy, (o.id,)))
+    return tuple(found)
+
+
+def stacked_at(state: State, xy: tuple[float, float], exclude: str = "") -> tuple[str, ...]:
+    """Parts resting on the axis through ``xy``, top first."""
+    here = [(p.z, name) for name, p in state.items() if name != exclude and math.dist((p.x, p.y), xy) < SAME_SITE_M]
+    return tuple(name for _, name in sorted(here, reverse=True))
+
+
+def name_target(scene: Scene, part: str, site: Site, state: State) -> tuple[str, bool]:
+    """The object ``part`` was put onto at ``site``, and whether the scene's constraints allow it.
+
+    Candidates in order: the top part already stacked there, the other stacked parts, the site's fixed
+    objects. The first that a ``can_engage_with``/``can_insert_to``/``can_place_on`` fact pairs with
+    ``part`` wins; otherwise a plate goes onto the fixed plate and a gear onto the top part or the shaft.
+    """
+    candidates = (*stacked_at(state, site.xy, exclude=part), *site.objects)
+    allowed = {f.args[1] for f in scene.constraints if f.predicate in RELATIONS and f.args[:1] == (part,)}
+    for c in candidates:
+        if c in allowed:
+            return c, True
+    if isinstance(scene.object(part).geometry, PlateGeometry):
+        plates = [o for o in site.objects if isinstance(scene.object(o).geometry, PlateGeometry)]
+        if plates:
+            return plates[0], False
+    return candidates[0], False
+
+
+def grey_small(rgb: NDArray[np.uint8], width: int = MOTION_WIDTH) -> NDArray[np.float32]:
+    """A tiny blurred grey copy of a frame for motion tests."""
+    import cv2
+
+    h, w = rgb.shape[:2]
+    small = cv2.resize(rgb, (width, max(1, round(h * width / w))), interpolation=cv2.INTER_AREA)
+    grey = cv2.cvtColor(small, cv2.COLOR_RGB2GRAY).astype(np.float32)
+    return np.asarray(cv2.GaussianBlur(grey, (3, 3), 0), dtype=np.float32)
+
+
+def to_work(rgb: NDArray[np.uint8], width: int = WORK_WIDTH) -> NDArray[np.uint8]:
+    """The frame on the working grid (downscaled with area averaging when wider than ``width``)."""
+    import cv2
+
+    h, w = rgb.shape[:2]
+    if w <= width:
+        return rgb
+    return np.asarray(cv2.resize(rgb, (width, round(h * width / w)), interpolation=cv2.INTER_AREA), dtype=np.uint8)
+
+
+def still_runs(
+    frames: Iterable[tuple[float, NDArray[np.uint8]]], threshold: float = STILL_THRESHOLD
+) -> tuple[StillRun, ...]:
+    """Stretches of consecutive frames whose tiny grey copies differ by less than ``threshold`` anywhere.
+
+    ``frames`` yields (time s, RGB on the working grid). A run holds at least two frames.
+    """
+    runs: list[StillRun] = []
+    prev: tuple[float, NDArray[np.uint8], NDArray[np.float32]] | None = None
+    acc: NDArray[np.float32] | None = None
+    start = last = 0.0
+    n = 0
+
+    def close() -> None:
+        if acc is not None and n >= 2:
+            runs.append(StillRun(start, last, (acc / n).astype(np.float32), n))
+
+    for t, img in frames:
+        small = grey_small(img)
+        if prev is not None and float(np.abs(small - prev[2]).max()) < threshold:
+            if acc is None:
+                acc, start, n = prev[1].astype(np.float32), prev[0], 1
+            acc += img
+            n += 1
+            last = t
+        else:
+            close()
+            acc, n = None, 0
+        prev = (t, img, small)
+    close()
+    return tuple(runs)
+
+
+def decode_frames(video: Path, width: int = WORK_WIDTH) -> Iterator[tuple[float, NDArray[np.uint8]]]:
+    """(time s, RGB on the working grid) for every frame of ``video``."""
+    import av
+
+    try:
+        container = av.open(str(video))
+    except (OSError, av.error.FFmpegError) as exc:
+        raise EvidenceError(f"cannot open video {str(video)!r}: {exc}") from None
+    with container:
+        if not container.streams.video:
+            raise EvidenceError(f"{str(video)!r} has no video stream")
+        stream = container.streams.video[0]
+        stream.thread_type = "AUTO"
+        try:
+            for frame in container.decode(stream):
+                yield (
+                    float(frame.time or 0.0),
+                    to_work(np.asarray(frame.to_ndarray(format="rgb24"), dtype=np.uint8), width),
+                )
+        except av.error.FFmpegError as exc:
+            raise EvidenceError(f"cannot decode video {str(video)!r}: {exc}") from None
+
+
+def image_error(render: NDArray[np.uint8], observed: NDArray[np.float32]) -> float:
+    """Mean absolute RGB difference (0–255) between a render and an observed frame, both lightly blurred."""
+    import cv2
+
+    a = cv2.GaussianBlur(render.astype(np.float32), (5, 5), 1.0)
+    b = cv2.GaussianBlur(observed, (5, 5), 1.0)
+    return float(np.abs(a - b).mean())
+
+
+def explained(before: NDArray[np.uint8], after: NDArray[np.uint8], observed: NDArray[np.float32]) -> float:
+    """Share of the error of ``before`` that ``after`` removes, where the two renders differ (1: all, ≤ 0: none)."""
+    import cv2
+
+    a = cv2.GaussianBlur(before.astype(np.float32), (5, 5), 1.0)
+    b = cv2.GaussianBlur(after.astype(np.float32), (5, 5), 1.0)
+    o = cv2.GaussianBlur(observed, (5, 5), 1.0)
+    region = np.abs(a - b).max(axis=2) > 8.0
+    if not region.any():
+        return 0.0
+    err_a = float(np.abs(a - o)[region].sum())
+    err_b = float(np.abs(b - o)[region].sum())
+    return (err_a - err_b) / max(err_a, 1e-6)
+
+
+def hypotheses(scene: Scene, state: State, site_list: Sequence[Site]) -> Iterator[tuple[str, Site, PartPose]]:
+    """Every (part, site, resting pose) a single step could lead to from ``state``."""
+    for part, pose in state.items():
+        for site in site_list:
+            if math.dist((pose.x, pose.y), site.xy) < SAME_SITE_M:
+                continue
+            others = {k: v for k, v in state.items() if k != part}
+            z = rest_height(scene, part, site.xy, others)
+            yaw = pose.yaw
+            if isinstance(scene.object(part).geometry, PlateGeometry):
+                yaw = next((scene.object(o).pose.yaw for o in site.objects), 0.0)
+            yield part, site, PartPose(site.xy[0], site.xy[1], z, yaw)
+
+
+def best_step(
+    scene: Scene,
+    state: State,
+    observed: NDArray[np.float32],
+    renderer: StateRenderer,
+    site_list: Sequence[Site],
+    none_error: float | None = None,
+) -> list[Hypothesis]:
+    """All hypotheses for one still frame, best (lowest error) first; "nothing moved" is among them."""
+    if none_error is None:
+        none_error = image_error(renderer.render(state), observed)
+    out = [Hypothesis(None, None, None, none_error)]
+    for part, site, pose in hypotheses(scene, state, site_list):
+        moved = {**state, part: pose}
+        out.append(Hypothesis(part, site, pose, image_error(renderer.render(moved), observed)))
+    return sorted(out, key=lambda h: h.error)
+
+
+def confidence(
+    ranked: Sequence[Hypothesis], state: State, observed: NDArray[np.float32], renderer: StateRenderer
+) -> float:
+    """How clearly the best hypothesis wins: the smallest share of the error it removes against "nothing moved",
+    the best hypothesis with another part, and the best with the same part at another site, each measured
+    where the two renders differ."""
+    best = ranked[0]
+    if best.part is None or best.pose is None:
+        return 0.0
+
+    def render(h: Hypothesis) -> NDArray[np.uint8]:
+        return renderer.render(state if h.part is None or h.pose is None else {**state, h.part: h.pose})
+
+    mine = render(best)
+    rivals = [
+        next((h for h in ranked if h.part is None), None),
+        next((h for h in ranked if h.part not in (None, best.part)), None),
+        next((h for h in ranked if h.part == best.part and h is not best), None),
+    ]
+    shares = [explained(render(h), mine, observed) for h in rivals if h is not None]
+    return float(np.clip(min(shares, default=1.0), 0.0, 1.0))
+
+
+def movements_from_runs(
+    runs: Sequence[StillRun],
+    scene: Scene,
+    renderer: StateRenderer,
+    *,
+    min_explained: float = MIN_EXPLAINED,
+    min_still_s: float = MIN_STILL_S,
+) -> tuple[Movement, ...]:
+    """Follow the arrangement of the parts from still run to still run; one movement per change.
+
+    The first run is taken to show ω_0; its error against the render of ω_0 sets the fit floor.
+    """
+    if not runs:
+        return ()
+    frame_s = min((r.end_s - r.start_s) / (r.n_frames - 1) for r in runs) if any(r.n_frames > 1 for r in runs) else 0
+    min_span = max(0.99 * frame_s, min_still_s - 2.0 * frame_s)
+    state: dict[str, PartPose] = initial_state(scene)
+    site_list = sites(scene)
+    floor = image_error(renderer.render(state), runs[0].image)
+    since = runs[0].end_s
+    out: list[Movement] = []
+    for run in runs[1:]:
+        if run.end_s - run.start_s < min_span:
+            continue
+        ranked = best_step(scene, state, run.image, renderer, site_list)
+        best = ranked[0]
+        if best.error > floor * (1.0 + FIT_TOLERANCE):
+            continue  # the hand is in view, or something this model cannot explain: not a settled arrangement
+        if best.part is None or best.site is None or best.pose is None:
+            since = run.end_s
+            continue
+        conf = confidence(ranked, state, run.image, renderer)
+        if conf < min_explained:
+            since = run.end_s  # no clear winner over "nothing moved" or a rival: noise, not a step
+            continue
+        target, admissible = name_target(scene, best.part, best.site, state)
+        conf *= 1.0 if admissible else 0.5
+        out.append(
+            Movement(
+                start_s=round(since, 3),
+                end_s=round(run.start_s, 3),
+                part=best.part,
+                target=target,
+                confidence=round(conf, 3),
+            )
+        )
+        state[best.part] = best.pose
+        floor = min(floor, best.error)
+        since = run.end_s
+    return tuple(out)
+
+
+def visual_evidence(
+    video: Path | str, scene: Scene, *, keyframes: Sequence[KeyFrame] = (), camera: str = "demo"
+) -> VisualEvidence:
+    """Which part moved where, and when, in a demonstration video seen from ``camera``.
+
+    Uses only the frames and prior knowledge (the scene spec and the camera of the gearset world).
+    ``keyframes`` with images are used when the video has no still stretch of its own (each key frame
+    then stands for one arrangement of the parts). Raises :class:`EvidenceError` for an unreadable video.
+    """
+    path = Path(video)
+    if not path.is_file():
+        raise EvidenceError(f"video {str(path)!r} does not exist")
+    runs = still_runs(decode_frames(path))
+    if len(runs) < 2 and keyframes:
+        runs = keyframe_runs(keyframes)
+    if not runs:
+        return VisualEvidence(source=f"video:{path.name}")
+    h, w = runs[0].image.shape[:2]
+    with StateRenderer(scene, w, h, camera) as renderer:
+        moves = movements_from_runs(runs, scene, renderer)
+    return VisualEvidence(movements=moves, source=f"video:{path.name}")
+
+
+def keyframe_runs(keyframes: Sequence[KeyFrame]) -> tuple[StillRun, ...]:
+    """Key frames with images as one-frame still runs, in time order."""
+    import cv2
+
+    out = []
+    for k in sorted(keyframes, key=lambda k: k.time_s):
+        if not k.png:
+            continue
+        bgr = cv2.imdecode(np.frombuffer(k.png, np.uint8), cv2.IMREAD_COLOR)
+        if bgr is None:
+            raise EvidenceError(f"key frame {k.index} at {k.time_s} s holds no decodable PNG")
+        rgb = to_work(np.ascontiguousarray(bgr[:, :, ::-1]))
+        out.append(StillRun(k.time_s, k.time_s, rgb.astype(np.float32), 1))
+    return tuple(out)
+
+
+def score(evidence: VisualEvidence, steps: Sequence[tuple[str, str]]) -> Mapping[str, float]:
+    """How many movements match the demonstrated (part, target) steps in order: part and (part, target) rates."""
+    got = [(m.part, m.target) for m in evidence.movements]
+    n = max(len(steps), 1)
+    part_ok = sum(1 for g, s in zip(got, steps, strict=False) if g[0] == s[0])
+    both_ok = sum(1 for g, s in zip(got, steps, strict=False) if g == tuple(s))
+    return {"part": part_ok / n, "part_target": both_ok / n, "count_ok": float(len(got) == len(steps))}

@@ -1,0 +1,11 @@
+"""The error root of visual evidence."""
+
+from __future__ import annotations
+
+from schemas.errors import Video2BTError
+
+
+class EvidenceError(Video2BTError):
+    """Visual evidence cannot be computed: unreadable video, unknown camera, bad settings."""
+
+    exit_code = 49
