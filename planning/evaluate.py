@@ -19,7 +19,7 @@ import difflib
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from schemas import Domain, Language, Scene, Subtask, TaskPlan, WorldState
+from schemas import Domain, Fact, Language, Scene, Subtask, TaskPlan, WorldState
 
 Steps = Sequence[Subtask] | TaskPlan
 
@@ -52,7 +52,7 @@ def check_rates(task: Steps, scene: Scene, domain: Domain, initial_state: WorldS
 
     steps = _steps(task)
     state = scene.initial_state if initial_state is None else initial_state
-    goals = []
+    goals: list[Fact] = []
     svr_ok = lcr_ok = 0
     for i, st in enumerate(steps):
         try:

@@ -16,7 +16,7 @@ from planning.errors import PlanningError
 from planning.evidence import PART_WEIGHT, TARGET_WEIGHT, VisualEvidence
 from planning.grounding import Grounding, build, score
 from planning.parse import Sentence, StepDraft, drafts, events
-from planning.text import tokenize
+from planning.text import Token, tokenize
 from schemas import Constraint, Domain, KeyFrame, Language, Scene, Subtask, TaskPlan, Transcript
 from schemas.scene import GearGeometry, GripperGeometry, PlateGeometry, ShaftGeometry
 
@@ -43,7 +43,7 @@ def sentences_of(transcript: Transcript) -> list[Sentence]:
     language = transcript.language
     for seg in transcript.segments:
         tokens = tokenize(seg.text, language)
-        groups: list[list] = [[]]  # type: ignore[type-arg]
+        groups: list[list[Token]] = [[]]
         for tok in tokens:
             groups[-1].append(tok)
             if tok.sentence_end:

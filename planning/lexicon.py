@@ -151,7 +151,8 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ("after|following|behind", _t("where", "after")),
     ("beginning|front|start", _t("where", "start")),
     (
-        "all right|am|the|a|an|and|so|i|im|m|ill|ll|ive|ve|id|we|you|me|my|your|our|is|are|was|were|be|been|being|s|re|d|"
+        "all right|am|the|a|an|and|so|i|im|m|ill|ll|ive|ve|id|we|you|me|my|your|our|is|are|was|were|be|been|"
+        "being|s|re|d|"
         "okay|ok|alright|right now|yeah|yes|well|um|uh|uhm|hmm|er|like|just|here|there|down|up|now|also|"
         "let|lets|us|very|really|should|would|could|can|will|do|does|did|done|have|has|had|gently|carefully|"
         "properly|all|way|so that|until|which|who|what|where|when|while|again|over here|over there|other|"

@@ -51,9 +51,9 @@ def _environment(folder: str) -> Any:
 
 def render(template: str, **context: Any) -> str:
     """A prompt rendered from ``specs/prompts/<template>`` (missing variables are an error)."""
-    from specs import SPECS_ROOT
-
     import jinja2
+
+    from specs import SPECS_ROOT
 
     try:
         return str(_environment(str(SPECS_ROOT / "prompts")).get_template(template).render(**context)).strip()

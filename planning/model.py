@@ -178,7 +178,7 @@ class ModelBackend:
             messages, InterpretAnswer, lambda t: validate_task(t, scene, domain, transcript.language, self.model)
         )
         self.conversation = messages
-        return plan  # type: ignore[no-any-return]
+        return plan
 
     def refine(
         self, plan: TaskPlan, feedback: str, scene: Scene, domain: Domain, language: Language | None = None
@@ -195,7 +195,7 @@ class ModelBackend:
             messages, InterpretAnswer, lambda t: validate_task(t, scene, domain, language, f"{self.model}+refined")
         )
         self.conversation = messages
-        return refined  # type: ignore[no-any-return]
+        return refined
 
     def synthesize(
         self, task: TaskPlan, scene: Scene, domain: Domain, initial_state: WorldState | None = None
@@ -204,7 +204,9 @@ class ModelBackend:
         from bt import check_lcr, check_svr, goal_of
 
         state = scene.initial_state if initial_state is None else initial_state
-        states, trees, goals = [state], [], []
+        states: list[WorldState] = [state]
+        trees: list[BTNode] = []
+        goals: list[Any] = []
         system = _synthesize_system(scene, domain)
         for i, st in enumerate(task.subtasks):
             goal = goal_of(st, domain)

@@ -81,13 +81,17 @@ def events(tokens: Sequence[Token], language: Language, mode: Mode = "narration"
             out.append(Event("punct", "end" if tok.sentence_end else ","))
             continue
         head, num, ordinal, feat = tok.tag("head"), tok.tag("num"), tok.tag("ord"), tok.tag("feat")
-        if mode == "feedback" and tok.tag("edit", "where", "step") and not (head and head.value != "one"):
-            if not (ordinal and _before_phrase(tokens, i, language)):
-                close()
-                t = tok.tag(*_FEEDBACK)
-                assert t is not None
-                out.append(Event(t.kind, t.value))  # type: ignore[arg-type]
-                continue
+        if (
+            mode == "feedback"
+            and tok.tag("edit", "where", "step")
+            and not (head and head.value != "one")
+            and not (ordinal and _before_phrase(tokens, i, language))
+        ):
+            close()
+            t = tok.tag(*_FEEDBACK)
+            assert t is not None
+            out.append(Event(t.kind, t.value))  # type: ignore[arg-type]
+            continue
         if num and cur is not None and cur.after_head:
             cur.feats.append(num.feats)
             cur.texts.append(tok.text)

@@ -21,7 +21,7 @@ from planning.errors import PlanningError
 from planning.grounding import Grounding, build, score
 from planning.interpret import candidates, infer_constraints
 from planning.parse import Event, Sentence, StepDraft, drafts, events, is_fixed
-from planning.text import tokenize
+from planning.text import Token, tokenize
 from schemas import Domain, Language, Scene, Subtask, TaskPlan
 
 KEEP_OLD = 2.0
@@ -88,7 +88,7 @@ def parse_feedback(feedback: str, language: Language, n_steps: int, grounding: G
         r"\b(der|den|dem|im|beim|zum|vom|ab|des|die)\s+(\d+)\.\s*(?=schritt)", r"\1 \2 ", feedback, flags=re.IGNORECASE
     )
     tokens = tokenize(text, language)
-    groups: list[list] = [[]]  # type: ignore[type-arg]
+    groups: list[list[Token]] = [[]]
     for tok in tokens:
         groups[-1].append(tok)
         if tok.sentence_end:

@@ -141,7 +141,13 @@ def phonetic(word: str) -> str:
     for a, b in (("sch", "S"), ("sh", "S"), ("ch", "S"), ("ph", "f"), ("ck", "k"), ("qu", "kw"), ("x", "ks")):
         w = w.replace(a, b)
     w = w.replace("gh", "")
-    w = w.translate(str.maketrans({"c": "k", "z": "s", "v": "f", "w": "f", "d": "t", "b": "p", "g": "k", "j": "y"}))
+    w = w.translate(
+        str.maketrans(
+            dict[str, str | int | None](
+                {"c": "k", "z": "s", "v": "f", "w": "f", "d": "t", "b": "p", "g": "k", "j": "y"}
+            )
+        )
+    )
     head, rest = w[:1], w[1:]
     rest = "".join(c for c in rest if c not in "aeiouyh")
     out = head
@@ -167,7 +173,8 @@ def fuzzy_lookup(word: str, language: Language) -> tuple[Tag, ...]:
     if len(word) < 3 or not word.isalpha():
         return ()
     key = phonetic(word)
-    best, best_score = (), 0.0
+    best: tuple[Tag, ...] = ()
+    best_score = 0.0
     for entry, tags in _fuzzy_targets(language):
         raw = difflib.SequenceMatcher(None, word, entry).ratio()
         sound = difflib.SequenceMatcher(None, key, phonetic(entry)).ratio()
@@ -258,7 +265,7 @@ def _syllable(pinyin: str) -> str:
 def _char_syllable(char: str) -> str:
     from pypinyin import lazy_pinyin
 
-    out = lazy_pinyin(char, errors=lambda s: list(s))
+    out = lazy_pinyin(char, errors="default")
     return _syllable(out[0]) if out else char
 
 

@@ -8,8 +8,8 @@ import pytest
 
 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 
-from schemas import Domain, Scene  # noqa: E402
-from specs import load_domain, load_scene  # noqa: E402
+from schemas import Domain, Scene
+from specs import load_domain, load_scene
 
 
 @pytest.fixture(scope="session")

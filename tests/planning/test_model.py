@@ -123,7 +123,7 @@ def test_rate_limit_and_timeout_are_retried_with_backoff(scene: Scene, domain: D
 def test_retries_are_bounded(scene: Scene, domain: Domain) -> None:
     litellm = litellm_module()
     limit = litellm.RateLimitError(message="slow down", llm_provider="openai", model=MODEL)
-    completion, calls = _sequence(limit, limit, limit)
+    completion, _calls = _sequence(limit, limit, limit)
     with pytest.raises(PlanningError, match="RateLimitError after 3 attempts"):
         complete(
             MODEL, [{"role": "user", "content": "hi"}], None, completion=completion, sleep=lambda s: None, retries=2
