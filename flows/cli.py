@@ -15,6 +15,7 @@ from flows.commands import bt as bt_commands
 from flows.commands import demo as demo_commands
 from flows.commands import execute as execute_commands
 from flows.commands import runs as runs_commands
+from flows.commands import sim as sim_commands
 from flows.commands import specs as specs_commands
 from schemas.errors import Video2BTError
 
@@ -24,6 +25,7 @@ COMMAND_GROUPS = (
     demo_commands,
     bt_commands,
     execute_commands,
+    sim_commands,
 )
 """Modules that add subcommands, in help order. Add a module here to add its commands."""
 

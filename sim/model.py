@@ -15,6 +15,7 @@ import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -25,8 +26,8 @@ from schemas.errors import Video2BTError
 from schemas.scene import GearGeometry, GripperGeometry, PlateGeometry, Scene, SceneObject, ShaftGeometry
 from sim import shapes
 
-DEFAULT_MENAGERIE_ROOT = "/work/shared/menagerie"
-"""Where the offline Menagerie copy lives on these machines (used when ``MENAGERIE_ROOT`` is unset)."""
+DEFAULT_MENAGERIE_ROOT = str(Path(__file__).resolve().parents[2] / "shared" / "menagerie")
+"""``../shared/menagerie`` next to the repository: the offline copy, used when ``MENAGERIE_ROOT`` is unset."""
 
 PANDA_HOME = (0.0, 0.0, 0.0, -1.57079, 0.0, 1.57079, -0.7853)
 """The Menagerie ``home`` arm configuration."""
