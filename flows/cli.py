@@ -14,6 +14,8 @@ from collections.abc import Sequence
 from flows.commands import bt as bt_commands
 from flows.commands import demo as demo_commands
 from flows.commands import execute as execute_commands
+from flows.commands import match as match_commands
+from flows.commands import media as media_commands
 from flows.commands import runs as runs_commands
 from flows.commands import sim as sim_commands
 from flows.commands import specs as specs_commands
@@ -26,6 +28,8 @@ COMMAND_GROUPS = (
     bt_commands,
     execute_commands,
     sim_commands,
+    match_commands,
+    media_commands,
 )
 """Modules that add subcommands, in help order. Add a module here to add its commands."""
 

@@ -12,6 +12,7 @@ class MaskMatch(Frozen):
 
     mask: int = Field(ge=0)
     name: str
+    score: float | None = Field(default=None, ge=0, le=1, description="matcher confidence in [0, 1], when it has one")
 
 
 class MatchResult(Frozen):
