@@ -57,9 +57,22 @@ def _yaw_quat(yaw: float) -> np.ndarray:
     return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
 
 
+def held_pose(robot: Robot) -> PoseTuple | None:
+    """The held part's pose from the robot's kinematics: tool tcp ∘ the grasp offset measured at grasp time."""
+    if robot.held is None or robot.grasp_offset is None:
+        return None
+    from sim.poses import as_tuple
+
+    return as_tuple(robot.tool_tcp() @ robot.grasp_offset)
+
+
 class _RuntimePoses:
+    """Parts from the runtime's estimates; a held part from kinematics (the palm of a tool hides it from the
+    camera); a part just released stays where the robot put it until the runtime sees it again."""
+
     def __init__(self, owner: RuntimePerception) -> None:
         self.owner = owner
+        self.released: dict[str, tuple[PoseTuple, float]] = {}
 
     def pose(self, name: str) -> PoseTuple | None:
         o = self.owner
@@ -67,8 +80,16 @@ class _RuntimePoses:
         if kind == "tool":
             return o.world.body_pose(name)  # the tool station is calibrated
         if name == o.robot.held:
-            est = o.runtime.estimate(name)
-            return None if est is None else (est.position.copy(), est.quat())
+            pose = held_pose(o.robot)
+            if pose is not None:
+                self.released[name] = (pose, o.world.time)
+                return pose
+        if name in self.released:
+            pose, since = self.released[name]
+            est = o.runtime.memory.previous.get(name)
+            if est is None or est.t <= since:
+                return pose
+            del self.released[name]
         result: PoseTuple | None = o.runtime.pose(name)
         return result
 
