@@ -31,11 +31,11 @@ INSERTING = ("insert", "engage")
 """Actions after which type III may strike (not ``place``: the cover plate then shields the shafts)."""
 
 TABLE_X = (0.22, 0.66)
-TABLE_Y = (-0.40, 0.40)
+TABLE_Y = (-0.45, 0.45)
 REACH = 0.72
 PLATE_KEEP_OUT = ((0.47, 0.63), (-0.17, 0.17))
 RACK_KEEP_OUT = ((0.05, 0.25), (0.33, 0.57))
-FINGER_MARGIN = 0.04
+FINGER_MARGIN = 0.03
 """Room around a moved part for the fingers to close on it (m)."""
 
 
@@ -103,8 +103,11 @@ class Disturber:
         if not pool:
             self.done = True
             return ()
-        part = str(self.rng.choice(sorted(pool)))
-        return self._push(plant, part, moment, "an unused part moved")
+        for part in self.rng.permutation(sorted(pool)):
+            applied = self._push(plant, str(part), moment, "an unused part moved")
+            if applied:
+                return applied
+        return ()
 
     def _type_iii(self, moment: Moment, plant: SimPlant) -> tuple[Disturbance, ...]:
         running = moment.running
@@ -166,7 +169,8 @@ class Disturber:
 
     @staticmethod
     def _free(x: float, y: float, radius: float, others: list[tuple[np.ndarray, float]]) -> bool:
-        if not (TABLE_X[0] + radius <= x <= TABLE_X[1] - radius and TABLE_Y[0] + radius <= y <= TABLE_Y[1] - radius):
+        edge = min(radius, 0.07)  # a plate may reach over the work area's edge, the table goes on
+        if not (TABLE_X[0] + edge <= x <= TABLE_X[1] - edge and TABLE_Y[0] + edge <= y <= TABLE_Y[1] - edge):
             return False
         if math.hypot(x, y) > REACH:
             return False
@@ -174,4 +178,4 @@ class Disturber:
         for (x0, x1), (y0, y1) in (PLATE_KEEP_OUT, RACK_KEEP_OUT):
             if x0 - room < x < x1 + room and y0 - room < y < y1 + room:
                 return False
-        return all(math.hypot(x - float(p[0]), y - float(p[1])) > room + r for p, r in others)
+        return all(math.hypot(x - float(p[0]), y - float(p[1])) > radius + r + 0.02 for p, r in others)

@@ -131,3 +131,24 @@ def test_running_action_hits_the_time_bound(plan5: BTPlan, domain: Domain, scene
     assert not report.success and report.ticks < 200
     assert "longer than 5 s" in " ".join(e.detail for e in report.events)
     assert "did not succeed in 2 attempts" in report.reason
+
+
+def test_goal_undone_after_the_last_stage_is_caught_by_the_final_check(domain: Domain, scene: Scene) -> None:
+    plan = synthesize_plan(load_assembly("gearset_1").steps, domain, scene)
+    fired: list[bool] = []
+
+    def pull_after_insert(moment: Moment, world: SymbolicWorld) -> tuple[Disturbance, ...]:
+        running = moment.running
+        if not fired and moment.trigger == "action_done" and running is not None and running.action == "insert":
+            fired.append(True)
+            world.remove("is_inserted_to(gear1, shaft1)", "pose_is_known(gear1)")
+            return (Disturbance(type="III", part="gear1", stage=0, detail="pulled off"),)
+        return ()
+
+    report = execute(plan, SymbolicPlant(domain, scene, disturber=pull_after_insert), domain, scene)
+    assert report.success and (report.disturbances, report.recovered) == (1, 1)
+    rollback = next(e for e in report.events if e.kind == "rollback")
+    assert "back to stage 0" in rollback.detail
+    replan = next(e for e in report.events if e.kind == "replan")
+    assert "final check: r_0 = is_inserted_to(gear1, shaft1) does not hold" in replan.detail
+    assert [e.detail for e in report.events if e.kind == "stage"][-1] == "verified: every goal holds"
