@@ -47,6 +47,11 @@ STEEL_DENSITY = 7800.0
 ALUMINIUM_DENSITY = 2700.0
 TOOL_DENSITY = 1200.0
 
+HANDLE_BITS = 2
+"""Collision bits of a tool handle: only the Panda's fingertip pads (boxes) touch it, not the finger
+meshes, which would add a costly mesh-box pair for every step the tool is mounted."""
+PAD_BITS = 3
+
 WELD_SOLREF = [0.004, 1.0]
 """Grasp and mount welds: stiff (a 1 kg part sags ~0.1 mm), yet stable at the 2 ms timestep."""
 
@@ -104,6 +109,10 @@ def panda_spec() -> mujoco.MjSpec:
             body.gravcomp = 1.0
     for key in list(spec.keys):
         spec.delete(key)
+    for finger in ("left_finger", "right_finger"):
+        for geom in spec.body(finger).geoms:
+            if geom.type == mujoco.mjtGeom.mjGEOM_BOX:
+                geom.contype, geom.conaffinity = PAD_BITS, PAD_BITS  # pads also touch tool handles
     hand = spec.body("hand")
     hand.add_site(name="tcp", pos=[0, 0, HAND_TCP_OFFSET], size=[0.004, 0.004, 0.004], group=4)
     for light in list(spec.lights):
@@ -337,7 +346,8 @@ def _wide_gripper(spec: mujoco.MjSpec, obj: SceneObject, geo: GripperGeometry) -
     mat = obj.appearance.material
     handle = dict(type=mujoco.mjtGeom.mjGEOM_BOX, size=list(WIDE_HANDLE_HALF), pos=[0, 0, 0])
     _geom(body, f"{obj.id}_handle", visual=True, material="polished_steel", **handle)
-    _geom(body, f"{obj.id}_c0", visual=False, density=TOOL_DENSITY, friction=[1.5, 0.01, 0.001], **handle)
+    grip = _geom(body, f"{obj.id}_c0", visual=False, density=TOOL_DENSITY, friction=[1.5, 0.01, 0.001], **handle)
+    grip.contype, grip.conaffinity = HANDLE_BITS, HANDLE_BITS
     palm_z = -WIDE_HANDLE_HALF[2] - WIDE_PALM_HALF[2]
     palm = dict(type=mujoco.mjtGeom.mjGEOM_BOX, size=list(WIDE_PALM_HALF), pos=[0, 0, palm_z])
     _geom(body, obj.id, visual=True, material=mat, **palm)
