@@ -23,6 +23,8 @@ FEAT_MATCH = 1.5
 FEAT_CLASH = -1.5
 FEAT_UNSUPPORTED = -0.5
 WORD_MATCH = 1.0
+FUZZY = 0.5
+"""Weight of a head word that was only heard as a sound-alike."""
 
 
 @dataclass(frozen=True)
@@ -100,7 +102,7 @@ def score(mention: Mention | None, profile: Profile) -> float:
         return 0.0
     s = 0.0
     if mention.head is not None:
-        s += HEAD_MATCH if mention.head == profile.head else HEAD_CLASH
+        s += (HEAD_MATCH if mention.head == profile.head else HEAD_CLASH) * (FUZZY if mention.fuzzy else 1.0)
     for alts in mention.feats:
         if alts & profile.feats:
             s += FEAT_MATCH

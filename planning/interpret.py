@@ -27,6 +27,9 @@ PRONOUN = 0.8
 STACK_ON_PLACED = 0.5
 SHAFT_TAKEN = -1.0
 CANDIDATES = 12
+PART_GAP = 1.0
+"""Extra weight on how far a part falls behind the best-fitting one: a step whose named part is taken
+elsewhere is dropped rather than given some other part."""
 
 
 @dataclass(frozen=True)
@@ -68,9 +71,11 @@ def candidates(
     seen = evidence.near(draft.start_s, draft.end_s) if evidence is not None else ()
     moved = seen[0] if seen else None
     out: list[Choice] = []
+    best_ps = max((score(draft.part, p) for p in grounding.parts()), default=0.0)
     for skill in grounding.skills:
         for part in grounding.parts():
             ps = score(draft.part, part) * (PRONOUN if draft.part_from_pronoun else 1.0)
+            ps += PART_GAP * (score(draft.part, part) - best_ps)
             if moved is not None and moved.part == part.id:
                 ps += PART_WEIGHT * moved.confidence
             for target in grounding.targets(skill):

@@ -84,7 +84,7 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ("cover|lid|cap|top|top plate|cover plate|coverplate", _head("plate", "plate:cover")),
     ("base|bottom|baseplate|base plate|bottom plate|ground plate|mounting plate", _head("plate", "plate:base")),
     ("one|ones|piece|part|thing|guy", _head("one")),
-    ("large|big|biggest|largest|huge|giant|bigger|larger|great|jumbo|major|fat|wide", _feat("size:l")),
+    ("large|big|biggest|largest|huge|giant|bigger|larger|great|jumbo|major", _feat("size:l")),
     ("small|little|tiny|smallest|smaller|mini|miniature|wee|littlest|teeny|minor", _feat("size:s")),
     ("medium|medium sized|mid sized|mid size|midsize|midsized|middle sized|intermediate|moderate", _feat("size:m")),
     ("middle|center|centre|central|centered|midway|inner", _feat(*MID)),
@@ -121,8 +121,9 @@ _EN: tuple[tuple[str, Tag], ...] = (
         "check|look|inspect|verify|see|test|make sure|examine|confirm|spin|spins|turn|rotate|wiggle|align",
         _t("verb", "check"),
     ),
+    ("with|together with|along with", _t("prep", "with")),
     (
-        "onto|on|to|into|in|with|over|against|upon|on top of|on to|down onto|atop|around|at|toward|towards",
+        "onto|on|to|into|in|over|against|upon|on top of|on to|down onto|atop|around|at|toward|towards",
         _t("prep", "target"),
     ),
     ("from|off|out of|away from", _t("prep", "source")),
@@ -151,8 +152,8 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ("after|following|behind", _t("where", "after")),
     ("beginning|front|start", _t("where", "start")),
     (
-        "all right|am|the|a|an|and|so|i|im|m|ill|ll|ive|ve|id|we|you|me|my|your|our|is|are|was|were|be|been|"
-        "being|s|re|d|"
+        "all right|whole|entire|everything|am|the|a|an|and|so|i|im|m|ill|ll|ive|ve|id|we|you|me|my|your|our|"
+        "is|are|was|were|be|been|being|s|re|d|"
         "okay|ok|alright|right now|yeah|yes|well|um|uh|uhm|hmm|er|like|just|here|there|down|up|now|also|"
         "let|lets|us|very|really|should|would|could|can|will|do|does|did|done|have|has|had|gently|carefully|"
         "properly|all|way|so that|until|which|who|what|where|when|while|again|over here|over there|other|"
@@ -226,8 +227,9 @@ _DE: tuple[tuple[str, Tag], ...] = (
         "getestet|dreh|gedreht|uberprufen|uberpruf|kuck|guck|probier",
         _t("verb", "check"),
     ),
+    ("mit", _t("prep", "with")),
     (
-        "auf|an|in|mit|uber|zu|zum|zur|oben auf|darauf|drauf auf|um|bis|oben|obendrauf|hinein|ins|aufs|ans",
+        "auf|an|in|uber|zu|zum|zur|oben auf|darauf|drauf auf|um|bis|oben|obendrauf|hinein|ins|aufs|ans",
         _t("prep", "target"),
     ),
     ("von|vom|aus|weg", _t("prep", "source")),
@@ -304,7 +306,8 @@ _ZH: tuple[tuple[str, Tag], ...] = (
     ("弄|移|移到|挪|搬|对准|就位|归位", _t("verb", "put")),
     ("拿|拿起|拿来|拿起来|取|取出|抓|抓起|捡|捡起|拾|拾起|提起|夹|夹起|握|举起", _t("verb", "pick")),
     ("检查|看|看看|看一下|确认|瞧|观察|转|转一下|转动|测试|试试|试一下|核对|看起来", _t("verb", "check")),
-    ("到|在|上|和|跟|与|同|对|往|朝|至|于|到了|在了|进|进去", _t("prep", "target")),
+    ("到|在|上|对|往|朝|至|于|到了|在了|进|进去", _t("prep", "target")),
+    ("和|跟|与|同", _t("prep", "with")),
     ("从", _t("prep", "source")),
     ("把|将|拿着", _t("prep", "obj")),
     ("上的|里的|旁的|边上的|上面的", _t("prep", "ofpost")),

@@ -278,6 +278,8 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
         verbs = {e.value for e in sentence.events if e.kind == "verb"}
         if "check" in verbs and not verbs & PLACING:
             continue  # "let me check the alignment"
+        if _enumeration(sentence, grounding, verbs):
+            continue  # "here we have the large gear, the double gear and the small gear"
         prep: str | None = None
         neg = corr = False
         negated: Mention | None = None
@@ -348,8 +350,10 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
                         flush()
                         slot = "part"
                     if slot == "target" and cur.target is not None:
-                        if cur.target.head is None and m.head is not None:
-                            cur.target = m  # "中到最左边的轴": a stray modifier gives way to a real phrase
+                        if (cur.target.head is None or (cur.target.fuzzy and not cur.target.feats)) and m.head:
+                            cur.target = m  # "中到最左边的轴": a stray or misheard word gives way to a real phrase
+                        elif m.head is None and m.feats and not cur.target.feats:
+                            cur.target = cur.target.merged(m)  # "die Welle ganz links"
                         prep = None
                         continue  # a second place phrase locates the first
                     setattr(cur, slot, m)
@@ -379,6 +383,18 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
     return [d.frozen(times) for d in done]
 
 
+def _enumeration(sentence: Sentence, grounding: Grounding, verbs: set[str]) -> bool:
+    """Several parts named with no placing verb, no place phrase and no fixed object: a list, not a step."""
+    mentions = [e.mention for e in sentence.events if e.kind == "mention" and e.mention is not None]
+    if len(mentions) < 2 or verbs & PLACING:
+        return False
+    if any(e.kind == "prep" and e.value == "target" for e in sentence.events):
+        return False
+    if len(mentions) == 2 and any(e.kind == "prep" and e.value in ("with", "obj") for e in sentence.events):
+        return False  # "中齿轮和双层齿轮…", "the medium gear with the double gear"
+    return not any(m.head == "shaft" or is_fixed(grounding, m) for m in mentions)
+
+
 def sentence_language_genitive(prep: str | None) -> bool:
     """A phrase right after "… side" with no preposition of its own is a genitive ("der Grundplatte")."""
     return prep is None
@@ -393,7 +409,7 @@ def _corrected_slot(grounding: Grounding, m: Mention, prep: str | None, cur: _Dr
         same = [slot for slot in filled if getattr(cur, slot).head == m.head]
         if len(same) == 1:
             return same[0]
-        if prep == "target" and "target" in filled:
+        if prep in ("target", "with") and "target" in filled:
             return "target"
         if is_fixed(grounding, m) and "target" in filled:
             return "target"
@@ -403,7 +419,7 @@ def _corrected_slot(grounding: Grounding, m: Mention, prep: str | None, cur: _Dr
 def _role(grounding: Grounding, m: Mention, prep: str | None, cur: _Draft) -> str:
     if prep == "obj":
         return "part"
-    if prep == "target":
+    if prep in ("target", "with"):
         return "target"
     if m.head == "shaft" or is_fixed(grounding, m):
         return "target"

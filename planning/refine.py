@@ -171,7 +171,7 @@ def _draft(content: list[Event], grounding: Grounding) -> StepDraft | None:
         if e.kind == "prep":
             prep = e.value
         elif e.kind == "mention" and e.mention is not None:
-            if prep == "target" or is_fixed(grounding, e.mention):
+            if prep in ("target", "with") or is_fixed(grounding, e.mention):
                 target = target or e.mention
             else:
                 part = part or e.mention

@@ -138,6 +138,8 @@ def _split_compound(word: str, language: Language) -> list[str] | None:
 def phonetic(word: str) -> str:
     """A crude consonant skeleton for sound-alike words (``chaff`` and ``shaft`` come out close)."""
     w = word.lower()
+    if w[:2] in ("wr", "kn", "gn", "ps"):
+        w = w[1:]  # silent first letters: "write" sounds like "right"
     for a, b in (("sch", "S"), ("sh", "S"), ("ch", "S"), ("ph", "f"), ("ck", "k"), ("qu", "kw"), ("x", "ks")):
         w = w.replace(a, b)
     w = w.replace("gh", "")
@@ -170,19 +172,21 @@ def _fuzzy_targets(language: Language) -> tuple[tuple[str, tuple[Tag, ...]], ...
 
 def fuzzy_lookup(word: str, language: Language) -> tuple[Tag, ...]:
     """Tags of the content entry that sounds or looks most like an unknown word, if one is close."""
-    if len(word) < 3 or not word.isalpha():
-        return ()
+    if len(word) < 3 or not word.isalpha() or (language == "en" and word.endswith("ly")):
+        return ()  # English adverbs ("snugly", "carefully") are never part names
     key = phonetic(word)
     best: tuple[Tag, ...] = ()
     best_score = 0.0
     for entry, tags in _fuzzy_targets(language):
+        if abs(len(entry) - len(word)) > 2:
+            continue
         raw = difflib.SequenceMatcher(None, word, entry).ratio()
         sound = difflib.SequenceMatcher(None, key, phonetic(entry)).ratio()
-        short = len(key) <= 2 or len(phonetic(entry)) <= 2
-        score = max(raw, sound if (not short or raw >= 0.5) else 0.0)
+        # spelled alike, or sounding alike and spelled at least half alike
+        score = raw if raw >= 0.8 else (sound if raw >= 0.55 and sound >= 0.8 else 0.0)
         if score > best_score:
             best, best_score = tags, score
-    return best if best_score >= 0.8 else ()
+    return best
 
 
 def tokenize(text: str, language: Language) -> list[Token]:
