@@ -54,13 +54,25 @@ class _Pending:
     small: npt.NDArray[np.float32]
 
 
+def _luma(frame: Any) -> npt.NDArray[np.uint8]:
+    """The frame's grey image: the Y plane itself for YUV frames (no conversion), else a grey conversion."""
+    name = str(frame.format.name)
+    if name.startswith(("yuv", "yuvj", "nv")) and "p10" not in name and "p12" not in name:
+        plane = frame.planes[0]
+        rows = np.frombuffer(plane, dtype=np.uint8).reshape(plane.height, plane.line_size)
+        return rows[:, : plane.width]
+    return np.asarray(frame.to_ndarray(format="gray"), dtype=np.uint8)
+
+
 def _small(frame: Any, width: int, blur: int) -> npt.NDArray[np.float32]:
+    """Grey, about ``width`` px wide (every n-th pixel: the blur removes the aliasing), blurred, mean removed."""
     import cv2
 
-    height = max(2, round(frame.height * width / max(frame.width, 1)))
-    grey = frame.to_ndarray(format="gray", width=width, height=height).astype(np.float32)
+    luma = _luma(frame)
+    step = max(1, luma.shape[1] // width)
+    grey = np.ascontiguousarray(luma[::step, ::step], dtype=np.float32)
     if blur > 1:
-        grey = cv2.GaussianBlur(grey, (blur | 1, blur | 1), 0)
+        grey = np.asarray(cv2.GaussianBlur(grey, (blur | 1, blur | 1), 0), dtype=np.float32)
     return np.asarray(grey - grey.mean(), dtype=np.float32)
 
 
@@ -71,7 +83,7 @@ def _changed(a: npt.NDArray[np.float32], b: npt.NDArray[np.float32], threshold: 
 def _png(frame: Any) -> bytes:
     import cv2
 
-    ok, data = cv2.imencode(".png", frame.to_ndarray(format="bgr24"))
+    ok, data = cv2.imencode(".png", frame.to_ndarray(format="bgr24"), [cv2.IMWRITE_PNG_COMPRESSION, 1])
     if not ok:  # pragma: no cover - OpenCV encodes any uint8 BGR image
         raise KeyFrameSpecError("could not encode a key frame as PNG")
     return bytes(data.tobytes())
@@ -229,3 +241,38 @@ def load_sidecar(path: Path | str) -> list[float]:
     if not isinstance(data, list) or not data:
         raise KeyFrameSpecError(f"{path}: expected a non-empty list of times under 'keyframes:'")
     return parse_times(data, where=str(path))
+
+
+def write_keyframes(keys: Sequence[KeyFrame], out_dir: Path | str) -> list[Path]:
+    """Write each key frame's PNG and a ``keyframes.json`` index into ``out_dir``; all or nothing.
+
+    The files are written into a temporary folder beside ``out_dir`` first and moved in only when all
+    of them are complete, so an error leaves ``out_dir`` as it was.
+    """
+    import json
+    import os
+    import shutil
+    import tempfile
+
+    out = Path(out_dir)
+    missing = [k.index for k in keys if k.png is None]
+    if missing:
+        raise KeyFrameSpecError(f"key frames {missing} carry no image; select them with images=True")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        names: list[str] = []
+        for n, key in enumerate(keys):
+            name = f"keyframe_{n:02d}_{key.time_s:08.3f}s_{key.source}.png"
+            (staging / name).write_bytes(key.png or b"")
+            names.append(name)
+        index = [{**key.model_dump(exclude={"png"}), "file": name} for key, name in zip(keys, names, strict=True)]
+        (staging / "keyframes.json").write_text(json.dumps({"keyframes": index}, indent=2) + "\n", encoding="utf-8")
+        if not out.exists():
+            os.replace(staging, out)
+        else:
+            for name in [*names, "keyframes.json"]:
+                os.replace(staging / name, out / name)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return [out / name for name in names]

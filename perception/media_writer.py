@@ -62,7 +62,7 @@ def write_video(
     tmp = path.with_name(f".{path.name}.part{os.getpid()}{path.suffix}")
     try:
         with av.open(str(tmp), mode="w") as container:
-            stream = container.add_stream(video_codec, rate=Fraction(fps).limit_denominator(1001))
+            stream: Any = container.add_stream(video_codec, rate=Fraction(fps).limit_denominator(1001))
             stream.pix_fmt = "yuv420p"
             stream.time_base = Fraction(1, 1000)
             stream.codec_context.time_base = Fraction(1, 1000)  # millisecond pts: variable frame rate works
