@@ -177,38 +177,55 @@ class MaskGenerator:
         ids, types = seg[..., 0], seg[..., 1]
         is_geom = types == GEOM_TYPE
         gid = np.where(is_geom, ids, self.layout.geom_object.shape[0] - 1)
-        label = self.layout.geom_object[gid]
+        label = self.layout.geom_object[gid].ravel()
         occluder = self.layout.geom_occluder[gid] & is_geom
-        blobs: list[tuple[list[str], NDArray[np.bool_], float]] = []
+        flat = np.flatnonzero(label >= 0)
+        labs = label[flat]
+        order = np.argsort(labs, kind="stable")
+        flat, labs = flat[order], labs[order]
+        bounds = np.searchsorted(labs, np.arange(len(self.layout.objects) + 1))
+        width = depth.shape[1]
+        blobs: list[_Blob] = []
         for k, name in enumerate(self.layout.objects):
-            px = label == k
-            if int(np.count_nonzero(px)) < self.config.min_pixels:
+            where = flat[bounds[k] : bounds[k + 1]]
+            if where.size < self.config.min_pixels:
                 continue
-            blobs.append(([name], px, self._occlusion(px, occluder, depth)))
+            blob = _Blob([name], where, *divmod(where, width))
+            blob.occlusion = self._occlusion(blob, occluder, depth)
+            blobs.append(blob)
         dropped: list[str] = []
         if errors:
-            blobs, dropped = self._apply_errors(blobs)
+            blobs, dropped = self._apply_errors(blobs, depth.shape)
         masks, truth = self._number(blobs, depth)
         return InstanceFrame(t=t, masks=masks, depth=depth), MaskTruth(names=truth, dropped=tuple(dropped))
 
-    def _occlusion(self, px: NDArray[np.bool_], occluder: NDArray[np.bool_], depth: NDArray[np.float32]) -> float:
-        u0, v0, u1, v1 = _bbox(px, pad=self.config.occlusion_rim_px + 1)
-        sub = px[v0:v1, u0:u1]
+    def _crop(self, blob: _Blob, shape: tuple[int, ...]) -> tuple[tuple[int, int, int, int], NDArray[np.bool_]]:
+        pad = self.config.occlusion_rim_px + 1
+        h, w = shape[0], shape[1]
+        u0, v0 = max(0, int(blob.us.min()) - pad), max(0, int(blob.vs.min()) - pad)
+        u1, v1 = min(w, int(blob.us.max()) + 1 + pad), min(h, int(blob.vs.max()) + 1 + pad)
+        sub = np.zeros((v1 - v0, u1 - u0), bool)
+        sub[blob.vs - v0, blob.us - u0] = True
+        return (u0, v0, u1, v1), sub
+
+    def _occlusion(self, blob: _Blob, occluder: NDArray[np.bool_], depth: NDArray[np.float32]) -> float:
+        (u0, v0, u1, v1), sub = self._crop(blob, depth.shape)
         rim = cv2.dilate(sub.astype(np.uint8), self._kernel).astype(bool) & ~sub
         n = int(np.count_nonzero(rim))
         if not n:
             return 0.0
-        closer = depth[v0:v1, u0:u1] < float(np.median(depth[v0:v1, u0:u1][sub]))
+        closer = depth[v0:v1, u0:u1] < float(np.median(depth[blob.vs, blob.us]))
         return float(np.count_nonzero(rim & occluder[v0:v1, u0:u1] & closer)) / n
 
-    def _touching(self, a: NDArray[np.bool_], b: NDArray[np.bool_]) -> bool:
-        u0, v0, u1, v1 = _bbox(a, pad=self.config.occlusion_rim_px + 1)
-        grown = cv2.dilate(a[v0:v1, u0:u1].astype(np.uint8), self._kernel).astype(bool)
-        return bool(np.any(grown & b[v0:v1, u0:u1]))
+    def _touching(self, a: _Blob, b: _Blob, shape: tuple[int, ...]) -> bool:
+        (u0, v0, u1, v1), sub = self._crop(a, shape)
+        inside = (b.us >= u0) & (b.us < u1) & (b.vs >= v0) & (b.vs < v1)
+        if not np.any(inside):
+            return False
+        grown = cv2.dilate(sub.astype(np.uint8), self._kernel).astype(bool)
+        return bool(np.any(grown[b.vs[inside] - v0, b.us[inside] - u0]))
 
-    def _apply_errors(
-        self, blobs: list[tuple[list[str], NDArray[np.bool_], float]]
-    ) -> tuple[list[tuple[list[str], NDArray[np.bool_], float]], list[str]]:
+    def _apply_errors(self, blobs: list[_Blob], shape: tuple[int, ...]) -> tuple[list[_Blob], list[str]]:
         cfg = self.config
         merged = list(blobs)
         i = 0
@@ -216,50 +233,61 @@ class MaskGenerator:
             j = i + 1
             while j < len(merged):
                 a, b = merged[i], merged[j]
-                p = cfg.merge_occluded_p if max(a[2], b[2]) > 0.05 else cfg.merge_touching_p
-                if p > 0 and self._touching(a[1], b[1]) and self._rng.random() < p:
-                    merged[i] = (a[0] + b[0], a[1] | b[1], max(a[2], b[2]))
+                p = cfg.merge_occluded_p if max(a.occlusion, b.occlusion) > 0.05 else cfg.merge_touching_p
+                if p > 0 and self._touching(a, b, shape) and self._rng.random() < p:
+                    merged[i] = a.fuse(b)
                     del merged[j]
                     continue
                 j += 1
             i += 1
         kept, dropped = [], []
         for blob in merged:
-            p = min(1.0, cfg.dropout_p + cfg.occluded_dropout_p * blob[2])
+            p = min(1.0, cfg.dropout_p + cfg.occluded_dropout_p * blob.occlusion)
             if self._rng.random() < p:
-                dropped.extend(blob[0])
+                dropped.extend(blob.names)
             else:
                 kept.append(blob)
         return kept, dropped
 
     def _number(
-        self, blobs: list[tuple[list[str], NDArray[np.bool_], float]], depth: NDArray[np.float32]
+        self, blobs: list[_Blob], depth: NDArray[np.float32]
     ) -> tuple[tuple[InstanceMask, ...], dict[int, tuple[str, ...]]]:
-        stats = []
-        for names, px, occ in blobs:
-            vs, us = np.nonzero(px)
-            stats.append((float(us.mean()), float(vs.mean()), names, px, occ, us, vs))
-        stats.sort(key=lambda s: (s[0], s[1]))  # left to right: the number says nothing of the identity
+        # numbered left to right: the number says nothing of the identity
+        ordered = sorted(blobs, key=lambda b: (float(b.us.mean()), float(b.vs.mean())))
         masks, truth = [], {}
-        for n, (cu, cv, names, px, occ, us, vs) in enumerate(stats, start=1):
+        for n, b in enumerate(ordered, start=1):
+            px = np.zeros(depth.shape, bool)
+            px.flat[b.flat] = True
             masks.append(
                 InstanceMask(
                     number=n,
                     pixels=px,
-                    area=int(us.size),
-                    centroid=(cu, cv),
-                    depth=float(np.median(depth[vs, us])),
-                    bbox=(int(us.min()), int(vs.min()), int(us.max()) + 1, int(vs.max()) + 1),
-                    occlusion=occ,
+                    area=int(b.flat.size),
+                    centroid=(float(b.us.mean()), float(b.vs.mean())),
+                    depth=float(np.median(depth.flat[b.flat])),
+                    bbox=(int(b.us.min()), int(b.vs.min()), int(b.us.max()) + 1, int(b.vs.max()) + 1),
+                    occlusion=b.occlusion,
                 )
             )
-            truth[n] = tuple(sorted(names))
+            truth[n] = tuple(sorted(b.names))
         return tuple(masks), truth
 
 
-def _bbox(px: NDArray[np.bool_], pad: int = 0) -> tuple[int, int, int, int]:
-    rows, cols = np.any(px, axis=1), np.any(px, axis=0)
-    v = np.nonzero(rows)[0]
-    u = np.nonzero(cols)[0]
-    h, w = px.shape
-    return max(0, int(u[0]) - pad), max(0, int(v[0]) - pad), min(w, int(u[-1]) + 1 + pad), min(h, int(v[-1]) + 1 + pad)
+@dataclass
+class _Blob:
+    """Pixels of one (possibly fused) mask while a frame is being made: flat indices, rows, columns."""
+
+    names: list[str]
+    flat: NDArray[np.intp]
+    vs: NDArray[np.intp]
+    us: NDArray[np.intp]
+    occlusion: float = 0.0
+
+    def fuse(self, other: _Blob) -> _Blob:
+        return _Blob(
+            self.names + other.names,
+            np.concatenate([self.flat, other.flat]),
+            np.concatenate([self.vs, other.vs]),
+            np.concatenate([self.us, other.us]),
+            max(self.occlusion, other.occlusion),
+        )

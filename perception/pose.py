@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 
@@ -80,14 +81,21 @@ class DepthNoise:
     invalid_p: float = 0.01
     """Fraction of pixels with no depth (reported as 0)."""
 
-    def apply(self, depth: NDArray[np.float32], rng: np.random.Generator) -> NDArray[np.float32]:
-        """A noisy copy of a metric depth image."""
+    def apply(
+        self, depth: NDArray[np.float32], rng: np.random.Generator, where: NDArray[np.intp] | None = None
+    ) -> NDArray[np.float32]:
+        """A noisy copy of a metric depth image (only at the flat pixel indices ``where``, if given)."""
         if self.sigma_per_m2 < 0 or not 0 <= self.invalid_p < 1:
             raise PerceptionError(f"bad depth noise {self}: sigma must be ≥ 0, invalid_p in [0, 1)")
-        noisy = depth + rng.standard_normal(depth.shape).astype(np.float32) * np.float32(self.sigma_per_m2) * depth**2
+        noisy = np.array(depth, dtype=np.float32, copy=True)
+        flat = noisy.reshape(-1)
+        idx = np.arange(flat.size) if where is None else where
+        z = flat[idx]
+        z = z + rng.standard_normal(z.size).astype(np.float32) * np.float32(self.sigma_per_m2) * z**2
         if self.invalid_p > 0:
-            noisy[rng.random(depth.shape) < self.invalid_p] = 0.0
-        return noisy.astype(np.float32)
+            z[rng.random(z.size) < self.invalid_p] = 0.0
+        flat[idx] = z
+        return noisy
 
 
 @dataclass(frozen=True)
@@ -100,6 +108,10 @@ class PoseConfig:
     """Points within this height (m) below the top are the top surface."""
     top_percentile: float = 95.0
     """Percentile of the point heights taken as the top (robust to depth noise)."""
+    min_arc: float = 0.35
+    """A gear's centre comes from its rim when at least this fraction of the rim is seen, else the centroid."""
+    occluder_gap: float = 0.005
+    """An outline pixel next to something this much closer (m) is an occluder's edge, not the rim."""
 
 
 @dataclass(frozen=True)
@@ -115,6 +127,10 @@ class PoseEstimate:
     completeness: float
     """Visible top-surface pixels / pixels the CAD top face covers at this pose (≈1 fully seen)."""
     top_z: float
+    fit: str = "centroid"
+    """How the position was found: "circle" (a gear's rim, known radius) or "centroid" (of the top)."""
+    arc: float = 0.0
+    """For a circle fit, the fraction of the rim (0…1) that was seen unoccluded."""
 
     @property
     def position(self) -> FloatArray:
@@ -164,7 +180,9 @@ class PoseEstimator:
             return None
         obj = self.scene.object(name)
         cfg = self.config
-        vs, us = np.nonzero(mask.pixels)
+        u0, v0, u1, v1 = mask.bbox
+        vs, us = np.nonzero(mask.pixels[v0:v1, u0:u1])
+        vs, us = vs + v0, us + u0
         d = depth[vs, us].astype(np.float64)
         ok = np.isfinite(d) & (d > 0)
         if int(np.count_nonzero(ok)) < cfg.min_points:
@@ -182,6 +200,14 @@ class PoseEstimator:
         center = (top * weight[:, None]).sum(axis=0) / weight.sum()
         top_z = float(np.median(top[:, 2]))
         yaw = _plate_yaw(obj, top) if isinstance(obj.geometry, PlateGeometry) else 0.0
+        fit, arc = "centroid", 0.0
+        g = obj.geometry
+        if isinstance(g, GearGeometry):
+            radius, teeth = (g.layers[-1][0], g.layers[-1][2]) if g.layers else (g.radius, g.teeth)
+            rim = self._rim_points(mask, depth, us[ok][band], vs[ok][band])
+            circle = fit_circle(rim[:, :2], radius - 0.125 * 2 * radius / teeth, center[:2]) if len(rim) else None
+            if circle is not None and circle[1] >= cfg.min_arc:
+                center[:2], arc, fit = circle[0], circle[1], "circle"
         bottom = top_z - height(obj)
         completeness = len(top) / max(1.0, self._expected_pixels(obj, center, yaw, top_z) * _valid_fraction(ok))
         return PoseEstimate(
@@ -191,13 +217,69 @@ class PoseEstimator:
             points=len(top),
             completeness=float(completeness),
             top_z=top_z,
+            fit=fit,
+            arc=arc,
         )
+
+    def _rim_points(
+        self, mask: InstanceMask, depth: NDArray[np.float32], us: NDArray[np.intp], vs: NDArray[np.intp]
+    ) -> FloatArray:
+        """World points of the top surface's outline where it is a true edge, not an occluder's.
+
+        An outline pixel next to something closer to the camera that is not this part (the fingers,
+        the arm, a shaft) is the occluder's edge and is left out; next to the part's own side wall,
+        the table or the background it is the part's rim.
+        """
+        cfg = self.config
+        u0, v0, u1, v1 = mask.bbox
+        pad = 3
+        h, w = depth.shape
+        u0, v0, u1, v1 = max(0, u0 - pad), max(0, v0 - pad), min(w, u1 + pad), min(h, v1 + pad)
+        top = np.zeros((v1 - v0, u1 - u0), np.uint8)
+        top[vs - v0, us - u0] = 1
+        k3 = np.ones((3, 3), np.uint8)
+        top = cv2.morphologyEx(top, cv2.MORPH_CLOSE, k3)  # fill the depth holes
+        edge = top.astype(bool) & ~cv2.erode(top, k3).astype(bool)
+        crop = depth[v0:v1, u0:u1]
+        ref = float(np.median(depth[vs, us]))
+        closer = (crop > 0) & (crop < ref - cfg.occluder_gap) & ~mask.pixels[v0:v1, u0:u1]
+        near = cv2.dilate(closer.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+        ev, eu = np.nonzero(edge & ~near & (crop > 0))
+        if ev.size == 0:
+            return np.zeros((0, 3))
+        return self.camera.back_project(eu + u0, ev + v0, crop[ev, eu].astype(np.float64))
 
     def _expected_pixels(self, obj: SceneObject, center: FloatArray, yaw: float, top_z: float) -> float:
         outline, material = top_outline(obj, center, yaw, top_z)
         uv = self.camera.project(outline)
         x, y = uv[:, 0], uv[:, 1]
         return 0.5 * abs(float(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1)))) * material
+
+
+def fit_circle(
+    xy: FloatArray, radius: float, start: FloatArray, iterations: int = 8
+) -> tuple[FloatArray, float] | None:
+    """Centre of a circle of known ``radius`` through outline points, and the fraction of the 360°
+    the inliers cover; ``None`` with fewer than 8 inliers.
+
+    Points far from the radius around ``start`` (a bore's edge, specks) are left out first, then
+    Gauss-Newton runs twice with a 4 mm inlier band between the passes.
+    """
+    c = np.asarray(start, float).copy()
+    pts = xy[np.abs(np.linalg.norm(xy - c, axis=1) - radius) < max(0.008, 0.35 * radius)]
+    for band in (None, 0.004):
+        if band is not None:
+            pts = xy[np.abs(np.linalg.norm(xy - c, axis=1) - radius) < band]
+        if len(pts) < 8:
+            return None
+        for _ in range(iterations):
+            diff = pts - c
+            r = np.maximum(np.linalg.norm(diff, axis=1), 1e-9)
+            step, *_ = np.linalg.lstsq(-diff / r[:, None], radius - r, rcond=None)
+            c += step
+    angles = np.arctan2(pts[:, 1] - c[1], pts[:, 0] - c[0])
+    bins = np.unique(((angles + math.pi) / (2 * math.pi) * 36).astype(int) % 36)
+    return c, len(bins) / 36.0
 
 
 def _valid_fraction(ok: NDArray[np.bool_]) -> float:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Collection
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
@@ -62,8 +62,6 @@ class PerceptionConfig:
 
 
 def _replace(cfg: PerceptionConfig, **kw: object) -> PerceptionConfig:
-    from dataclasses import replace
-
     return replace(cfg, **kw)  # type: ignore[arg-type]
 
 
@@ -163,11 +161,11 @@ class PerceptionRuntime:
         self.scene = scene or world.scene
         self.config = config or PerceptionConfig()
         cfg = self.config
-        self._renderer = DepthSegRenderer(world.model, cfg.camera, cfg.width, cfg.height)
+        self.renderer = DepthSegRenderer(world.model, cfg.camera, cfg.width, cfg.height)
         self._rng = np.random.default_rng(cfg.seed)
         layout = layout_from_model(world.model, self.scene, cfg.masks.kinds)
         self._masks = MaskGenerator(layout, cfg.masks, seed=cfg.seed + 1)
-        self.camera = self._renderer.camera_model(world.data)
+        self.camera = self.renderer.camera_model(world.data)
         self.estimator = PoseEstimator(self.scene, self.camera, cfg.pose)
         if first_frame is None:
             first_frame, self.first_truth = self.frame(errors=False)
@@ -177,14 +175,26 @@ class PerceptionRuntime:
         self.memory = RuleMemory()
         self.last: tuple[MaskObservation, PoseEstimates] | None = None
         self.last_truth: MaskTruth | None = None
+        self._moved_at: dict[str, float] = {}
         """What the last frame's masks really showed: for tests and benchmarks only, never read here."""
 
     # ------------------------------------------------------------------ frames
     def frame(self, *, errors: bool = True) -> tuple[InstanceFrame, MaskTruth]:
         """Render and segment one frame at the world's current time (no tracking)."""
-        seg, depth = self._renderer.render(self.world.data)
-        noisy = self.config.depth_noise.apply(depth, self._rng)
-        return self._masks.generate(seg, noisy, self.world.time, errors=errors)
+        seg, depth = self.renderer.render(self.world.data)
+        return self.segment(seg, depth, self.world.time, errors=errors)
+
+    def segment(
+        self, seg: NDArray[np.int32], depth: NDArray[np.float32], t: float, *, errors: bool = True
+    ) -> tuple[InstanceFrame, MaskTruth]:
+        """Masks of a rendered (segmentation, depth) pair, and the depth with sensor noise."""
+        frame, truth = self._masks.generate(seg, depth, t, errors=errors)
+        # depth noise only where perception reads depth (the masks' pixels)
+        width = depth.shape[1]
+        where = [np.flatnonzero(m.pixels[m.bbox[1] : m.bbox[3]]) + m.bbox[1] * width for m in frame.masks]
+        idx = np.concatenate(where) if where else np.zeros(0, np.intp)
+        noisy = self.config.depth_noise.apply(depth, self._rng, idx)
+        return InstanceFrame(t=frame.t, masks=frame.masks, depth=noisy), truth
 
     def observe(self, now: float | None = None, action: Action | None = None) -> tuple[MaskObservation, PoseEstimates]:
         """One perception frame: M1 (tracked masks) and M2 (poses; of the action's parts when scoped)."""
@@ -205,6 +215,8 @@ class PerceptionRuntime:
     ) -> WorldState:
         """Observe a frame and apply the three rules: ω^t from ω^{t−1} (``moving``: parts the robot carries)."""
         m1, m2 = self.observe(now, action)
+        for name in moving:
+            self._moved_at[name] = m1.t
         new = update_state(
             state, action, m1, m2, scene=self.scene, memory=self.memory, rules=self.config.rules, moving=moving
         )
@@ -213,8 +225,8 @@ class PerceptionRuntime:
 
     # ------------------------------------------------------------------ poses
     def estimate(self, name: str) -> PoseEstimate | None:
-        """A trusted estimate of ``name`` from the latest frame (observing one if none was taken now)."""
-        if self.last is None or self.last[0].t != self.world.time:
+        """A trusted estimate of ``name`` from the latest frame (observing one only if there is none yet)."""
+        if self.last is None:
             self.observe()
         assert self.last is not None
         m1, m2 = self.last
@@ -235,21 +247,29 @@ class PerceptionRuntime:
         return est.pose
 
     def pose(self, name: str) -> PoseTuple | None:
-        """``PoseSource`` for the skills: fixed objects from the spec, parts from the last trusted estimate."""
+        """``PoseSource`` for the skills: fixed objects from the spec, parts from the last trusted estimate.
+
+        A part the robot moves (``moving`` of :meth:`update_state`) has a pose only in frames where it
+        is seen well; the fingers often hide it, and then it is ``None`` (unknown), never a stale one.
+        """
         obj = self.scene.object(name)
         if obj.kind == "fixed":
             yaw = obj.pose.yaw
             return np.asarray(obj.pose.position, float), np.array([math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)])
         est = self.memory.previous.get(name)
-        if est is None:
+        if est is None and self.last is None:
             est = self.estimate(name)
-        if est is None:
-            return None
+        if est is None or est.t < self._moved_at.get(name, -math.inf):
+            return None  # never seen well, or not seen well since the robot last moved it
         return est.position.copy(), est.quat()
+
+    def forget(self, name: str) -> None:
+        """Stop trusting the last estimate of ``name`` (e.g. a failed grasp touched it) until it is seen again."""
+        self.memory = replace(self.memory, previous={k: v for k, v in self.memory.previous.items() if k != name})
 
     def close(self) -> None:
         """Free the renderer."""
-        self._renderer.close()
+        self.renderer.close()
 
 
 def spec_prior_match(scene: Scene, frame: InstanceFrame, estimator: PoseEstimator, gate: float = 0.06) -> MatchResult:

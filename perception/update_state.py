@@ -46,6 +46,10 @@ class UpdateRules:
     """A trusted estimate sees at least this fraction of the CAD top face …"""
     max_completeness: float = 1.6
     """… and at most this much (more: the mask is merged with a neighbour)."""
+    min_arc: float = 0.4
+    """A gear's circle fit on at least this fraction of its rim is trusted even when the top is partly hidden …"""
+    min_completeness_rim: float = 0.2
+    """… down to this completeness."""
     insert_xy_tol: float = 0.004
     """Rule 2, adding ``is_inserted_to``: axis offset from the shaft."""
     insert_keep_xy_tol: float = 0.009
@@ -95,8 +99,13 @@ def held_parts(state: WorldState) -> frozenset[str]:
 
 
 def trusted(est: PoseEstimate | None, rules: UpdateRules) -> bool:
-    """True for an estimate complete enough to act on."""
-    return est is not None and rules.min_completeness <= est.completeness <= rules.max_completeness
+    """True for an estimate to act on: enough of the top face seen (or, for a gear, enough of its
+    rim for the circle fit), and not so much that the mask must be fused with a neighbour's."""
+    if est is None or est.completeness > rules.max_completeness:
+        return False
+    if est.fit == "circle" and est.arc >= rules.min_arc and est.completeness >= rules.min_completeness_rim:
+        return True
+    return est.completeness >= rules.min_completeness
 
 
 def _moved(est: PoseEstimate, anchor: tuple[float, float, float] | None, threshold: float) -> bool:

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from perception.masks import InstanceMask
-from perception.pose import DepthNoise, PoseEstimator, wrap_half_turn
+from perception.pose import DepthNoise, PoseConfig, PoseEstimator, fit_circle, wrap_half_turn
 from perception.runtime import PerceptionConfig, PerceptionRuntime
+from perception.update_state import UpdateRules, trusted
 from schemas.match import MaskMatch, MatchResult
 from sim.world import SimWorld
 
@@ -91,9 +92,10 @@ def test_m2_error_statistics_against_ground_truth(world: SimWorld, rt: Perceptio
             float(np.abs(err[:, 3]).max()),
         )
     world.reset()
-    for mean_xy, max_xy, max_z, max_yaw in stats.values():
-        assert mean_xy < 0.004, stats  # a few mm, like FoundationPose on a good view
-        assert max_xy < 0.008, stats
+    for part, (mean_xy, max_xy, max_z, max_yaw) in stats.items():
+        gear = part != "cover_plate"  # gears: a rim fit; the plate: its top's centroid (biased by the side wall)
+        assert mean_xy < (0.002 if gear else 0.004), stats  # ~1 mm, like FoundationPose on a good view
+        assert max_xy < (0.004 if gear else 0.008), stats
         assert max_z < 0.003, stats
         assert max_yaw < math.radians(3), stats
     assert max(s[0] for s in stats.values()) > 0.0003, stats  # the error is real, not zero
@@ -110,18 +112,39 @@ def test_missing_or_tiny_masks_give_no_pose(world: SimWorld, rt: PerceptionRunti
     assert est.estimate("gear1", tiny, frame.depth, 0.0) is None
 
 
-def test_half_hidden_part_is_flagged_incomplete(world: SimWorld, rt: PerceptionRuntime) -> None:
+def test_half_hidden_gear_is_found_from_its_rim(world: SimWorld, rt: PerceptionRuntime) -> None:
     world.reset()
     frame, truth = rt.frame(errors=False)
     mask = next(m for m in frame.masks if truth.names[m.number] == ("gear1",))
+    cut = int(mask.centroid[0])
     half = mask.pixels.copy()
-    half[:, : int(mask.centroid[0])] = False  # the left half occluded
-    cut = InstanceMask(1, half, int(half.sum()), mask.centroid, mask.depth, mask.bbox)
+    half[:, :cut] = False  # the left half hidden …
+    depth = frame.depth.copy()
+    depth[:, :cut][mask.pixels[:, :cut]] -= 0.05  # … by something 5 cm closer (a finger, the arm)
+    hidden = InstanceMask(1, half, int(half.sum()), mask.centroid, mask.depth, mask.bbox)
+    true_xy = world.body_pose("gear1")[0][:2]
     full = rt.estimator.estimate("gear1", mask, frame.depth, 0.0)
-    part = rt.estimator.estimate("gear1", cut, frame.depth, 0.0)
-    assert full is not None and part is not None
-    assert 0.8 < full.completeness < 1.4
-    assert part.completeness < 0.6  # too partial to trust (update_state ignores it)
+    part = rt.estimator.estimate("gear1", hidden, depth, 0.0)
+    centroid_only = PoseEstimator(rt.scene, rt.camera, PoseConfig(min_arc=1.1)).estimate("gear1", hidden, depth, 0.0)
+    assert full is not None and part is not None and centroid_only is not None
+    assert full.fit == "circle" and full.arc > 0.8 and 0.8 < full.completeness < 1.4
+    assert part.completeness < 0.6 and part.fit == "circle" and 0.4 <= part.arc < 0.7
+    assert np.linalg.norm(np.asarray(part.pose.position[:2]) - true_xy) < 0.003  # the rim fit is not fooled
+    assert np.linalg.norm(np.asarray(centroid_only.pose.position[:2]) - true_xy) > 0.01  # the centroid is
+    assert trusted(part, UpdateRules()) and not trusted(centroid_only, UpdateRules())
+
+
+def test_fit_circle_on_a_partial_noisy_arc() -> None:
+    rng = np.random.default_rng(1)
+    a = rng.uniform(-0.3, 2.2, 80)  # 143° of rim
+    xy = np.stack([0.4 + 0.03 * np.cos(a), -0.1 + 0.03 * np.sin(a)], axis=1) + rng.normal(0, 0.0007, (80, 2))
+    bore = np.stack([0.4 + 0.0075 * np.cos(a[:15]), -0.1 + 0.0075 * np.sin(a[:15])], axis=1)
+    fit = fit_circle(np.vstack([xy, bore]), 0.03, np.array([0.41, -0.09]))
+    assert fit is not None
+    center, arc = fit
+    assert np.linalg.norm(center - [0.4, -0.1]) < 0.001
+    assert arc == pytest.approx(143 / 360, abs=0.05)
+    assert fit_circle(xy[:5], 0.03, np.array([0.4, -0.1])) is None
 
 
 def test_retrieve_pose_and_pose_source(world: SimWorld) -> None:

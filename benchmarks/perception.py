@@ -1,0 +1,137 @@
+"""Perception speed: time per frame (render, M1, M2, rules) and the real-time factor of a
+pick-and-insert with physics + IK alone and with perception at 10 Hz. Prints one JSON object.
+
+    MENAGERIE_ROOT=../shared/menagerie .venv/bin/python benchmarks/perception.py [--frames 60]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from typing import Any
+
+
+def _frame_breakdown(frames: int) -> dict[str, Any]:
+    from perception.runtime import PerceptionRuntime
+    from perception.update_state import update_memory, update_state
+    from schemas.bt import Action
+    from schemas.world import WorldState
+    from sim.world import SimWorld
+
+    world = SimWorld()
+    rt = PerceptionRuntime(world)
+    action = Action(action="pick_up", args=("panda", "parallel_gripper", "gear3"))
+    state = WorldState()
+    parts = {"render": 0.0, "masks+noise": 0.0, "track": 0.0, "pose": 0.0, "rules": 0.0}
+    for _ in range(frames):
+        world.step_physics(50)
+        t0 = time.perf_counter()
+        seg, depth = rt.renderer.render(world.data)
+        t1 = time.perf_counter()
+        frame, _ = rt.segment(seg, depth, world.time)
+        t2 = time.perf_counter()
+        m1 = rt.tracker.update(frame)
+        t3 = time.perf_counter()
+        m2 = {n: rt.estimator.estimate(n, m1.mask(n), frame.depth, frame.t) for n in rt.tracker.names}
+        t4 = time.perf_counter()
+        state = update_state(state, action, m1, m2, scene=rt.scene, memory=rt.memory)
+        rt.memory = update_memory(rt.memory, state, action, m2, rt.scene, rt.config.rules)
+        t5 = time.perf_counter()
+        for key, dt in zip(parts, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4), strict=True):
+            parts[key] += dt
+    t0 = time.perf_counter()
+    for _ in range(frames):
+        world.render("realsense", segmentation=True, width=320, height=240)
+        world.render("realsense", depth=True, width=320, height=240)
+    two_pass = (time.perf_counter() - t0) / frames
+    rt.close()
+    world.close()
+    ms = {k: round(1e3 * v / frames, 2) for k, v in parts.items()}
+    return {
+        "frame_ms": round(sum(ms.values()), 2),
+        "breakdown_ms": ms,
+        "world_render_seg_plus_depth_ms": round(1e3 * two_pass, 2),
+    }
+
+
+def _pick_and_insert(with_perception: bool, hz: float = 10.0) -> dict[str, Any]:
+    from perception.runtime import PerceptionRuntime
+    from schemas.bt import Action
+    from schemas.world import Fact, WorldState
+    from sim.poses import GroundTruthPoses
+    from sim.robot import Robot
+    from sim.skills import SKILLS
+    from sim.world import SimWorld
+
+    world = SimWorld()
+    robot = Robot(world)
+    rt = PerceptionRuntime(world) if with_perception else None
+    poses = rt if rt is not None else GroundTruthPoses(world)
+    state = WorldState(facts=(Fact.parse("pose_is_known(gear3)"),))
+    steps = [
+        ("pick_up", ("panda", "parallel_gripper", "gear3")),
+        ("insert", ("parallel_gripper", "gear3", "shaft3")),
+    ]
+    outcome = []
+    perception_s = 0.0
+    frames = 0
+    t_start = time.perf_counter()
+    sim0 = world.time
+    next_frame = world.time
+    if rt is not None:
+        rt.retrieve_pose("gear3")
+    for name, args in steps:
+        skill = SKILLS[name](robot, poses, *args)  # type: ignore[arg-type]
+        skill.start()
+        status = skill.step()
+        while not status.done:
+            if rt is not None and world.time >= next_frame:
+                p0 = time.perf_counter()
+                moving = frozenset({robot.held}) if robot.held else frozenset()
+                state = rt.update_state(state, Action(action=name, args=args), moving=moving)
+                perception_s += time.perf_counter() - p0
+                frames += 1
+                next_frame += 1.0 / hz
+            status = skill.step()
+        outcome.append(f"{name}: {status.state.value}{' (' + str(status.reason) + ')' if status.reason else ''}")
+    wall = time.perf_counter() - t_start
+    sim = world.time - sim0
+    if rt is not None:
+        rt.close()
+    world.close()
+    out: dict[str, Any] = {
+        "sim_s": round(sim, 2),
+        "wall_s": round(wall, 2),
+        "real_time_factor": round(sim / wall, 2),
+        "skills": outcome,
+    }
+    if rt is not None:
+        out.update(frames=frames, perception_ms_per_frame=round(1e3 * perception_s / max(1, frames), 2))
+    return out
+
+
+def main() -> None:
+    """Run the measurements and print one JSON object."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    os.environ.setdefault("MENAGERIE_ROOT", "/work/shared/menagerie")
+    here = os.path.dirname(os.path.abspath(__file__))
+    sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != here]  # this file would shadow the package
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=60)
+    args = parser.parse_args()
+    result = {
+        "resolution": "320x240",
+        "perception_frame": _frame_breakdown(args.frames),
+        "physics_ik": _pick_and_insert(False),
+        "physics_ik_perception_10hz": _pick_and_insert(True),
+        "load_1min": round(os.getloadavg()[0], 2),
+        "cores": os.cpu_count(),
+    }
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
