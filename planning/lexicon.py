@@ -99,6 +99,8 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ("one|1|number one|no 1", _n("num", 1)),
     ("two|2|number two|no 2|to|too", _n("num", 2)),
     ("three|3|number three|no 3|tree", _n("num", 3)),
+    ("number|nr|num", _t("stop", "cls")),
+    ("two layers|two levels|two tiers|two decks|two stages|double layer|double layered", _feat("layers:2")),
     ("first", _n("ord", 1)),
     ("second", _n("ord", 2)),
     ("third", _n("ord", 3)),
@@ -120,6 +122,11 @@ _EN: tuple[tuple[str, Tag], ...] = (
     (
         "check|look|inspect|verify|see|test|make sure|examine|confirm|spin|spins|turn|rotate|wiggle|align",
         _t("verb", "check"),
+    ),
+    (
+        "start with|begin with|starting with|beginning with|start off with|starts with|begins with|"
+        "started with|began with|kick off with|first with",
+        _t("seq"),
     ),
     ("with|together with|along with", _t("prep", "with")),
     (
@@ -193,6 +200,8 @@ _DE: tuple[tuple[str, Tag], ...] = (
     ("eins|1|nummer eins|nr 1", _n("num", 1)),
     ("zwei|2|zwo|nummer zwei|nr 2", _n("num", 2)),
     ("drei|3|nummer drei|nr 3", _n("num", 3)),
+    ("nummer|nr", _t("stop", "cls")),
+    ("zwei ebenen|zwei stufen|zwei lagen|zwei schichten|zwei etagen", _feat("layers:2")),
     ("erst|ersten", _n("ord", 1)),
     ("zweit", _n("ord", 2)),
     ("dritt", _n("ord", 3)),
@@ -227,6 +236,7 @@ _DE: tuple[tuple[str, Tag], ...] = (
         "getestet|dreh|gedreht|uberprufen|uberpruf|kuck|guck|probier",
         _t("verb", "check"),
     ),
+    ("beginne mit|fange mit|anfangen mit|starte mit|beginnen mit|angefangen mit|begonnen mit", _t("seq")),
     ("mit", _t("prep", "with")),
     (
         "auf|an|in|uber|zu|zum|zur|oben auf|darauf|drauf auf|um|bis|oben|obendrauf|hinein|ins|aufs|ans",
@@ -296,7 +306,7 @@ _ZH: tuple[tuple[str, Tag], ...] = (
     ("第二|第2|二号|2号|两号", _n("ord", 2)),
     ("第三|第3|三号|3号", _n("ord", 3)),
     *_numbers("四 五 六 七 八 九 十", "第四 第五 第六 第七 第八 第九 第十"),
-    ("根|个|块|只|条|支|片", _t("stop", "cls")),
+    ("根|个|块|只|条|支|片|号", _t("stop", "cls")),
     (
         "插|插入|插进|插到|插上|装|安装|装上|装进|套|套上|套进|穿|穿上|推|推进|推到|压|压进|嵌|嵌入|塞|插好|装好",
         _t("verb", "insert"),

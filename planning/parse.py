@@ -156,8 +156,8 @@ def events(tokens: Sequence[Token], language: Language, mode: Mode = "narration"
                 close()
             continue
         if generic is None:  # only "stop" meanings: articles, fillers, classifiers
-            if cur is not None and cur.head is not None:
-                close()
+            if cur is not None and cur.head is not None and not tok.has("stop", "cls"):
+                close()  # "gear number 3" keeps its number
             continue
         close()
         out.append(Event(generic.kind, generic.value))  # type: ignore[arg-type]
@@ -319,7 +319,7 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
                     prep, prev_side = None, False
                     continue
                 prev_side = m.side
-                if m.side and m.head is None and cur.last:
+                if (m.side or prep == "with") and m.head is None and cur.last:
                     slot_mention = getattr(cur, cur.last)
                     if slot_mention is not None:
                         setattr(cur, cur.last, slot_mention.merged(m))
