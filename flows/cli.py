@@ -16,12 +16,14 @@ from flows.commands import demo as demo_commands
 from flows.commands import execute as execute_commands
 from flows.commands import match as match_commands
 from flows.commands import media as media_commands
+from flows.commands import pipeline as pipeline_commands
 from flows.commands import runs as runs_commands
 from flows.commands import sim as sim_commands
 from flows.commands import specs as specs_commands
 from schemas.errors import Video2BTError
 
 COMMAND_GROUPS = (
+    pipeline_commands,
     specs_commands,
     runs_commands,
     demo_commands,
@@ -49,11 +51,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script."""
-    os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")  # litellm must not fetch prices
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.db:
         os.environ["VIDEO2BT_DB"] = args.db
+    from flows.prefect_env import configure
+
+    configure()  # before anything imports prefect or litellm
     try:
         code = args.handler(args)
     except Video2BTError as exc:

@@ -1,0 +1,152 @@
+"""Flow ``plan``: video → transcript → key frames → interpret ⟲ review → synthesize ⟲ review → BT plan.
+
+Stages are cached tasks (see :mod:`tasks.conventions`); this module only wires them, resolves the
+review points, and stores every artifact (the flow process is the single DuckDB writer).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from flows.review import request_review
+from flows.stages import RunContext, run_stage
+from flows.summaries import bt_plan_markdown, task_plan_markdown
+from planning.evidence import VisualEvidence
+from schemas import BTPlan, KeyFrame, PipelineSpec, Review, ReviewPolicy, TaskPlan, Transcript
+from storage.store import ArtifactValue
+from tasks.interpret import interpret_stage, refine_stage
+from tasks.keyframes import evidence_stage, keyframes_stage
+from tasks.synthesize import synthesize_stage
+from tasks.transcribe import transcribe_stage
+
+
+@dataclass(frozen=True)
+class PlanOptions:
+    """Per-run choices that override the pipeline spec."""
+
+    review: ReviewPolicy | None = None
+    model: str | None = None
+    language: str | None = None
+    keyframes_at: tuple[float, ...] = ()
+    poll_interval_s: int = 10
+
+
+def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: PipelineSpec, opts: PlanOptions) -> BTPlan:
+    """Run the planning stages of one video inside the current flow; returns the approved BT plan."""
+    transcript: Transcript = run_stage(
+        ctx, "transcribe", transcribe_stage, video, video_sha256, pipeline.scene, opts.language,
+        artifacts=lambda t: {"transcript": t},
+    )  # fmt: skip
+    keyframes: tuple[KeyFrame, ...] = run_stage(
+        ctx, "keyframes", keyframes_stage, video, video_sha256, transcript, opts.keyframes_at,
+        artifacts=_keyframe_artifacts,
+    )  # fmt: skip
+    interpret_spec = pipeline.stage("interpret")
+    backend = opts.model or interpret_spec.backend
+    evidence = (
+        _evidence(ctx, video, video_sha256, pipeline, keyframes)
+        if interpret_spec.options.get("evidence", True)
+        else None
+    )
+    task: TaskPlan = run_stage(
+        ctx, "interpret", interpret_stage, transcript, keyframes, pipeline.domain, pipeline.scene,
+        backend, evidence, artifacts=lambda p: {"task_plan": p},
+    )  # fmt: skip
+    task = _review_and_refine(ctx, "interpret", task, transcript, pipeline, opts, backend)
+    synth_backend = opts.model or pipeline.stage("synthesize").backend
+    plan: BTPlan = run_stage(
+        ctx, "synthesize", synthesize_stage, task, pipeline.domain, pipeline.scene, synth_backend,
+        artifacts=lambda p: _plan_artifacts(p, pipeline),
+    )  # fmt: skip
+    review = _review(ctx, "synthesize", bt_plan_markdown(plan, _checks(plan, pipeline)), pipeline, opts, 0)
+    if not review.approved and review.feedback:
+        # Feedback on the tree names what is wrong with the steps; the tree is re-derived from them.
+        task = run_stage(
+            ctx, "refine_synthesize", refine_stage, plan.task, review.feedback, transcript.language,
+            pipeline.domain, pipeline.scene, backend, artifacts=lambda p: {"task_plan_refined": p},
+        )  # fmt: skip
+        plan = run_stage(
+            ctx, "resynthesize", synthesize_stage, task, pipeline.domain, pipeline.scene, synth_backend,
+            artifacts=lambda p: _plan_artifacts(p, pipeline),
+        )  # fmt: skip
+        _review(ctx, "synthesize", bt_plan_markdown(plan), pipeline, opts, 1)
+    return plan
+
+
+def _review_and_refine(
+    ctx: RunContext, stage: str, task: TaskPlan, transcript: Transcript, pipeline: PipelineSpec,
+    opts: PlanOptions, backend: str,
+) -> TaskPlan:  # fmt: skip
+    review = _review(ctx, stage, task_plan_markdown(task, transcript), pipeline, opts, 0)
+    if review.approved or not review.feedback:
+        return task
+    refined: TaskPlan = run_stage(
+        ctx, "refine_interpret", refine_stage, task, review.feedback, transcript.language, pipeline.domain,
+        pipeline.scene, backend, artifacts=lambda p: {"task_plan_round1": p},
+    )  # fmt: skip
+    _review(ctx, stage, task_plan_markdown(refined, transcript), pipeline, opts, 1, after_feedback=True)
+    return refined
+
+
+def _review(
+    ctx: RunContext, stage: str, markdown: str, pipeline: PipelineSpec, opts: PlanOptions, round_: int,
+    *, after_feedback: bool = False,
+) -> Review:  # fmt: skip
+    """One review point; a review already stored for this run, stage and round is reused (reruns ask nobody twice)."""
+    for done_round, done in ctx.store.reviews(ctx.run_id):
+        if done.stage == stage and done_round == round_:
+            return done
+    policy = opts.review or pipeline.stage(stage).review
+    if after_feedback and policy == "ui":
+        policy = "auto"  # one correction round: the refined result is recorded, not asked again
+    review = request_review(
+        stage, markdown, policy, timeout_s=pipeline.review_timeout_s, poll_interval_s=opts.poll_interval_s
+    )
+    ctx.store.save_review(ctx.run_id, review, round_)
+    return review
+
+
+def _keyframe_artifacts(frames: tuple[KeyFrame, ...]) -> dict[str, ArtifactValue]:
+    out: dict[str, ArtifactValue] = {
+        "keyframes": [f.model_copy(update={"png": None}).model_dump(mode="json") for f in frames]
+    }
+    for i, f in enumerate(frames):
+        if f.png:
+            out[f"frame_{i:03d}"] = f.png
+    return out
+
+
+def _evidence(
+    ctx: RunContext, video: str, sha: str, pipeline: PipelineSpec, keyframes: tuple[KeyFrame, ...]
+) -> VisualEvidence | None:
+    """Visual evidence helps the interpreter but is never required: a video it cannot read gives none."""
+    from perception.evidence_errors import EvidenceError
+
+    try:
+        found: VisualEvidence = run_stage(
+            ctx, "evidence", evidence_stage, video, sha, pipeline.scene, keyframes, artifacts=lambda e: {"evidence": e}
+        )
+    except EvidenceError as exc:
+        ctx.record("evidence", {"error": str(exc)})
+        return None
+    return found
+
+
+def _checks(plan: BTPlan, pipeline: PipelineSpec) -> dict[str, Any]:
+    from bt.checks import check_plan
+    from specs import load_domain, load_scene
+
+    result = check_plan(plan, load_domain(pipeline.domain), load_scene(pipeline.scene))
+    return {
+        "SVR": result.svr_rate,
+        "LCR": result.lcr_rate,
+        "ok": result.ok,
+        "diagnostics": [d.model_dump(mode="json") for d in result.diagnostics],
+    }
+
+
+def _plan_artifacts(plan: BTPlan, pipeline: PipelineSpec) -> dict[str, ArtifactValue]:
+    from bt.btcpp import to_btcpp_xml
+
+    return {"bt_plan": plan, "checks": _checks(plan, pipeline), "btcpp_xml": to_btcpp_xml(plan).encode()}

@@ -1,0 +1,55 @@
+"""Running one stage inside a flow: call its cached task, store its artifacts, remember how it ran.
+
+The flow process is the single DuckDB writer: tasks return schema values, :func:`run_stage` writes them
+in one transaction per stage. Each stage's Prefect state name ("Completed" or "Cached") is stored too, so a
+rerun can show which stages really ran.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
+
+from prefect import Task
+
+from storage import Store
+from storage.store import ArtifactValue
+
+R = TypeVar("R")
+
+
+@dataclass
+class RunContext:
+    """What the stages of one flow run share: the store, the run id, and how each stage ran."""
+
+    store: Store
+    run_id: str
+    flow_run_id: str = ""
+    stage_states: dict[str, str] = field(default_factory=dict)
+    stage_seconds: dict[str, float] = field(default_factory=dict)
+
+    def record(self, stage: str, artifacts: Mapping[str, ArtifactValue]) -> None:
+        """Store a stage's artifacts (all or nothing)."""
+        self.store.save_stage(self.run_id, stage, artifacts)
+
+
+def run_stage(
+    ctx: RunContext,
+    stage: str,
+    task: Task[..., R],
+    *args: Any,
+    artifacts: Callable[[R], Mapping[str, ArtifactValue]] | None = None,
+    **kwargs: Any,
+) -> R:
+    """Run ``task`` for ``stage``; store ``artifacts(result)`` and the stage's state; re-raise its error."""
+    start = time.perf_counter()
+    state = task(*args, return_state=True, **kwargs)
+    result: R = state.result()  # raises the task's own exception when it failed
+    ctx.stage_seconds[stage] = time.perf_counter() - start
+    ctx.stage_states[stage] = state.name or "Completed"
+    stored: dict[str, ArtifactValue] = dict(artifacts(result)) if artifacts else {}
+    stored["stage_state"] = {"state": ctx.stage_states[stage], "flow_run_id": ctx.flow_run_id}
+    ctx.record(stage, stored)
+    return result

@@ -1,0 +1,33 @@
+"""What a reviewer sees: markdown summaries of each stage's result (shown in the Prefect UI)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from schemas import BTPlan, TaskPlan, Transcript
+
+
+def task_plan_markdown(plan: TaskPlan, transcript: Transcript | None = None) -> str:
+    """Subtask table, constraints and (optionally) the transcript, for the interpret review."""
+    lines = ["## Subtasks", "", "| # | skill | part | target |", "|---|---|---|---|"]
+    lines += [f"| {i + 1} | {s.skill} | {s.part} | {s.target} |" for i, s in enumerate(plan.subtasks)]
+    lines += ["", "## Constraints", ""]
+    lines += [f"- `{c}`" for c in plan.constraints] or ["- none"]
+    if transcript is not None:
+        lines += ["", f"## Transcript ({transcript.language})", ""]
+        lines += [f"- {s.start:.1f}–{s.end:.1f} s: {s.text}" for s in transcript.segments]
+    lines += ["", "Approve, or write what is wrong (e.g. *the second step is the small gear onto the right shaft*)."]
+    return "\n".join(lines)
+
+
+def bt_plan_markdown(plan: BTPlan, checks: Mapping[str, Any] | None = None) -> str:
+    """Each subtree as text plus the check results, for the synthesize review."""
+    from bt.render import to_ascii
+
+    lines = ["## Behaviour tree", ""]
+    if checks is not None:
+        lines += [f"Checks: SVR {checks.get('SVR')}, LCR {checks.get('LCR')}", ""]
+    for i, tree in enumerate(plan.subtrees):
+        lines += [f"### b_{i}: {plan.task.subtasks[i]}", "", "```", to_ascii(tree), "```", ""]
+    return "\n".join(lines)

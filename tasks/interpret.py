@@ -1,0 +1,54 @@
+"""Stage ``interpret`` (Stage A): transcript + key frames → subtasks and constraints; and its refinement."""
+
+from __future__ import annotations
+
+from planning.evidence import VisualEvidence
+from schemas import KeyFrame, TaskPlan, Transcript
+from tasks.conventions import stage_task
+
+
+@stage_task("interpret")
+def interpret_stage(
+    transcript: Transcript,
+    keyframes: tuple[KeyFrame, ...] = (),
+    domain: str = "gearset",
+    scene: str = "gearset",
+    backend: str = "offline",
+    evidence: VisualEvidence | None = None,
+) -> TaskPlan:
+    """Interpret the demonstration with the offline planner or a model (``backend`` = litellm model name)."""
+    from specs import load_domain, load_scene
+
+    dom, scn = load_domain(domain), load_scene(scene)
+    if backend == "offline":
+        from planning.interpret import interpret_offline
+
+        return interpret_offline(transcript, scn, dom, keyframes=keyframes, evidence=evidence)
+    from planning.model import ModelBackend
+
+    return ModelBackend(backend).interpret(transcript, scn, dom, keyframes, evidence)
+
+
+@stage_task("refine")
+def refine_stage(
+    plan: TaskPlan,
+    feedback: str,
+    language: str | None = None,
+    domain: str = "gearset",
+    scene: str = "gearset",
+    backend: str = "offline",
+) -> TaskPlan:
+    """Apply one round of a reviewer's natural-language feedback to a task plan."""
+    from specs import load_domain, load_scene
+
+    dom, scn = load_domain(domain), load_scene(scene)
+    from perception.transcribe import check_language
+
+    lang = check_language(language or plan.language or "en")
+    if backend == "offline":
+        from planning.refine import refine_offline
+
+        return refine_offline(plan, feedback, lang, scn, dom)
+    from planning.model import ModelBackend
+
+    return ModelBackend(backend).refine(plan, feedback, scn, dom, lang)
