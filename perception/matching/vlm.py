@@ -136,6 +136,9 @@ class VlmMatcher:
         self.timeout_s = timeout_s
         self.attempts: list[dict[str, Any]] = []
         """Every exchange of the last match: the answer text and the problems found (for the record)."""
+        self.last_messages: list[dict[str, Any]] = []
+        """The conversation as last sent (the retry turns carry the diagnostics)."""
+        self._renders: dict[str, Any] = {}
 
     def messages(self, detection: Detection, scene: Scene, constraints: Mapping[int, str]) -> list[dict[str, Any]]:
         """The chat messages: instructions, the annotated image, then each part's renders."""
@@ -151,7 +154,10 @@ class VlmMatcher:
         content: list[dict[str, Any]] = [{"type": "text", "text": text}]
         content.append({"type": "text", "text": "Camera image with numbered masks:"})
         content.append({"type": "image_url", "image_url": {"url": _data_url(png_bytes(annotate(detection)))}})
-        renders = reference_renders(scene, size=192)
+        key = scene.model_dump_json()
+        if key not in self._renders:
+            self._renders = {key: reference_renders(scene, size=192)}
+        renders = self._renders[key]
         for n in names:
             content.append({"type": "text", "text": f"Reference renders of `{n}`:"})
             for img in renders[n][: self.views]:
@@ -186,6 +192,7 @@ class VlmMatcher:
         messages = self.messages(detection, scene, constraints)
         self.attempts = []
         for attempt in range(self.retries + 1):
+            self.last_messages = messages
             text = self._ask(messages, attempt)
             try:
                 got = parse_answer(text, masks, names, constraints)
