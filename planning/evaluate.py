@@ -16,8 +16,9 @@ SVR and LCR are measured on the subtrees synthesized for the *predicted* subtask
 from __future__ import annotations
 
 import difflib
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from schemas import Domain, Fact, Language, Scene, Subtask, TaskPlan, WorldState
 
@@ -143,3 +144,58 @@ def simulated_feedback(predicted: Steps, truth: Steps, language: Language, scene
                 else _ADD_AFTER[language].format(k=anchor, what=what)
             )
     return " ".join(out)
+
+
+def scores(predicted: Steps, truth: Steps, scene: Scene, domain: Domain) -> dict[str, float]:
+    """``{"TDA", "LCR", "SVR"}`` of one prediction (rates as fractions)."""
+    rates = check_rates(predicted, scene, domain)
+    return {"TDA": tda(predicted, truth), "LCR": rates.lcr, "SVR": rates.svr}
+
+
+def evaluate_item(
+    item_id: str,
+    language: Language,
+    truth: Steps,
+    initial: TaskPlan,
+    refine: Callable[[TaskPlan, str], TaskPlan],
+    scene: Scene,
+    domain: Domain,
+) -> dict[str, Any]:
+    """Scores of one demonstration before and after one round of simulated review.
+
+    ``refine(plan, feedback)`` is the planner's refinement (offline or a model's); it is not called
+    when the simulated reviewer approves.
+    """
+    feedback = simulated_feedback(initial, truth, language, scene)
+    refined = refine(initial, feedback) if feedback else initial
+    return {
+        "id": item_id,
+        "language": language,
+        "initial": scores(initial, truth, scene, domain),
+        "refined": scores(refined, truth, scene, domain),
+        "feedback": feedback,
+        "predicted": [s.model_dump() for s in initial.subtasks],
+        "refined_plan": [s.model_dump() for s in refined.subtasks],
+        "truth": [s.model_dump() for s in _steps(truth)],
+    }
+
+
+def summarise(items: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The ``eval planning`` report: means overall and per language, plus the items themselves."""
+
+    def mean(rows: Sequence[Mapping[str, Any]], phase: str) -> dict[str, float]:
+        keys = ("TDA", "LCR", "SVR")
+        return {k: (sum(r[phase][k] for r in rows) / len(rows) if rows else 0.0) for k in keys}
+
+    languages = sorted({str(r["language"]) for r in items})
+    return {
+        "overall": {"initial": mean(items, "initial"), "refined": mean(items, "refined")},
+        "by_language": {
+            lang: {
+                "initial": mean([r for r in items if r["language"] == lang], "initial"),
+                "refined": mean([r for r in items if r["language"] == lang], "refined"),
+            }
+            for lang in languages
+        },
+        "items": list(items),
+    }

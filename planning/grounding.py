@@ -146,7 +146,7 @@ def is_feasible(grounding: Grounding, subtask: Subtask) -> bool:
 
 def mention_of(text: str, language: str) -> Mention:
     """The mention a short noun phrase makes (used for aliases; the parser builds its own)."""
-    from planning.parse import mentions_in
+    from planning.events import mentions_in
 
     found = mentions_in(tokenize(text, language), language)  # type: ignore[arg-type]
     out = Mention(text=text)

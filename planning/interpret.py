@@ -13,9 +13,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from planning.errors import PlanningError
+from planning.events import events
 from planning.evidence import PART_WEIGHT, TARGET_WEIGHT, VisualEvidence
 from planning.grounding import Grounding, build, score
-from planning.parse import Sentence, StepDraft, drafts, events
+from planning.parse import Sentence, StepDraft, drafts
 from planning.text import Token, tokenize
 from schemas import Constraint, Domain, KeyFrame, Language, Scene, Subtask, TaskPlan, Transcript
 from schemas.scene import GearGeometry, GripperGeometry, PlateGeometry, ShaftGeometry

@@ -18,9 +18,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from planning.errors import PlanningError
+from planning.events import Event, events
 from planning.grounding import Grounding, build, score
 from planning.interpret import candidates, infer_constraints
-from planning.parse import Event, Sentence, StepDraft, drafts, events, is_fixed
+from planning.parse import Sentence, StepDraft, drafts, is_fixed
 from planning.text import Token, tokenize
 from schemas import Domain, Language, Scene, Subtask, TaskPlan
 

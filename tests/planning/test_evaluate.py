@@ -46,3 +46,17 @@ def test_simulated_feedback_speaks_the_narration_language(scene: Scene) -> None:
     zh = simulated_feedback([BAD], [FULL[0]], "zh", scene)
     assert de is not None and "Schritt" in de and "Zahnrad" in de
     assert zh is not None and "齿轮" in zh
+
+
+def test_evaluate_item_and_summary_have_the_report_shape(scene: Scene, domain: Domain) -> None:
+    from planning.evaluate import evaluate_item, summarise
+
+    initial = TaskPlan(subtasks=(FULL[0], BAD), language="en")
+    item = evaluate_item(
+        "x", "en", FULL[:2], initial, lambda p, f: refine_offline(p, f, "en", scene, domain), scene, domain
+    )
+    assert item["initial"]["TDA"] == 0.5 and item["refined"] == {"TDA": 1.0, "LCR": 1.0, "SVR": 1.0}
+    assert item["truth"][1] == {"skill": "insert", "part": "compound_gear", "target": "shaft2"}
+    report = summarise([item])
+    assert report["overall"]["refined"]["TDA"] == 1.0 and set(report["by_language"]) == {"en"}
+    assert report["by_language"]["en"]["initial"]["TDA"] == 0.5

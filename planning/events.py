@@ -1,0 +1,178 @@
+"""From tokens to events: noun phrases (mentions), verbs, prepositions and markers, in spoken order.
+
+Mentions are built from modifiers and a head ("the little one", "shaft two", "最左边的轴"); an
+ordinal is an index only right before a head ("the first shaft"), else a sequencing word ("First,
+insert …"); a bare number before a head is a count ("三根轴"); in feedback, numbers and ordinals
+name steps.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+from planning.grounding import Mention
+from planning.text import Token
+from schemas import Language
+
+EventKind = Literal[
+    "mention", "verb", "prep", "pron", "corr", "neg", "seq", "punct", "noise", "step", "edit", "where", "num"
+]
+Mode = Literal["narration", "feedback"]
+
+_GENERIC = ("verb", "prep", "pron", "corr", "neg", "seq", "noise", "step", "edit", "where")
+_FEEDBACK = ("edit", "where", "step", "verb", "prep", "pron", "corr", "neg", "seq", "noise")
+
+
+@dataclass(frozen=True)
+class Event:
+    """One meaningful unit of a sentence, in spoken order."""
+
+    kind: EventKind
+    value: str = ""
+    mention: Mention | None = None
+    number: int = 0
+
+
+@dataclass
+class _Phrase:
+    head: str | None = None
+    one: bool = False
+    feats: list[frozenset[str]] = field(default_factory=list)
+    words: list[str] = field(default_factory=list)
+    texts: list[str] = field(default_factory=list)
+    side: bool = False
+    fuzzy: bool = False
+    after_head: bool = False
+
+    def mention(self) -> Mention:
+        return Mention(self.head, tuple(self.feats), tuple(self.words), " ".join(self.texts), self.side, self.fuzzy)
+
+
+def events(tokens: Sequence[Token], language: Language, mode: Mode = "narration") -> list[Event]:
+    """The events of a token sequence (one sentence or more)."""
+    out: list[Event] = []
+    cur: _Phrase | None = None
+
+    def close() -> None:
+        nonlocal cur
+        if cur is not None:
+            m = cur.mention()
+            if m.head is None and cur.one and not m.feats and not m.words:
+                if language == "zh":
+                    out.append(Event("pron"))
+            elif not m.empty:
+                out.append(Event("mention", mention=m))
+        cur = None
+
+    def phrase() -> _Phrase:
+        nonlocal cur
+        if cur is None:
+            cur = _Phrase()
+        return cur
+
+    for i, tok in enumerate(tokens):
+        if tok.punct:
+            close()
+            out.append(Event("punct", "end" if tok.sentence_end else ","))
+            continue
+        head, num, ordinal, feat = tok.tag("head"), tok.tag("num"), tok.tag("ord"), tok.tag("feat")
+        if (
+            mode == "feedback"
+            and tok.tag("edit", "where", "step")
+            and not (head and head.value != "one")
+            and not (ordinal and _before_phrase(tokens, i, language))
+        ):
+            close()
+            t = tok.tag(*_FEEDBACK)
+            assert t is not None
+            out.append(Event(t.kind, t.value))  # type: ignore[arg-type]
+            continue
+        if num and cur is not None and cur.after_head:
+            cur.feats.append(num.feats)
+            cur.texts.append(tok.text)
+            cur.after_head = False
+            continue
+        if head and head.value != "one":
+            if cur is not None and cur.head is not None and (cur.head != head.value or not cur.after_head):
+                close()
+            p = phrase()
+            p.head = head.value
+            if head.feats:
+                p.feats.append(head.feats)
+            p.texts.append(tok.text)
+            p.fuzzy = p.fuzzy or tok.fuzzy
+            p.after_head = True
+            continue
+        if head and (num is None or (cur is not None and (cur.feats or cur.words))):
+            if cur is not None and cur.head is not None:
+                close()
+            p = phrase()
+            p.one = True
+            p.texts.append(tok.text)
+            p.after_head = False
+            continue
+        if ordinal:
+            if _before_phrase(tokens, i, language):
+                if cur is not None and cur.head is not None:
+                    close()
+                p = phrase()
+                p.feats.append(ordinal.feats)
+                p.texts.append(tok.text)
+                continue
+            close()
+            out.append(Event("num", number=ordinal.number) if mode == "feedback" else Event("seq"))
+            continue
+        if feat:
+            if cur is not None and cur.head is not None:
+                close()
+            p = phrase()
+            p.feats.append(feat.feats)
+            p.texts.append(tok.text)
+            p.fuzzy = p.fuzzy or tok.fuzzy
+            p.after_head = False
+            continue
+        generic = tok.tag(*(_FEEDBACK if mode == "feedback" else _GENERIC))
+        if num and generic is None:
+            close()
+            if mode == "feedback":
+                out.append(Event("num", number=num.number))
+            continue  # a count before a head ("three shafts") says nothing about which one
+        side = tok.tag("side")
+        if side and cur is not None and generic is side:
+            cur.side = True
+            cur.texts.append(tok.text)
+            close()
+            continue
+        if not tok.tags:
+            if cur is not None and cur.head is None:
+                cur.words.append(tok.text)
+                cur.texts.append(tok.text)
+            else:
+                close()
+            continue
+        if generic is None:  # only "stop" meanings: articles, fillers, classifiers
+            if cur is not None and cur.head is not None and not tok.has("stop", "cls"):
+                close()  # "gear number 3" keeps its number
+            continue
+        close()
+        out.append(Event(generic.kind, generic.value))  # type: ignore[arg-type]
+    close()
+    return out
+
+
+def _before_phrase(tokens: Sequence[Token], i: int, language: Language) -> bool:
+    """True when the ordinal at ``i`` directly precedes a head or modifier (an index, not "First, …")."""
+    j = i + 1
+    while language == "zh" and j < len(tokens) and tokens[j].has("stop", "cls"):
+        j += 1
+    if j >= len(tokens):
+        return False
+    nxt = tokens[j]
+    return bool(nxt.tag("feat") or (nxt.tag("head") and not nxt.tag("step")))
+
+
+def mentions_in(tokens: Sequence[Token], language: Language) -> list[Mention]:
+    """Just the noun phrases of a token sequence."""
+    return [e.mention for e in events(tokens, language) if e.kind == "mention" and e.mention is not None]
