@@ -274,9 +274,17 @@ def fit_circle(
             return None
         for _ in range(iterations):
             diff = pts - c
-            r = np.maximum(np.linalg.norm(diff, axis=1), 1e-9)
-            step, *_ = np.linalg.lstsq(-diff / r[:, None], radius - r, rcond=None)
+            r = np.maximum(np.sqrt(diff[:, 0] ** 2 + diff[:, 1] ** 2), 1e-9)
+            jx, jy, res = -diff[:, 0] / r, -diff[:, 1] / r, radius - r
+            a, b, d = float(jx @ jx), float(jx @ jy), float(jy @ jy)
+            det = a * d - b * b
+            if det < 1e-12:
+                return None
+            gx, gy = float(jx @ res), float(jy @ res)
+            step = np.array([d * gx - b * gy, a * gy - b * gx]) / det
             c += step
+            if float(step @ step) < 1e-14:
+                break
     angles = np.arctan2(pts[:, 1] - c[1], pts[:, 0] - c[0])
     bins = np.unique(((angles + math.pi) / (2 * math.pi) * 36).astype(int) % 36)
     return c, len(bins) / 36.0

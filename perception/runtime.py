@@ -176,6 +176,7 @@ class PerceptionRuntime:
         self.last: tuple[MaskObservation, PoseEstimates] | None = None
         self.last_truth: MaskTruth | None = None
         self._moved_at: dict[str, float] = {}
+        self._moving: frozenset[str] = frozenset()
         """What the last frame's masks really showed: for tests and benchmarks only, never read here."""
 
     # ------------------------------------------------------------------ frames
@@ -215,6 +216,7 @@ class PerceptionRuntime:
     ) -> WorldState:
         """Observe a frame and apply the three rules: ω^t from ω^{t−1} (``moving``: parts the robot carries)."""
         m1, m2 = self.observe(now, action)
+        self._moving = frozenset(moving)
         for name in moving:
             self._moved_at[name] = m1.t
         new = update_state(
@@ -259,7 +261,8 @@ class PerceptionRuntime:
         est = self.memory.previous.get(name)
         if est is None and self.last is None:
             est = self.estimate(name)
-        if est is None or est.t < self._moved_at.get(name, -math.inf):
+        moved = self._moved_at.get(name, -math.inf)
+        if est is None or est.t < moved or (est.t == moved and name not in self._moving):
             return None  # never seen well, or not seen well since the robot last moved it
         return est.position.copy(), est.quat()
 

@@ -16,6 +16,7 @@ from perception.pose import DepthNoise, PoseConfig, PoseEstimator, fit_circle, w
 from perception.runtime import PerceptionConfig, PerceptionRuntime
 from perception.update_state import UpdateRules, trusted
 from schemas.match import MaskMatch, MatchResult
+from schemas.world import WorldState
 from sim.world import SimWorld
 
 PARTS = ("gear1", "compound_gear", "gear2", "gear3", "cover_plate")
@@ -161,6 +162,12 @@ def test_retrieve_pose_and_pose_source(world: SimWorld) -> None:
     assert shaft is not None and np.allclose(shaft[0], r.scene.object("shaft1").pose.position)
     pos_quat = r.pose("gear2")
     assert pos_quat is not None and np.allclose(pos_quat[0], pose.position)
+    r.update_state(WorldState(), None, moving={"gear3"})  # the robot carries gear3 in this frame
+    world.set_body_pose("gear3", (0.4, 0.0, -0.4))
+    r.update_state(WorldState(), None)
+    assert r.pose("gear3") is None  # not seen since it was moved: unknown, not the stale pose
+    r.forget("gear2")
+    assert r.pose("gear2") is None
     world.set_body_pose("gear2", (0.4, 0.0, -0.4))  # gone from view
     world.step_physics(1)
     r.observe()
