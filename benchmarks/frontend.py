@@ -89,14 +89,16 @@ def scene_frames(seed: int = 0) -> Iterator[np.ndarray]:
         yield np.clip(img, 0, 255).astype(np.uint8)
 
 
-def best_of(runs: int, fn: Any) -> tuple[float, Any]:
-    """Shortest wall time of ``runs`` calls, and the last result."""
-    best, result = float("inf"), None
+def best_of(runs: int, fn: Any) -> tuple[float, Any, float]:
+    """Shortest wall time of ``runs`` calls, the last result, and the CPU time (all threads) of the fastest call."""
+    best, result, cpu = float("inf"), None, 0.0
     for _ in range(runs):
-        began = time.perf_counter()
+        began, began_cpu = time.perf_counter(), time.process_time()
         result = fn()
-        best = min(best, time.perf_counter() - began)
-    return best, result
+        wall = time.perf_counter() - began
+        if wall < best:
+            best, cpu = wall, time.process_time() - began_cpu
+    return best, result, cpu
 
 
 def main() -> int:
@@ -124,11 +126,13 @@ def main() -> int:
     began = time.perf_counter()
     load_model()
     load_s = time.perf_counter() - began
-    decode_s, frame_count = best_of(args.runs, lambda: sum(1 for _ in iter_frames(clip)))
-    audio_decode_s, pcm = best_of(args.runs, lambda: decode_audio(clip))
+    decode_s, frame_count, _ = best_of(args.runs, lambda: sum(1 for _ in iter_frames(clip)))
+    audio_decode_s, pcm, _ = best_of(args.runs, lambda: decode_audio(clip))
     duration = len(pcm) / 16000
-    transcribe_s, transcript = best_of(max(1, args.runs - 1), lambda: transcribe_audio(pcm, TranscribeOptions()))
-    keyframe_s, keys = best_of(args.runs, lambda: select_keyframes(clip, transcript=transcript))
+    transcribe_s, transcript, transcribe_cpu_s = best_of(
+        max(1, args.runs - 1), lambda: transcribe_audio(pcm, TranscribeOptions())
+    )
+    keyframe_s, keys, _ = best_of(args.runs, lambda: select_keyframes(clip, transcript=transcript))
     peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     result = {
         "clip": {"size": [W, H], "fps": FPS, "seconds": round(duration, 2), "frames": frame_count, "codec": "h264/aac"},
@@ -136,6 +140,7 @@ def main() -> int:
         "load_avg_1min": round(os.getloadavg()[0], 2),
         "transcription_rtf": round(transcribe_s / duration, 4),
         "transcription_s": round(transcribe_s, 3),
+        "transcription_cpu_s": round(transcribe_cpu_s, 3),
         "model_load_s": round(load_s, 3),
         "audio_decode_s": round(audio_decode_s, 3),
         "video_decode_s": round(decode_s, 3),

@@ -153,3 +153,20 @@ def test_write_keyframes_writes_all_files_or_none(auto_keys, tmp_path: Path):
         write_keyframes(imageless, tmp_path / "other")
     assert not (tmp_path / "other").exists()
     assert [p.name for p in tmp_path.iterdir()] == ["frames"]
+
+
+def test_cli_keyframes_manual_to_folder_and_auto_as_json(
+    video: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+):
+    from flows.cli import main
+
+    out = tmp_path / "kf"
+    assert main(["keyframes", str(video), "--at", "3,0:07.6", "--out", str(out), "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["keyframes"]
+    assert [(r["source"], r["time_s"]) for r in rows] == [("manual", 3.0), ("manual", 7.6)]
+    assert all(Path(r["file"]).is_file() and Path(r["file"]).parent == out for r in rows)
+    assert main(["keyframes", str(video), "--json"]) == 0  # the video has no audio: automatic frames only
+    rows = json.loads(capsys.readouterr().out)["keyframes"]
+    assert {r["source"] for r in rows} == {"auto"} and len(rows) == len(EXPECTED)
+    assert main(["keyframes", str(video), "--at", "5,120"]) == KeyFrameSpecError.exit_code
+    assert "after the video's end" in capsys.readouterr().err
