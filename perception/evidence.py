@@ -21,8 +21,8 @@ Nothing here reads the video's ground-truth sidecar or the narration.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -78,6 +78,7 @@ class Hypothesis:
     site: Site | None
     pose: PartPose | None
     error: float
+    render: NDArray[np.uint8] | None = field(default=None, compare=False, repr=False)
 
 
 def sites(scene: Scene) -> tuple[Site, ...]:
@@ -223,17 +224,23 @@ def explained(before: NDArray[np.uint8], after: NDArray[np.uint8], observed: NDA
     return (err_a - err_b) / max(err_a, 1e-6)
 
 
+SettleCache = dict[tuple[str, str, tuple[tuple[str, PartPose], ...]], PartPose]
+"""Settled plate poses by (part, site, the others' poses): the belief changes only at a movement."""
+REFINE_TOP = 3
+"""A plate hypothesis among this many best is settled by physics and scored again."""
+
+
 def hypotheses(scene: Scene, state: State, site_list: Sequence[Site]) -> Iterator[tuple[str, Site, PartPose]]:
-    """Every (part, site, resting pose) a single step could lead to from ``state``."""
+    """Every (part, site, resting pose) a single step could lead to from ``state``, by geometry alone: a gear
+    stacked on the site's axis, a plate laid flat over it on the tallest part under it."""
     for part, pose in state.items():
+        plate = isinstance(scene.object(part).geometry, PlateGeometry)
         for site in site_list:
             if math.dist((pose.x, pose.y), site.xy) < SAME_SITE_M:
                 continue
             others = {k: v for k, v in state.items() if k != part}
             z = rest_height(scene, part, site.xy, others)
-            yaw = pose.yaw
-            if isinstance(scene.object(part).geometry, PlateGeometry):
-                yaw = next((scene.object(o).pose.yaw for o in site.objects), 0.0)
+            yaw = next((scene.object(o).pose.yaw for o in site.objects), 0.0) if plate else pose.yaw
             yield part, site, PartPose(site.xy[0], site.xy[1], z, yaw)
 
 
@@ -243,15 +250,34 @@ def best_step(
     observed: NDArray[np.float32],
     renderer: StateRenderer,
     site_list: Sequence[Site],
-    none_error: float | None = None,
+    cache: SettleCache | None = None,
 ) -> list[Hypothesis]:
-    """All hypotheses for one still frame, best (lowest error) first; "nothing moved" is among them."""
-    if none_error is None:
-        none_error = image_error(renderer.render(state), observed)
-    out = [Hypothesis(None, None, None, none_error)]
+    """All hypotheses for one still frame, best (lowest error) first; "nothing moved" is among them.
+
+    A plate among the :data:`REFINE_TOP` best is then settled by physics (it may rest on stand-offs or tilt
+    over a gear) and scored again; its settled pose replaces the geometric one.
+    """
+    still = renderer.render(state)
+    out = [Hypothesis(None, None, None, image_error(still, observed), still)]
     for part, site, pose in hypotheses(scene, state, site_list):
-        moved = {**state, part: pose}
-        out.append(Hypothesis(part, site, pose, image_error(renderer.render(moved), observed)))
+        img = renderer.render({**state, part: pose})
+        out.append(Hypothesis(part, site, pose, image_error(img, observed), img))
+    out.sort(key=lambda h: h.error)
+    cache = {} if cache is None else cache
+    for i, h in enumerate(out[:REFINE_TOP]):
+        if h.part is None or h.site is None or h.pose is None:
+            continue
+        if not isinstance(scene.object(h.part).geometry, PlateGeometry):
+            continue
+        if any(isinstance(scene.object(o.part).geometry, PlateGeometry) for o in out[:i] if o.part):
+            break  # only the best plate hypothesis is worth the physics
+        others = {k: v for k, v in state.items() if k != h.part}
+        key = (h.part, h.site.name, tuple(sorted(others.items())))
+        if key not in cache:
+            cache[key] = renderer.settle(others, h.part, h.pose)
+        pose = cache[key]
+        img = renderer.render({**state, h.part: pose})
+        out[i] = Hypothesis(h.part, h.site, pose, image_error(img, observed), img)
     return sorted(out, key=lambda h: h.error)
 
 
@@ -266,6 +292,8 @@ def confidence(
         return 0.0
 
     def render(h: Hypothesis) -> NDArray[np.uint8]:
+        if h.render is not None:
+            return h.render
         return renderer.render(state if h.part is None or h.pose is None else {**state, h.part: h.pose})
 
     mine = render(best)
@@ -296,22 +324,28 @@ def movements_from_runs(
     min_span = max(0.99 * frame_s, min_still_s - 2.0 * frame_s)
     state: dict[str, PartPose] = initial_state(scene)
     site_list = sites(scene)
+    cache: SettleCache = {}
     floor = image_error(renderer.render(state), runs[0].image)
     since = runs[0].end_s
+    seen = grey_small(runs[0].image.astype(np.uint8))
     out: list[Movement] = []
     for run in runs[1:]:
-        if run.end_s - run.start_s < min_span:
+        if run.n_frames > 1 and run.end_s - run.start_s < min_span:
+            continue  # a pause mid-motion (a key frame, one frame, was chosen as still already)
+        small = grey_small(run.image.astype(np.uint8))
+        if float(np.abs(small - seen).max()) < STILL_THRESHOLD:
+            since = run.end_s  # the same arrangement as the last settled one
             continue
-        ranked = best_step(scene, state, run.image, renderer, site_list)
+        ranked = best_step(scene, state, run.image, renderer, site_list, cache)
         best = ranked[0]
         if best.error > floor * (1.0 + FIT_TOLERANCE):
             continue  # the hand is in view, or something this model cannot explain: not a settled arrangement
         if best.part is None or best.site is None or best.pose is None:
-            since = run.end_s
+            since, seen = run.end_s, small
             continue
         conf = confidence(ranked, state, run.image, renderer)
         if conf < min_explained:
-            since = run.end_s  # no clear winner over "nothing moved" or a rival: noise, not a step
+            since, seen = run.end_s, small  # no clear winner over "nothing moved" or a rival: noise, not a step
             continue
         target, admissible = name_target(scene, best.part, best.site, state)
         conf *= 1.0 if admissible else 0.5
@@ -326,7 +360,7 @@ def movements_from_runs(
         )
         state[best.part] = best.pose
         floor = min(floor, best.error)
-        since = run.end_s
+        since, seen = run.end_s, small
     return tuple(out)
 
 
@@ -367,12 +401,3 @@ def keyframe_runs(keyframes: Sequence[KeyFrame]) -> tuple[StillRun, ...]:
         rgb = to_work(np.ascontiguousarray(bgr[:, :, ::-1]))
         out.append(StillRun(k.time_s, k.time_s, rgb.astype(np.float32), 1))
     return tuple(out)
-
-
-def score(evidence: VisualEvidence, steps: Sequence[tuple[str, str]]) -> Mapping[str, float]:
-    """How many movements match the demonstrated (part, target) steps in order: part and (part, target) rates."""
-    got = [(m.part, m.target) for m in evidence.movements]
-    n = max(len(steps), 1)
-    part_ok = sum(1 for g, s in zip(got, steps, strict=False) if g[0] == s[0])
-    both_ok = sum(1 for g, s in zip(got, steps, strict=False) if g == tuple(s))
-    return {"part": part_ok / n, "part_target": both_ok / n, "count_ok": float(len(got) == len(steps))}

@@ -26,13 +26,23 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class PartPose:
-    """Where a part rests: its bottom-centre position (m, world frame) and yaw (rad)."""
+    """Where a part rests: its bottom-centre position (m, world frame) and yaw (rad); ``quat`` (w, x, y, z), when
+    set, is the full orientation (a part resting tilted) and overrides ``yaw``."""
 
     x: float
     y: float
     z: float
     yaw: float = 0.0
+    quat: tuple[float, float, float, float] | None = None
 
+    def qpos(self) -> list[float]:
+        """The free joint's 7 coordinates."""
+        q = self.quat or (math.cos(self.yaw / 2), 0.0, 0.0, math.sin(self.yaw / 2))
+        return [self.x, self.y, self.z, *q]
+
+
+SETTLE_MAX_S = 0.6
+DROP_CLEARANCE = 0.004
 
 State = Mapping[str, PartPose]
 """Each movable part's pose."""
@@ -105,11 +115,17 @@ class StateRenderer:
 
             raise EvidenceError(f"unknown camera {camera!r}; valid: {cams}")
         self.camera = camera
+        self.model.opt.enableflags &= ~int(mujoco.mjtEnableBit.mjENBL_SLEEP)  # settle() writes qpos every step
         self.model.vis.global_.offwidth = max(width, self.model.vis.global_.offwidth)
         self.model.vis.global_.offheight = max(height, self.model.vis.global_.offheight)
         self.data = mujoco.MjData(self.model)
         self.parts = tuple(o.id for o in scene.objects if o.kind == "part")
+        self._reach = {
+            p: part_reach(scene, p) if isinstance(scene.object(p).geometry, PlateGeometry) else 0.01 for p in self.parts
+        }
         self._adr = {p: int(self.model.joint(f"{p}_free").qposadr[0]) for p in self.parts}
+        dof = {p: int(self.model.joint(f"{p}_free").dofadr[0]) for p in self.parts}
+        self._dof = {p: slice(d, d + 6) for p, d in dof.items()}
         self.renderer = mujoco.Renderer(self.model, height, width)
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
 
@@ -132,6 +148,39 @@ class StateRenderer:
         mj.mj_camlight(self.model, self.data)
         self.renderer.update_scene(self.data, camera=self.camera)
         return np.asarray(self.renderer.render())
+
+    def settle(self, state: State, part: str, pose: PartPose, max_s: float = SETTLE_MAX_S) -> PartPose:
+        """Where ``part`` comes to rest when let go at ``pose``'s xy and yaw, just above every shaft or part top
+        under it, with the others held at ``state``, by physics (a plate laid on one gear tilts)."""
+        mj = self._mj
+        data = mj.MjData(self.model)
+        data.qpos[:] = self.model.qpos0
+        for other, p in state.items():
+            if other != part:
+                data.qpos[self._adr[other] : self._adr[other] + 7] = p.qpos()
+        a = self._adr[part]
+        data.qpos[a : a + 7] = PartPose(pose.x, pose.y, -1.0, pose.yaw, pose.quat).qpos()  # out of the way
+        mj.mj_kinematics(self.model, data)
+        reach = self._reach[part]
+        tops = [pose.z]
+        for sid in range(self.model.nsite):
+            name = self.model.site(sid).name
+            xyz = data.site_xpos[sid]
+            if name.endswith("_top") and name != f"{part}_top" and math.hypot(xyz[0] - pose.x, xyz[1] - pose.y) < reach:
+                tops.append(float(xyz[2]))
+        data.qpos[a : a + 7] = PartPose(pose.x, pose.y, max(tops) + DROP_CLEARANCE, pose.yaw, pose.quat).qpos()
+        held = {o: data.qpos[self._adr[o] : self._adr[o] + 7].copy() for o in state if o != part}
+        mj.mj_forward(self.model, data)
+        for k in range(int(max_s / self.model.opt.timestep)):
+            mj.mj_step(self.model, data)
+            for o, q in held.items():  # the others stay where the belief has them
+                data.qpos[self._adr[o] : self._adr[o] + 7] = q
+                data.qvel[self._dof[o]] = 0.0
+            if k > 50 and k % 25 == 0 and float(np.abs(data.qvel[self._dof[part]]).max()) < 2e-3:
+                break
+        q = data.qpos[a : a + 7]
+        quat = (float(q[3]), float(q[4]), float(q[5]), float(q[6]))
+        return PartPose(float(q[0]), float(q[1]), float(q[2]), pose.yaw, quat)
 
     def close(self) -> None:
         """Free the GL context."""

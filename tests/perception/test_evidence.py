@@ -1,0 +1,206 @@
+"""Visual evidence from rendered demonstration videos: which part moved where, scored against the sidecar.
+
+Videos come from the project's own demo renderer (8 fps, 320×240 to stay fast); the evidence is computed
+from the MP4 alone and only the test reads the ground truth to score it.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from perception.evidence import (
+    EvidenceError,
+    Site,
+    explained,
+    keyframe_runs,
+    movements_from_runs,
+    name_target,
+    sites,
+    still_runs,
+    visual_evidence,
+)
+from perception.evidence_render import PartPose, StateRenderer, initial_state, rest_height
+from perception.evidence_study import match_steps
+from schemas.media import KeyFrame
+from schemas.scene import Scene
+from sim.demo_types import DemoTruth
+from specs import load_domain, load_scene
+
+REPO = Path(__file__).resolve().parents[2]
+NARRATIONS = Path(os.environ.get("VIDEO2BT_SHARED", REPO.parent / "shared")) / "narrations"
+ONE_PER_LANGUAGE = ("demo_01", "demo_09", "demo_14")  # en: all 5 steps; de: gear + cover plate; zh: one step
+
+
+@pytest.fixture(scope="module")
+def scene() -> Scene:
+    return load_scene()
+
+
+@pytest.fixture(scope="module")
+def demos(scene: Scene, tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[Path, DemoTruth]]:
+    if not NARRATIONS.is_dir():
+        pytest.skip(f"shared narrations not found at {NARRATIONS}")
+    from sim.demo_audio import load_narration
+    from sim.demo_render import DemoOptions, render_demo
+
+    out = tmp_path_factory.mktemp("evidence_demos")
+    options = DemoOptions(fps=8, width=320, height=240)
+    rendered = {}
+    for demo_id in ONE_PER_LANGUAGE:
+        video = out / f"{demo_id}.mp4"
+        truth = render_demo(load_narration(NARRATIONS / f"{demo_id}.yaml", scene), video, scene=scene, options=options)
+        rendered[demo_id] = (video, truth)
+    return rendered
+
+
+@pytest.mark.parametrize("demo_id", ONE_PER_LANGUAGE)
+def test_movements_match_the_demonstrated_steps(demo_id: str, demos: dict[str, tuple[Path, DemoTruth]], scene: Scene):
+    video, truth = demos[demo_id]
+    evidence = visual_evidence(video, scene)
+    steps = [(s.part, s.target) for s in truth.steps]
+    assert [(m.part, m.target) for m in evidence.movements] == steps
+    assert match_steps(evidence, steps) == {"part": 1.0, "part_target": 1.0, "count_ok": 1.0}
+    for m, timing in zip(evidence.movements, truth.step_timings, strict=True):
+        # the movement spans the hand's work on that step: it overlaps [reach-out, settled] of the truth
+        assert m.start_s <= timing.settled_s + 0.5 and m.end_s >= timing.start_s
+        assert m.end_s >= timing.settled_s - 0.2, (m, timing)  # seen settled only once it is
+        assert m.confidence >= 0.5
+    assert evidence.source == f"video:{video.name}"
+
+
+def test_key_frames_alone_give_the_same_evidence(demos: dict[str, tuple[Path, DemoTruth]], scene: Scene):
+    """Key frames (PNG) taken in the still stretches between steps stand in for the video."""
+    import av
+    import cv2
+
+    video, truth = demos["demo_09"]
+    starts = [t.start_s for t in truth.step_timings]
+    times = [0.2, *(t - 0.15 for t in starts[1:]), truth.duration_s - 0.2]  # the hand is out of view then
+    frames: dict[float, np.ndarray] = {}
+    with av.open(str(video)) as c:
+        for f in c.decode(video=0):
+            for t in times:
+                if t not in frames and f.time is not None and f.time >= t:
+                    frames[t] = f.to_ndarray(format="rgb24")
+    keyframes = []
+    for i, t in enumerate(times):
+        ok, png = cv2.imencode(".png", np.ascontiguousarray(frames[t][:, :, ::-1]))
+        assert ok
+        keyframes.append(KeyFrame(index=i, time_s=t, source="auto", png=png.tobytes()))
+    runs = keyframe_runs(keyframes)
+    assert [r.start_s for r in runs] == times
+    with StateRenderer(scene, 320, 240) as renderer:
+        moves = movements_from_runs(runs, scene, renderer)
+    assert [(m.part, m.target) for m in moves] == [(s.part, s.target) for s in truth.steps]
+
+
+def test_vague_narration_is_resolved_by_the_evidence(scene: Scene, tmp_path: Path):
+    """'I take this one and put it there': only the video tells which part and where; the planner gets it right."""
+    from planning.interpret import interpret_offline, transcript_of
+    from schemas.task import Subtask
+    from sim.demo_render import DemoOptions, render_demo
+    from sim.demo_types import Narration, Sentence
+
+    said = ["I take this one and put it there.", "And then this one goes over here."]
+    transcript = transcript_of(said, "en")
+    steps = (
+        Subtask(skill="insert", part="gear3", target="shaft3"),
+        Subtask(skill="insert", part="gear1", target="shaft1"),
+    )
+    sentences = tuple(
+        Sentence(text=seg.text, start_s=seg.start, end_s=seg.end, step=i) for i, seg in enumerate(transcript.segments)
+    )
+    rate = 16000
+    duration = transcript.segments[-1].end + 1.5
+    narration = Narration(
+        id="vague", language="en", steps=steps, sentences=sentences, sample_rate=rate,
+        audio=np.zeros(int(duration * rate), dtype=np.float32),
+    )  # fmt: skip
+    video = tmp_path / "vague.mp4"
+    render_demo(narration, video, scene=scene, options=DemoOptions(fps=8, width=320, height=240))
+
+    evidence = visual_evidence(video, scene)
+    assert [(m.part, m.target) for m in evidence.movements] == [("gear3", "shaft3"), ("gear1", "shaft1")]
+    domain = load_domain()
+    plan = interpret_offline(transcript, scene, domain, evidence=evidence)
+    assert plan.subtasks == steps
+    try:
+        blind = interpret_offline(transcript, scene, domain).subtasks
+    except Exception:  # the words alone name no step
+        blind = ()
+    assert blind != steps
+
+
+def test_sites_merge_the_base_plate_with_the_middle_shaft(scene: Scene):
+    by_name = {s.name: s for s in sites(scene)}
+    assert set(by_name) == {"shaft1", "shaft2", "shaft3"}
+    assert by_name["shaft2"].objects == ("shaft2", "base_plate")
+    assert by_name["shaft1"].xy == pytest.approx((0.55, 0.085))
+
+
+def test_target_naming_follows_the_constraints(scene: Scene):
+    middle = Site("shaft2", (0.55, 0.0), ("shaft2", "base_plate"))
+    state = initial_state(scene)
+    assert name_target(scene, "compound_gear", middle, state) == ("shaft2", True)
+    state["compound_gear"] = PartPose(0.55, 0.0, 0.012)
+    assert name_target(scene, "gear2", middle, state) == ("compound_gear", True)  # stacked: engage
+    assert name_target(scene, "cover_plate", middle, state) == ("base_plate", True)
+    assert name_target(scene, "gear1", middle, state) == ("compound_gear", False)  # seen, but not allowed
+
+
+def test_rest_height_stacks_on_the_axis(scene: Scene):
+    state = initial_state(scene)
+    assert rest_height(scene, "compound_gear", (0.55, 0.0), state) == pytest.approx(0.012)  # on the base plate
+    state["compound_gear"] = PartPose(0.55, 0.0, 0.012)
+    assert rest_height(scene, "gear2", (0.55, 0.0), state) == pytest.approx(0.012 + 0.024)
+    assert rest_height(scene, "gear2", (0.30, 0.30), state) == 0.0  # on the table
+
+
+def test_still_runs_split_at_motion():
+    def frame(x: int) -> np.ndarray:
+        img = np.full((60, 80, 3), 90, np.uint8)
+        img[20:40, x : x + 20] = 230
+        return img
+
+    xs = [0, 0, 0, 0, 10, 25, 40, 50, 50, 50]
+    runs = still_runs((i * 0.25, frame(x)) for i, x in enumerate(xs))
+    assert [(r.start_s, r.end_s, r.n_frames) for r in runs] == [(0.0, 0.75, 4), (1.75, 2.25, 3)]
+    assert runs[1].image[30, 55].tolist() == [230.0, 230.0, 230.0]
+
+
+def test_explained_share():
+    before = np.zeros((8, 8, 3), np.uint8)
+    after = before.copy()
+    after[2:6, 2:6] = 200
+    assert explained(before, after, after.astype(np.float32)) == pytest.approx(1.0)
+    assert explained(before, after, before.astype(np.float32)) < 0
+    assert explained(before, before, after.astype(np.float32)) == 0.0
+
+
+def test_hypothesis_render_and_physics_settle(scene: Scene):
+    with StateRenderer(scene, 160, 120) as r:
+        state = initial_state(scene)
+        a = r.render(state)
+        state["gear3"] = PartPose(0.55, -0.085, 0.012, -1.1)
+        b = r.render(state)
+        assert a.shape == (120, 160, 3) and np.abs(a.astype(int) - b.astype(int)).sum() > 0
+        plate = r.settle({k: v for k, v in state.items() if k != "cover_plate"}, "cover_plate", PartPose(0.55, 0, 0))
+        assert 0.03 < plate.z < 0.07  # rests on the stand-offs / shaft-top height, not on the base plate
+        assert plate.quat is not None
+
+
+def test_bad_inputs(scene: Scene, tmp_path: Path):
+    with pytest.raises(EvidenceError, match="does not exist"):
+        visual_evidence(tmp_path / "nope.mp4", scene)
+    junk = tmp_path / "junk.mp4"
+    junk.write_bytes(b"not a video at all")
+    with pytest.raises(EvidenceError, match=r"junk\.mp4"):
+        visual_evidence(junk, scene)
+    with pytest.raises(EvidenceError, match="unknown camera 'nope'"):
+        StateRenderer(scene, 32, 24, camera="nope")
+    with pytest.raises(EvidenceError, match="no decodable PNG"):
+        keyframe_runs([KeyFrame(index=0, time_s=0.0, source="auto", png=b"xx")])
