@@ -27,7 +27,7 @@ class Engage(Skill):
         clear = float(shaft_pose[0][2]) + height(scene.object(shaft)) + 0.012
         xy = (float(shaft_pose[0][0]), float(shaft_pose[0][1]))
         tol = bore_clearance(scene.object(part), scene.object(shaft))
-        status = yield from carry_and_release(self, xy, rest, clear, None, align_tol=tol)
+        status = yield from carry_and_release(self, xy, rest, clear, None, align_tol=tol, tcp_yaw=robot.home_yaw())
         if status.reason is not None:
             return status
         facts = relations.geometric_relations(scene, self.poses.pose)

@@ -50,7 +50,10 @@ class Insert(Skill):
         rest = stack_top(self.poses, list(scene.ids("part")), scene, target, part)
         clear = float(shaft_pose[0][2]) + height(shaft) + 0.012
         xy = (float(shaft_pose[0][0]), float(shaft_pose[0][1]))
-        status = yield from carry_and_release(self, xy, rest, clear, None, align_tol=clearance)
+        # fingers along world x (the home wrist): clear of the cover-plate standoffs beside the shafts
+        status = yield from carry_and_release(
+            self, xy, rest, clear, None, align_tol=clearance, tcp_yaw=robot.home_yaw()
+        )
         if status.done and status.reason is not None:
             return status
         facts = relations.geometric_relations(scene, self.poses.pose)

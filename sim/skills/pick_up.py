@@ -31,7 +31,7 @@ class PickUp(Skill):
             pose = self.poses.pose(part)
             if pose is None:
                 return failure("pose_unknown", f"no pose estimate for {part!r}")
-            target, spec = grasp_target(robot, obj, pose)
+            target, spec = grasp_target(robot, obj, pose, self.poses)
             if spec.max_width + 0.01 > robot.max_opening() + 0.02:
                 return failure(
                     "invalid", f"{part!r} is {spec.max_width:.3f} m wide; {tool!r} opens {robot.max_opening():.3f} m"

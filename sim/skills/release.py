@@ -21,9 +21,11 @@ def carry_and_release(
     part_yaw: float | None,
     *,
     align_tol: float,
+    tcp_yaw: float | None = None,
 ) -> Program:
     """Move the held part over ``goal_xy`` at ``clear_z`` (its bottom), lower it to ``rest_z``, release.
 
+    ``tcp_yaw`` turns a round part's tool about the part's axis (None: keep the grasp's yaw).
     ``align_tol`` is the largest horizontal error of the perceived part frame over the goal before
     lowering (the bore's clearance). Returns FAILURE ``misaligned_insertion`` when the part cannot
     be lowered to its goal, ``part_slipped`` when it is no longer in the tool.
@@ -34,9 +36,9 @@ def carry_and_release(
     if part is None or offset is None:
         return failure("invalid", "nothing is held")
     x, y = goal_xy
-    above = tcp_for_part(robot, offset, (x, y, clear_z + 0.03), part_yaw)
-    over = tcp_for_part(robot, offset, (x, y, clear_z), part_yaw)
-    down = tcp_for_part(robot, offset, (x, y, rest_z + 0.002), part_yaw)
+    above = tcp_for_part(robot, offset, (x, y, clear_z + 0.03), part_yaw, tcp_yaw)
+    over = tcp_for_part(robot, offset, (x, y, clear_z), part_yaw, tcp_yaw)
+    down = tcp_for_part(robot, offset, (x, y, rest_z + 0.002), part_yaw, tcp_yaw)
     if not (reachable(above) and reachable(down)):
         return failure("unreachable", f"goal {np.round([x, y, rest_z], 3).tolist()} is out of reach")
     skill.phase = "transfer"
