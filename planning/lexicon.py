@@ -151,7 +151,11 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ("table|desk|bench|tray|rack|hand|teeth|tooth|alignment|bore|hole|holes|robot|gripper", _t("noise")),
     ("step|steps|stage|subtask|task", _t("step")),
     ("drop|remove|delete|skip|omit|cut|get rid of|leave out|eliminate|erase|scrap", _t("edit", "delete")),
-    ("swap|switch|exchange|interchange|reverse|flip|trade", _t("edit", "swap")),
+    (
+        "swap|switch|exchange|interchange|reverse|flip|trade|wrong way round|wrong way around|the wrong order|"
+        "in the wrong order|reversed|mixed up|out of order|the other way round|the other way around",
+        _t("edit", "swap"),
+    ),
     ("add|missing|forgot|forgotten|missed|append|include|lacks|lacking", _t("edit", "add")),
     ("approve|approved|correct|fine|perfect|good|great|looks good|all good|lgtm|ok|okay", _t("edit", "approve")),
     ("last|final|ultimate", _t("where", "last")),
@@ -263,7 +267,11 @@ _DE: tuple[tuple[str, Tag], ...] = (
         "streich|gestrichen|entfern|losch|weglass|weg lassen|weglassen|raus|raus damit|uberspring|tilg",
         _t("edit", "delete"),
     ),
-    ("tausch|vertausch|vertauscht|getauscht|umdreh|wechsel|austausch|umkehr", _t("edit", "swap")),
+    (
+        "tausch|vertausch|vertauscht|getauscht|umdreh|wechsel|austausch|umkehr|verkehrt herum|falsch herum|"
+        "falsche reihenfolge|falschen reihenfolge|reihenfolge|verkehrt|umgekehrt|andersherum",
+        _t("edit", "swap"),
+    ),
     ("fehlt|fehlen|hinzufug|erganz|vergess|vergessen|noch|zusatzlich|einfug", _t("edit", "add")),
     (
         "passt|gut|richtig|korrekt|ok|okay|einverstanden|genehmigt|stimmt|perfekt|prima|alles gut|in ordnung",
@@ -333,7 +341,7 @@ _ZH: tuple[tuple[str, Tag], ...] = (
     ("桌子|桌|桌面|齿|牙齿|对齐|情况|孔|洞|机器人|夹爪|手|螺丝", _t("noise")),
     ("步|步骤|一步|第步", _t("step")),
     ("删除|删掉|删|去掉|去除|不要|拿掉|移除|省略|跳过|删去|取消|多了|多余", _t("edit", "delete")),
-    ("交换|调换|对调|互换|颠倒|换一下|调过来|反了|顺序反", _t("edit", "swap")),
+    ("交换|调换|对调|互换|颠倒|换一下|调过来|反了|顺序反|弄反|颠倒了|顺序错了|换个顺序", _t("edit", "swap")),
     ("加|加上|添加|补上|补充|漏了|少了|缺|缺了|增加|遗漏|忘了", _t("edit", "add")),
     ("可以|没问题|对|正确|很好|不错|好的|行|同意|通过|批准", _t("edit", "approve")),
     ("最后|末尾|最后面", _t("where", "last")),

@@ -60,7 +60,11 @@ def refine_offline(plan: TaskPlan, feedback: str, language: Language | None, sce
         if 0 <= i < len(steps):
             old = steps[i][1]
             others = [s for j, (_, s) in enumerate(steps) if j not in pending and s is not None]
-            steps[i] = (float(i), _choose(draft, grounding, others, old))
+            chosen = _choose(draft, grounding, others, old, allow=others)
+            twin = next((j for j, (_, s) in enumerate(steps) if j != i and j not in pending and s == chosen), None)
+            if twin is not None:  # "step 3 should be X" where X is step 2: the two are swapped
+                steps[twin] = (steps[twin][0], old)
+            steps[i] = (float(i), chosen)
             pending.discard(i)
     for i, j in edits.swap:
         if 0 <= i < len(steps) and 0 <= j < len(steps):
@@ -110,7 +114,13 @@ def _refs(evs: Sequence[Event], n_steps: int) -> list[int]:
         prev = evs[k - 1] if k > 0 else None
         nxt = evs[k + 1] if k + 1 < len(evs) else None
         if prev is not None and prev.kind == "num":
-            out.append(prev.number - 1)
+            run = []
+            for earlier in reversed(evs[:k]):  # "the second and third step"
+                if earlier.kind == "num":
+                    run.append(earlier.number - 1)
+                elif earlier.kind not in ("prep", "step"):
+                    break
+            out.extend(reversed(run))
         elif prev is not None and prev.kind == "where" and prev.value == "last":
             out.append(n_steps - 1)
         if nxt is not None and nxt.kind == "num" and not (prev is not None and prev.kind == "num"):
@@ -180,12 +190,19 @@ def _draft(content: list[Event], grounding: Grounding) -> StepDraft | None:
     return StepDraft(part, target, verbs)
 
 
-def _choose(draft: StepDraft, grounding: Grounding, others: Sequence[Subtask], old: Subtask | None) -> Subtask:
+def _choose(
+    draft: StepDraft,
+    grounding: Grounding,
+    others: Sequence[Subtask],
+    old: Subtask | None,
+    allow: Sequence[Subtask] = (),
+) -> Subtask:
+    """The best subtask for a feedback phrase that reuses no part of ``others`` (except as one of ``allow``)."""
     used = {s.part for s in others}
     best: tuple[float, Subtask] | None = None
     for choice in candidates(draft, grounding, limit=10_000):
         st = choice.subtask
-        if st.part in used:
+        if st.part in used and st not in allow:
             continue
         s = choice.score
         if old is not None:

@@ -103,3 +103,23 @@ def test_injection_in_feedback_cannot_name_objects_outside_the_scene(scene: Scen
         assert {s.part for s in out.subtasks} <= set(scene.ids("part"))
         assert {s.target for s in out.subtasks} <= set(scene.ids("part")) | set(scene.ids("fixed"))
         assert {s.skill for s in out.subtasks} <= {s.name for s in domain.skills}
+
+
+@pytest.mark.parametrize(
+    ("language", "feedback"),
+    [
+        ("en", "Steps 2 and 3 are the wrong way round."),
+        ("en", "You swapped the second and third step."),
+        ("en", "The third step should be the medium gear with the double gear."),
+        ("en", "Step 2 is wrong: it should be the double gear on the middle shaft."),
+        ("de", "Die Schritte 2 und 3 sind vertauscht."),
+        ("de", "Schritt 2 und 3 sind in der falschen Reihenfolge."),
+        ("de", "Schritt drei: das mittlere Zahnrad mit dem Doppelzahnrad verzahnen."),
+        ("zh", "第二步和第三步反了。"),
+        ("zh", "第三步：把中齿轮和双层齿轮啮合。"),
+    ],
+)
+def test_two_steps_in_the_wrong_order(language: str, feedback: str, scene: Scene, domain: Domain) -> None:
+    # naming one step's true content when it sits at another step means the two are swapped
+    plan = _plan(FULL[0], FULL[2], FULL[1])
+    assert _refine(plan, feedback, language, scene, domain) == [str(FULL[0]), str(FULL[1]), str(FULL[2])]
