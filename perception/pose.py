@@ -146,11 +146,14 @@ PoseEstimates = dict[str, PoseEstimate | None]
 """M2 for one frame: object name → estimate, ``None`` when the object's pose is lost."""
 
 
-def top_outline(obj: SceneObject, center: FloatArray, yaw: float, top_z: float) -> tuple[FloatArray, float]:
-    """World polygon (N, 3) of the CAD top face at a pose, and the fraction of it that is material."""
+def top_outline(
+    obj: SceneObject, center: FloatArray, yaw: float, top_z: float, radius: float | None = None
+) -> tuple[FloatArray, float]:
+    """World polygon (N, 3) of the CAD top face at a pose (a gear: of the layer of ``radius``, default
+    the top one), and the fraction of it that is material."""
     g = obj.geometry
     if isinstance(g, GearGeometry):
-        radius = g.layers[-1][0] if g.layers else g.radius
+        radius = radius or (g.layers[-1][0] if g.layers else g.radius)
         a = np.linspace(0, 2 * math.pi, 48, endpoint=False)
         pts = np.stack([center[0] + radius * np.cos(a), center[1] + radius * np.sin(a), np.full(48, top_z)], axis=1)
         return pts, 1.0 - (g.bore_radius / radius) ** 2
@@ -200,16 +203,17 @@ class PoseEstimator:
         center = (top * weight[:, None]).sum(axis=0) / weight.sum()
         top_z = float(np.median(top[:, 2]))
         yaw = _plate_yaw(obj, top) if isinstance(obj.geometry, PlateGeometry) else 0.0
-        fit, arc = "centroid", 0.0
+        fit, arc, below_top, layer_radius = "centroid", 0.0, height(obj), None
         g = obj.geometry
         if isinstance(g, GearGeometry):
-            radius, teeth = (g.layers[-1][0], g.layers[-1][2]) if g.layers else (g.radius, g.teeth)
             rim = self._rim_points(mask, depth, us[ok][band], vs[ok][band])
-            circle = fit_circle(rim[:, :2], radius - 0.125 * 2 * radius / teeth, center[:2]) if len(rim) else None
-            if circle is not None and circle[1] >= cfg.min_arc:
-                center[:2], arc, fit = circle[0], circle[1], "circle"
-        bottom = top_z - height(obj)
-        completeness = len(top) / max(1.0, self._expected_pixels(obj, center, yaw, top_z) * _valid_fraction(ok))
+            best = self._fit_layers(g, rim[:, :2], center[:2]) if len(rim) else None
+            if best is not None:
+                center[:2], arc, below_top, layer_radius = best
+                fit = "circle"
+        bottom = top_z - below_top
+        expected = self._expected_pixels(obj, center, yaw, top_z, layer_radius)
+        completeness = len(top) / max(1.0, expected * _valid_fraction(ok))
         return PoseEstimate(
             name=name,
             pose=Pose(position=(float(center[0]), float(center[1]), bottom), yaw=yaw),
@@ -220,6 +224,24 @@ class PoseEstimator:
             fit=fit,
             arc=arc,
         )
+
+    def _fit_layers(
+        self, g: GearGeometry, rim: FloatArray, start: FloatArray
+    ) -> tuple[FloatArray, float, float, float] | None:
+        """The best circle fit over the gear's layers: the visible top may be a lower layer's when a
+        gear stacked on it hides the upper one. Returns (centre, arc, height of that layer's top, radius)."""
+        best: tuple[FloatArray, float, float, float] | None = None
+        best_score = 0.0
+        z = 0.0
+        for radius, thick, teeth in [(g.radius, g.thickness, g.teeth), *g.layers]:
+            z += thick
+            fitted = fit_circle(rim, radius - 0.25 * radius / teeth, start)
+            if fitted is None or fitted[1] < self.config.min_arc:
+                continue
+            score = fitted[1] * fitted[2]
+            if score > best_score + 0.05 or (best is not None and score > best_score - 0.05 and z > best[2]):
+                best, best_score = (fitted[0], fitted[1], z, radius), max(score, best_score)
+        return best
 
     def _rim_points(
         self, mask: InstanceMask, depth: NDArray[np.float32], us: NDArray[np.intp], vs: NDArray[np.intp]
@@ -249,18 +271,20 @@ class PoseEstimator:
             return np.zeros((0, 3))
         return self.camera.back_project(eu + u0, ev + v0, crop[ev, eu].astype(np.float64))
 
-    def _expected_pixels(self, obj: SceneObject, center: FloatArray, yaw: float, top_z: float) -> float:
-        outline, material = top_outline(obj, center, yaw, top_z)
+    def _expected_pixels(
+        self, obj: SceneObject, center: FloatArray, yaw: float, top_z: float, radius: float | None = None
+    ) -> float:
+        outline, material = top_outline(obj, center, yaw, top_z, radius)
         uv = self.camera.project(outline)
         x, y = uv[:, 0], uv[:, 1]
         return 0.5 * abs(float(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1)))) * material
 
 
 def fit_circle(
-    xy: FloatArray, radius: float, start: FloatArray, iterations: int = 8
-) -> tuple[FloatArray, float] | None:
-    """Centre of a circle of known ``radius`` through outline points, and the fraction of the 360°
-    the inliers cover; ``None`` with fewer than 8 inliers.
+    xy: FloatArray, radius: float, start: FloatArray, iterations: int = 10
+) -> tuple[FloatArray, float, float] | None:
+    """Centre of a circle of known ``radius`` through outline points, the fraction of the 360° its
+    inliers cover and the fraction of the points that are inliers; ``None`` with fewer than 8 inliers.
 
     Points far from the radius around ``start`` (a bore's edge, specks) are left out first, then
     Gauss-Newton runs twice with a 4 mm inlier band between the passes.
@@ -287,7 +311,7 @@ def fit_circle(
                 break
     angles = np.arctan2(pts[:, 1] - c[1], pts[:, 0] - c[0])
     bins = np.unique(((angles + math.pi) / (2 * math.pi) * 36).astype(int) % 36)
-    return c, len(bins) / 36.0
+    return c, len(bins) / 36.0, len(pts) / len(xy)
 
 
 def _valid_fraction(ok: NDArray[np.bool_]) -> float:

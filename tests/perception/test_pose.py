@@ -142,7 +142,8 @@ def test_fit_circle_on_a_partial_noisy_arc() -> None:
     bore = np.stack([0.4 + 0.0075 * np.cos(a[:15]), -0.1 + 0.0075 * np.sin(a[:15])], axis=1)
     fit = fit_circle(np.vstack([xy, bore]), 0.03, np.array([0.41, -0.09]))
     assert fit is not None
-    center, arc = fit
+    center, arc, inliers = fit
+    assert inliers == pytest.approx(80 / 95, abs=0.03)  # the bore's points are outliers
     assert np.linalg.norm(center - [0.4, -0.1]) < 0.001
     assert arc == pytest.approx(143 / 360, abs=0.05)
     assert fit_circle(xy[:5], 0.03, np.array([0.4, -0.1])) is None
@@ -175,3 +176,21 @@ def test_retrieve_pose_and_pose_source(world: SimWorld) -> None:
     assert r.retrieve_pose("gear2") is None
     assert frame.t == 0.0
     r.close()
+
+
+def test_gear_under_a_stacked_gear_is_found_from_its_lower_layer(world: SimWorld, rt: PerceptionRuntime) -> None:
+    world.reset()
+    scene = world.scene
+    shaft = scene.object("shaft2").pose.position
+    base = scene.object("base_plate")
+    z0 = base.pose.position[2] + base.geometry.size[2]  # type: ignore[union-attr]
+    compound = scene.object("compound_gear").geometry
+    world.set_body_pose("compound_gear", (shaft[0], shaft[1], z0))
+    world.set_body_pose("gear2", (shaft[0], shaft[1], z0 + compound.thickness + compound.layers[0][1]))  # type: ignore[union-attr]
+    frame, truth = rt.frame(errors=False)
+    for name in ("compound_gear", "gear2"):
+        mask = next(m for m in frame.masks if truth.names[m.number] == (name,))
+        est = rt.estimator.estimate(name, mask, frame.depth, 0.0)
+        assert est is not None and est.fit == "circle" and trusted(est, UpdateRules())
+        assert np.linalg.norm(est.position - world.body_pose(name)[0]) < 0.003, (name, est)
+    world.reset()
