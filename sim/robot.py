@@ -77,6 +77,14 @@ class Robot:
         """The held part's pose in the tool-tcp frame, as perceived when it was grasped."""
         self._mount_offset: mink.SE3 | None = None  # hand tcp -> tool tcp while a tool is mounted
 
+    def reset(self) -> None:
+        """Forget tools and grasps and follow the arm where it is (call after ``world.reset()``)."""
+        self.mounted = "parallel_gripper"
+        self.held = None
+        self.grasp_offset = None
+        self._mount_offset = None
+        self.sync()
+
     # ------------------------------------------------------------------ proprioception
     def measured_q(self) -> np.ndarray:
         """Arm joint angles now (7,)."""

@@ -71,7 +71,7 @@ def test_renders_rgb_depth_and_segmentation(world: SimWorld) -> None:
     rgb = world.render("realsense")
     assert rgb.shape == (480, 640, 3) and rgb.dtype == np.uint8 and rgb.std() > 10
     depth = world.render("realsense", depth=True)
-    assert depth.dtype == np.float32 and 0.3 < float(np.median(depth)) < 2.0
+    assert depth.dtype == np.float32 and 0.3 < float(np.median(depth.astype(np.float64))) < 2.0
     seg = world.render("realsense", segmentation=True)
     geom_ids = set(np.unique(seg[..., 0][seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)]).tolist())
     bodies = {world.model.body(world.model.geom_bodyid[g]).name for g in geom_ids}
