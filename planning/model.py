@@ -181,13 +181,34 @@ class ModelBackend:
         return plan
 
     def refine(
-        self, plan: TaskPlan, feedback: str, scene: Scene, domain: Domain, language: Language | None = None
+        self,
+        plan: TaskPlan,
+        feedback: str,
+        scene: Scene,
+        domain: Domain,
+        language: Language | None = None,
+        *,
+        transcript: Transcript | None = None,
     ) -> TaskPlan:
-        """One refinement round, continuing the interpretation's conversation (or starting one)."""
+        """One refinement round, continuing the interpretation's conversation. A fresh backend (say, in
+        another process) rebuilds it from ``transcript`` and ``plan``; without either it starts anew."""
         language = language or plan.language or "en"
-        messages = list(self.conversation) or [
-            {"role": "system", "content": _interpret_system(scene, domain, language)}
-        ]
+        messages = list(self.conversation)
+        if not messages:
+            messages = [{"role": "system", "content": _interpret_system(scene, domain, language)}]
+            if transcript is not None:
+                messages.append(
+                    user_message(
+                        render(
+                            "interpret_user.j2",
+                            language=transcript.language,
+                            segments=transcript.segments,
+                            evidence=(),
+                            n_images=0,
+                        )
+                    )
+                )
+                messages.append({"role": "assistant", "content": answer_json(plan.subtasks)})
         messages.append(
             user_message(render("refine_user.j2", subtasks=plan.subtasks, feedback=feedback, language=language))
         )

@@ -207,3 +207,12 @@ def test_api_keys_never_reach_an_error_message() -> None:
 
 def test_subtask_type_is_unchanged() -> None:
     assert Subtask(skill="insert", part="gear1", target="shaft1") == STEPS[0]
+
+
+def test_a_fresh_backend_rebuilds_the_conversation_from_the_transcript(scene: Scene, domain: Domain) -> None:
+    backend, calls = _backend(answer_json(STEPS))
+    plan = TaskPlan(subtasks=STEPS[:2], language="en")
+    backend.refine(plan, "Add the small gear on the right shaft at the end.", scene, domain, transcript=_transcript())
+    roles = [m["role"] for m in calls[0]["messages"]]
+    assert roles == ["system", "user", "assistant", "user"]
+    assert "double gear onto the middle one" in calls[0]["messages"][1]["content"]
