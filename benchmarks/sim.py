@@ -52,15 +52,15 @@ def pick_and_insert(part: str, shaft: str, tool: str) -> dict[str, float]:
     return {"sim_s": world.time, "wall_s": wall, "cpu_s": cpu, "control_steps": steps}
 
 
-def physics_only(seconds: float = 2.0) -> float:
-    """Real-time factor of the world stepping with the arm holding still."""
+def physics_only(seconds: float = 2.0) -> tuple[float, float]:
+    """Real-time factors (wall, CPU) of the world stepping with the arm holding still."""
     from sim.world import SimWorld
 
     world = SimWorld()
     n = round(seconds / world.timestep)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     world.step_physics(n)
-    return world.time / (time.perf_counter() - t0)
+    return world.time / (time.perf_counter() - t0), world.time / (time.process_time() - c0)
 
 
 def render_fps(frames: int = 40) -> dict[str, float]:
@@ -102,7 +102,9 @@ def main() -> None:
     result = {
         "benchmark": "sim",
         "pick_and_insert": runs,
-        "physics_only_realtime_factor": round(max(physics_only() for _ in range(args.repeats)), 1),
+        "physics_only_realtime_factor_wall_cpu": [
+            round(v, 1) for v in max(physics_only() for _ in range(args.repeats))
+        ],
         "render_fps_640x480": {k: round(v, 1) for k, v in fps.items()},
         "control_hz": 100,
         "physics_dt_s": 0.002,
