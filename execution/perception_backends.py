@@ -26,6 +26,9 @@ from sim.poses import PoseSource, PoseTuple
 from sim.robot import Robot
 from sim.world import SimWorld
 
+IN_HAND_LOOKS = 5
+"""Observations averaged when the oracle re-measures a part in the hand."""
+
 
 class Perception(Protocol):
     """What the plant needs from perception."""
@@ -46,6 +49,10 @@ class Perception(Protocol):
 
     def forget(self, name: str) -> None:
         """The pose of ``name`` is no longer trusted (a failed grasp touched it)."""
+        ...
+
+    def in_hand(self, name: str) -> PoseTuple | None:
+        """A fresh estimate of the held part ``name`` (to re-measure the grasp after a misaligned insertion)."""
         ...
 
     def close(self) -> None:
@@ -137,6 +144,11 @@ class RuntimePerception:
     def forget(self, name: str) -> None:
         """The runtime re-anchors on the next ``retrieve_pose``; nothing to drop here."""
 
+    def in_hand(self, name: str) -> PoseTuple | None:
+        """M2 on a fresh frame, when the part is visible enough to trust it."""
+        est = self.runtime.estimate(name)
+        return None if est is None else (est.position.copy(), est.quat())
+
     def close(self) -> None:
         """Free the renderer."""
         self.runtime.close()
@@ -169,6 +181,13 @@ class OraclePerception:
     def forget(self, name: str) -> None:
         """Drop the estimate."""
         self.belief.forget(name)
+
+    def in_hand(self, name: str) -> PoseTuple | None:
+        """The mean of a few observations (the part is still in the hand, a few looks cost nothing)."""
+        seen = [p for p in (self.belief.observer.observe(name) for _ in range(IN_HAND_LOOKS)) if p is not None]
+        if not seen:
+            return None
+        return np.mean([p[0] for p in seen], axis=0), seen[-1][1]
 
     def close(self) -> None:
         """Nothing rendered."""

@@ -24,9 +24,13 @@ from execution.perception_backends import OraclePerception, Perception, RuntimeP
 from execution.plant import Disturbance, Moment, Profile
 from execution.update_rules import proprioception
 from schemas import Action, Domain, Fact, Scene, WorldState
+from sim.poses import se3
 from sim.robot import Robot
 from sim.skills import SKILLS, Skill, SkillState, SkillStatus
 from sim.world import SimWorld
+
+RELEASING = ("insert", "engage", "place", "put_down")
+"""Skills that carry a held part to a goal and let it go."""
 
 Disturber = Callable[[Moment, "SimPlant"], tuple[Disturbance, ...]]
 """An external disturber: looks at the moment and the plant, may move parts, reports what it did."""
@@ -192,7 +196,13 @@ class SimPlant:
                 self.perception.forget(fact.args[0])
 
     def after_failure(self, action: Action) -> None:
-        """A failed manipulation leaves the part's pose in doubt: forget it, so a replan re-estimates it."""
+        """A failed manipulation leaves the part's pose in doubt: forget it, so a replan re-estimates it; a
+        part still in the hand after a misaligned insertion has its grasp re-measured."""
+        held = self.robot.held
+        if held is not None and action.action in RELEASING and held in action.args:
+            seen = self.perception.in_hand(held)
+            if seen is not None:
+                self.robot.grasp_offset = self.robot.tool_tcp().inverse() @ se3(*seen)
         parts = set(self.scene.ids("part"))
         for arg in action.args:
             if arg in parts and arg != self.robot.held:
