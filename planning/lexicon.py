@@ -101,9 +101,9 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ("three|3|number three|no 3|tree", _n("num", 3)),
     ("number|nr|num", _t("stop", "cls")),
     ("two layers|two levels|two tiers|two decks|two stages|double layer|double layered", _feat("layers:2")),
-    ("first", _n("ord", 1)),
-    ("second", _n("ord", 2)),
-    ("third", _n("ord", 3)),
+    ("first|1 st", _n("ord", 1)),
+    ("second|2 nd", _n("ord", 2)),
+    ("third|3 rd", _n("ord", 3)),
     *_numbers("four five six seven eight nine ten", "fourth fifth sixth seventh eighth ninth tenth"),
     (
         "insert|slide|slid|thread|stick|stuck|mount|sleeve|plug|fit|push|press|shove|impale|install|seat|drop",
@@ -206,9 +206,9 @@ _DE: tuple[tuple[str, Tag], ...] = (
     ("drei|3|nummer drei|nr 3", _n("num", 3)),
     ("nummer|nr", _t("stop", "cls")),
     ("zwei ebenen|zwei stufen|zwei lagen|zwei schichten|zwei etagen", _feat("layers:2")),
-    ("erst|ersten", _n("ord", 1)),
-    ("zweit", _n("ord", 2)),
-    ("dritt", _n("ord", 3)),
+    ("erst|ersten|1 te", _n("ord", 1)),
+    ("zweit|2 te", _n("ord", 2)),
+    ("dritt|3 te", _n("ord", 3)),
     *_numbers("vier funf sechs sieben acht neun zehn", "viert funft sechst siebt acht neunt zehnt"),
     (
         "steck|gesteckt|aufsteck|aufgesteckt|einsetz|eingesetzt|einfuhr|eingefuhrt|schieb|geschoben|schob|"

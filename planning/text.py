@@ -198,7 +198,10 @@ def tokenize(text: str, language: Language) -> list[Token]:
 
 def _tokenize_words(text: str, language: Language) -> list[Token]:
     table = _table(language)
-    raw = re.findall(r"[a-z0-9]+|[^\sa-z0-9]", fold(text))
+    folded = fold(text)
+    if language == "de":  # "die 2. Welle": a digit ordinal after an article is no sentence end
+        folded = re.sub(r"\b(der|die|das|den|dem|des)\s+(\d+)\.(?=\s*[a-z])", r"\1 \2 te", folded)
+    raw = re.findall(r"[a-z]+|[0-9]+|[^\sa-z0-9]", folded)
     words: list[str] = []
     i = 0
     while i < len(raw):

@@ -266,4 +266,7 @@ CASES: list[tuple[str, list[str], list[tuple[str, str, str]]]] = [
     ("zh", ["把有两层的那个齿轮装到二号轴上。"], [CG]),
     ("zh", ["好。", "大齿轮。", "左边的轴。", "小齿轮。", "右边的轴。"], [G1, G3]),
     ("zh", ["中间那个大小的齿轮，跟双层齿轮咬合在一起。"], [G2]),
+    # --- written numbers as recognisers write them
+    ("en", ["Put the double gear on shaft2.", "Then the large gear onto the 1st shaft."], [CG, G1]),
+    ("de", ["Das Doppelzahnrad auf die 2. Welle.", "Dann das kleine Zahnrad auf Welle 3. Fertig."], [CG, G3]),
 ]
