@@ -213,3 +213,18 @@ def test_a_skill_times_out(bench: tuple[SimWorld, Robot, GroundTruthPoses]) -> N
     skill.timeout_s = 0.05
     status = skill.run()
     assert status.reason == "timeout"
+
+
+def test_a_part_beside_the_base_plate_is_grasped_with_the_hand_turned_clear(
+    bench: tuple[SimWorld, Robot, GroundTruthPoses],
+) -> None:
+    world, robot, poses = bench
+    if robot.held is not None:  # the misaligned insertion above kept its part
+        assert SKILLS["put_down"](robot, poses, robot.mounted, robot.held).run().state is SkillState.SUCCESS
+    world.set_body_pose("gear3", (0.414, -0.112, 0.0005))  # the home wrist would hit a standoff here
+    world.step_physics(50)
+    status = SKILLS["pick_up"](robot, poses, "panda", "parallel_gripper", "gear3").run()
+    assert status.state is SkillState.SUCCESS, status
+    assert fact("hold", "parallel_gripper", "gear3") in relations(world.model, world.data, SCENE)
+    status = SKILLS["insert"](robot, poses, "parallel_gripper", "gear3", "shaft3").run()
+    assert status.state is SkillState.SUCCESS, status
