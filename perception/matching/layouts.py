@@ -136,11 +136,13 @@ class TrialWorld:
         rng = np.random.default_rng(seed)
         cfg = self.cfg
         w = self.world
-        w.reset()
         layout = sample_layout(self.scene, rng, cfg)
+        self._jitter(rng)
+        # the reset's full forward pass is what places the (static, world-mounted) camera: with sleeping
+        # enabled, a later mj_forward does not recompute a world camera after its model pose changed
+        w.reset()
         for name, (x, y, yaw) in layout.items():
             w.set_body_pose(name, (x, y, 0.0), (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)))
-        self._jitter(rng)
         occluded = None
         if rng.random() < cfg.occlusion_probability:
             occluded = self._occlude(rng, layout)
@@ -197,7 +199,6 @@ class TrialWorld:
         lp, ld = self._light0
         m.light_pos[:] = lp + rng.uniform(-cfg.light_shift, cfg.light_shift, lp.shape)
         m.light_diffuse[:] = ld * rng.uniform(*cfg.light_scale)
-        self.world.forward()
 
     def _occlude(self, rng: np.random.Generator, layout: dict[str, tuple[float, float, float]]) -> str | None:
         """Pose the hand between the camera and one part so that part is partly hidden."""

@@ -47,7 +47,12 @@ class SimulatedReviewer:
     def corrections(self, result: MatchResult, round: int) -> dict[int, str]:
         """Pick wrong pairs (at random, seeded by ``seed`` and ``round``) and give their true names."""
         got = result.as_dict()
-        wrong = sorted(m for m, n in self.truth.items() if n is not None and got.get(m) != n)
+        owner: dict[str, int] = {}
+        for m in sorted(self.truth):
+            name = self.truth[m]
+            if name is not None:
+                owner.setdefault(name, m)  # a part split over two masks: only its first mask is corrected
+        wrong = sorted(m for n, m in owner.items() if got.get(m) != n)
         if not wrong:
             return {}
         k = 1 if self.density == "one" else min(self.multiple_pairs, len(wrong))
@@ -71,6 +76,8 @@ def refine(
     for r in range(1, rounds + 1):
         pairs = reviewer.corrections(result, r)
         if pairs:
+            # a later correction wins over an earlier pair for the same mask or the same name
+            fixed = {m: n for m, n in fixed.items() if m not in pairs and n not in pairs.values()}
             fixed.update(pairs)
             result = matcher.match(detection, scene, fixed)
         result = result.model_copy(update={"round": r})

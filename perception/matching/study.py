@@ -13,7 +13,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 
 from perception.detect import detect
-from perception.matching.base import Matcher, part_names
+from perception.matching.base import Matcher, MatchError, part_names
 from perception.matching.layouts import TrialConfig, TrialWorld, truth
 from perception.matching.refine import DENSITIES, Density, SimulatedReviewer, refine
 from schemas.scene import Scene
@@ -83,7 +83,12 @@ def run_study(
                 match_n[mname] += 1
                 for dens in densities:
                     reviewer = SimulatedReviewer(gt, dens, seed=seed)
-                    history = refine(matcher, det, scene, reviewer, max(rounds))
+                    try:
+                        history = refine(matcher, det, scene, reviewer, max(rounds))
+                    except MatchError as exc:  # e.g. a VLM that never answers validly: this trial fails
+                        if progress:
+                            progress(f"trial {k + 1}: {mname} failed: {exc}")
+                        continue
                     for r in rounds:
                         if detected and history[r].as_dict() == expected:
                             wins[(mname, r, dens)] += 1
