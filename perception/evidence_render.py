@@ -42,6 +42,8 @@ class PartPose:
 
 
 SETTLE_MAX_S = 0.6
+HIDDEN = PartPose(-2.5, -2.5, -0.74)
+"""Where a part goes to be out of the demo camera's view (on the floor behind it)."""
 DROP_CLEARANCE = 0.004
 
 State = Mapping[str, PartPose]
@@ -148,6 +150,24 @@ class StateRenderer:
         mj.mj_camlight(self.model, self.data)
         self.renderer.update_scene(self.data, camera=self.camera)
         return np.asarray(self.renderer.render())
+
+    def pixel_to_plane(self, u: float, v: float, z: float) -> tuple[float, float] | None:
+        """The world xy where the ray through pixel (u right, v down) of the camera meets the plane at height z."""
+        mj = self._mj
+        mj.mj_kinematics(self.model, self.data)
+        cam = self.model.camera(self.camera)
+        origin = np.asarray(self.data.cam_xpos[cam.id], float)
+        rot = np.asarray(self.data.cam_xmat[cam.id], float).reshape(3, 3)
+        h, w = self.renderer.height, self.renderer.width
+        f = 0.5 * h / math.tan(math.radians(float(self.model.cam_fovy[cam.id])) / 2)
+        ray = rot @ np.array([(u + 0.5 - w / 2) / f, -(v + 0.5 - h / 2) / f, -1.0])  # MuJoCo cameras look down -z
+        if abs(ray[2]) < 1e-9:
+            return None
+        t = (z - origin[2]) / ray[2]
+        if t <= 0:
+            return None
+        hit = origin + t * ray
+        return float(hit[0]), float(hit[1])
 
     def settle(self, state: State, part: str, pose: PartPose, max_s: float = SETTLE_MAX_S) -> PartPose:
         """Where ``part`` comes to rest when let go at ``pose``'s xy and yaw, just above every shaft or part top

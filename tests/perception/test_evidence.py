@@ -12,18 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from perception.evidence import (
-    EvidenceError,
-    Site,
-    explained,
-    keyframe_runs,
-    movements_from_runs,
-    name_target,
-    sites,
-    still_runs,
-    visual_evidence,
-)
+from perception.evidence import EvidenceError, keyframe_runs, movements_from_runs, still_runs, visual_evidence
 from perception.evidence_render import PartPose, StateRenderer, initial_state, rest_height
+from perception.evidence_search import Site, explained, name_target, sites
 from perception.evidence_study import match_steps
 from schemas.media import KeyFrame
 from schemas.scene import Scene
@@ -58,7 +49,9 @@ def demos(scene: Scene, tmp_path_factory: pytest.TempPathFactory) -> dict[str, t
 
 
 @pytest.mark.parametrize("demo_id", ONE_PER_LANGUAGE)
-def test_movements_match_the_demonstrated_steps(demo_id: str, demos: dict[str, tuple[Path, DemoTruth]], scene: Scene):
+def test_movements_match_the_demonstrated_steps(
+    demo_id: str, demos: dict[str, tuple[Path, DemoTruth]], scene: Scene
+) -> None:
     video, truth = demos[demo_id]
     evidence = visual_evidence(video, scene)
     steps = [(s.part, s.target) for s in truth.steps]
@@ -72,7 +65,7 @@ def test_movements_match_the_demonstrated_steps(demo_id: str, demos: dict[str, t
     assert evidence.source == f"video:{video.name}"
 
 
-def test_key_frames_alone_give_the_same_evidence(demos: dict[str, tuple[Path, DemoTruth]], scene: Scene):
+def test_key_frames_alone_give_the_same_evidence(demos: dict[str, tuple[Path, DemoTruth]], scene: Scene) -> None:
     """Key frames (PNG) taken in the still stretches between steps stand in for the video."""
     import av
     import cv2
@@ -98,7 +91,7 @@ def test_key_frames_alone_give_the_same_evidence(demos: dict[str, tuple[Path, De
     assert [(m.part, m.target) for m in moves] == [(s.part, s.target) for s in truth.steps]
 
 
-def test_vague_narration_is_resolved_by_the_evidence(scene: Scene, tmp_path: Path):
+def test_vague_narration_is_resolved_by_the_evidence(scene: Scene, tmp_path: Path) -> None:
     """'I take this one and put it there': only the video tells which part and where; the planner gets it right."""
     from planning.interpret import interpret_offline, transcript_of
     from schemas.task import Subtask
@@ -135,14 +128,14 @@ def test_vague_narration_is_resolved_by_the_evidence(scene: Scene, tmp_path: Pat
     assert blind != steps
 
 
-def test_sites_merge_the_base_plate_with_the_middle_shaft(scene: Scene):
+def test_sites_merge_the_base_plate_with_the_middle_shaft(scene: Scene) -> None:
     by_name = {s.name: s for s in sites(scene)}
     assert set(by_name) == {"shaft1", "shaft2", "shaft3"}
     assert by_name["shaft2"].objects == ("shaft2", "base_plate")
     assert by_name["shaft1"].xy == pytest.approx((0.55, 0.085))
 
 
-def test_target_naming_follows_the_constraints(scene: Scene):
+def test_target_naming_follows_the_constraints(scene: Scene) -> None:
     middle = Site("shaft2", (0.55, 0.0), ("shaft2", "base_plate"))
     state = initial_state(scene)
     assert name_target(scene, "compound_gear", middle, state) == ("shaft2", True)
@@ -152,7 +145,7 @@ def test_target_naming_follows_the_constraints(scene: Scene):
     assert name_target(scene, "gear1", middle, state) == ("compound_gear", False)  # seen, but not allowed
 
 
-def test_rest_height_stacks_on_the_axis(scene: Scene):
+def test_rest_height_stacks_on_the_axis(scene: Scene) -> None:
     state = initial_state(scene)
     assert rest_height(scene, "compound_gear", (0.55, 0.0), state) == pytest.approx(0.012)  # on the base plate
     state["compound_gear"] = PartPose(0.55, 0.0, 0.012)
@@ -160,7 +153,7 @@ def test_rest_height_stacks_on_the_axis(scene: Scene):
     assert rest_height(scene, "gear2", (0.30, 0.30), state) == 0.0  # on the table
 
 
-def test_still_runs_split_at_motion():
+def test_still_runs_split_at_motion() -> None:
     def frame(x: int) -> np.ndarray:
         img = np.full((60, 80, 3), 90, np.uint8)
         img[20:40, x : x + 20] = 230
@@ -172,7 +165,7 @@ def test_still_runs_split_at_motion():
     assert runs[1].image[30, 55].tolist() == [230.0, 230.0, 230.0]
 
 
-def test_explained_share():
+def test_explained_share() -> None:
     before = np.zeros((8, 8, 3), np.uint8)
     after = before.copy()
     after[2:6, 2:6] = 200
@@ -181,7 +174,7 @@ def test_explained_share():
     assert explained(before, before, after.astype(np.float32)) == 0.0
 
 
-def test_hypothesis_render_and_physics_settle(scene: Scene):
+def test_hypothesis_render_and_physics_settle(scene: Scene) -> None:
     with StateRenderer(scene, 160, 120) as r:
         state = initial_state(scene)
         a = r.render(state)
@@ -193,7 +186,7 @@ def test_hypothesis_render_and_physics_settle(scene: Scene):
         assert plate.quat is not None
 
 
-def test_bad_inputs(scene: Scene, tmp_path: Path):
+def test_bad_inputs(scene: Scene, tmp_path: Path) -> None:
     with pytest.raises(EvidenceError, match="does not exist"):
         visual_evidence(tmp_path / "nope.mp4", scene)
     junk = tmp_path / "junk.mp4"
@@ -204,3 +197,22 @@ def test_bad_inputs(scene: Scene, tmp_path: Path):
         StateRenderer(scene, 32, 24, camera="nope")
     with pytest.raises(EvidenceError, match="no decodable PNG"):
         keyframe_runs([KeyFrame(index=0, time_s=0.0, source="auto", png=b"xx")])
+
+
+def test_a_part_put_down_off_site_is_found_without_a_target(scene: Scene) -> None:
+    """Renders as observations: gear3 onto its shaft, then gear2 laid on the table where no site is."""
+    from perception.evidence import StillRun
+
+    with StateRenderer(scene, 320, 240) as r:
+        s0 = initial_state(scene)
+        s1 = {**s0, "gear3": PartPose(0.55, -0.085, 0.012, -1.1)}
+        s2 = {**s1, "gear2": PartPose(0.42, 0.12, 0.0, 0.9)}
+        runs = [StillRun(t, t + 0.5, r.render(s).astype(np.float32), 4) for t, s in ((0, s0), (3, s1), (6, s2))]
+        moves = movements_from_runs(runs, scene, r)
+        assert [(m.part, m.target) for m in moves] == [("gear3", "shaft3"), ("gear2", None)]
+        assert (moves[1].start_s, moves[1].end_s) == (3.5, 6.0)
+        # the ray through gear3's pixels meets its mid-height plane at its position
+        a, b = r.render(s0), r.render({**s0, "gear3": PartPose(-2.5, -2.5, -0.74)})
+        vs, us = np.nonzero(np.abs(a.astype(int) - b.astype(int)).max(axis=2) > 20)
+        hit = r.pixel_to_plane(float(us.mean()), float(vs.mean()), 0.006)
+        assert hit is not None and hit == pytest.approx((0.40, -0.24), abs=0.004)
