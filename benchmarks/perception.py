@@ -37,8 +37,9 @@ def _frame_breakdown(frames: int) -> dict[str, Any]:
         t3 = time.perf_counter()
         m2 = {n: rt.estimator.estimate(n, m1.mask(n), frame.depth, frame.t) for n in rt.tracker.names}
         t4 = time.perf_counter()
-        state = update_state(state, action, m1, m2, scene=rt.scene, memory=rt.memory)
-        rt.memory = update_memory(rt.memory, state, action, m2, rt.scene, rt.config.rules)
+        new = update_state(state, action, m1, m2, scene=rt.scene, memory=rt.memory)
+        rt.memory = update_memory(rt.memory, state, new, action, m2, rt.scene, rt.config.rules)
+        state = new
         t5 = time.perf_counter()
         for key, dt in zip(parts, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4), strict=True):
             parts[key] += dt

@@ -83,6 +83,12 @@ class InstanceMask:
     occlusion: float = 0.0
     """Fraction (0…1) of the mask's rim covered by a closer occluder (arm, tool)."""
 
+    @property
+    def size(self) -> float:
+        """Area × depth²: the mask's area on a plane facing the camera, up to the focal length² (pixel·m²);
+        unlike the pixel area it does not change as a part moves nearer or farther."""
+        return self.area * self.depth**2
+
     def iou(self, other: InstanceMask) -> float:
         """Intersection over union with another mask of the same image size."""
         u0, v0 = min(self.bbox[0], other.bbox[0]), min(self.bbox[1], other.bbox[1])

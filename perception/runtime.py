@@ -207,9 +207,15 @@ class PerceptionRuntime:
             names: Collection[str] = action_parts(action, self.scene)
         else:
             names = self.tracker.names
-        m2: PoseEstimates = {n: self.estimator.estimate(n, m1.mask(n), frame.depth, frame.t) for n in names}
+        m2: PoseEstimates = {n: self._estimate(m1, n) for n in names}
         self.last, self.last_truth = (m1, m2), truth
         return m1, m2
+
+    def _estimate(self, m1: MaskObservation, name: str) -> PoseEstimate | None:
+        track = m1.tracks.get(name)
+        if track is None or track.mask is None or track.suspect:
+            return None  # not seen, or seen through a mask that likely covers a neighbour too
+        return self.estimator.estimate(name, track.mask, m1.frame.depth, m1.t)
 
     def update_state(
         self, state: WorldState, action: Action | None, now: float | None = None, *, moving: Collection[str] = ()
@@ -222,7 +228,7 @@ class PerceptionRuntime:
         new = update_state(
             state, action, m1, m2, scene=self.scene, memory=self.memory, rules=self.config.rules, moving=moving
         )
-        self.memory = update_memory(self.memory, new, action, m2, self.scene, self.config.rules, moving=moving)
+        self.memory = update_memory(self.memory, state, new, action, m2, self.scene, self.config.rules, moving=moving)
         return new
 
     # ------------------------------------------------------------------ poses
@@ -234,7 +240,7 @@ class PerceptionRuntime:
         m1, m2 = self.last
         est = m2.get(name)
         if est is None and name in self.tracker.names:
-            est = self.estimator.estimate(name, m1.mask(name), m1.frame.depth, m1.t)
+            est = self._estimate(m1, name)
         return est if trusted(est, self.config.rules) else None
 
     def retrieve_pose(self, name: str) -> Pose | None:

@@ -22,7 +22,9 @@ from perception.masks import InstanceFrame, InstanceMask, PerceptionError
 from schemas.match import MatchResult
 
 INFEASIBLE = 1e6
-CostFn = Callable[[InstanceMask, InstanceMask], float]
+MERGED_SIZE = 1.5
+"""A mask larger than this factor × the object's seed mask size is suspected of covering two objects."""
+CostFn = Callable[[InstanceMask, InstanceMask, float], float]
 
 
 @dataclass(frozen=True)
@@ -38,7 +40,9 @@ class TrackerConfig:
     area_ratio: float = 0.45
     """Masks whose area differs by more than this factor (either way) from the track's are no match."""
     reacquire_px: float = 160.0
-    """A lost track is re-detected only within this distance (pixels) of where it was last seen."""
+    """A lost track is re-detected only within this distance (pixels) of where it was last seen …"""
+    reacquire_size: tuple[float, float] = (0.65, 1.5)
+    """… and only by a mask whose size (area × depth²) is within this factor of the seed mask's."""
 
 
 @dataclass(frozen=True)
@@ -53,6 +57,13 @@ class ObjectTrack:
     last_seen: float
     """Time of the last frame the object was seen in (s)."""
     lost: bool
+    ref_size: float = 0.0
+    """Size (area × depth²) of the object's seed mask: what the whole object looks like."""
+
+    @property
+    def suspect(self) -> bool:
+        """True when this frame's mask is much larger than the object: likely fused with a neighbour."""
+        return self.mask is not None and self.ref_size > 0 and self.mask.size > MERGED_SIZE * self.ref_size
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,7 +98,7 @@ class Tracker:
                     f"match pairs mask {pair.mask} with {pair.name!r}, but the first frame has masks {numbers}"
                 )
             m = first.mask(pair.mask)
-            tracks[pair.name] = ObjectTrack(pair.name, m, m, first.t, lost=False)
+            tracks[pair.name] = ObjectTrack(pair.name, m, m, first.t, lost=False, ref_size=m.size)
         self._tracks = tracks
         self.first = MaskObservation(t=first.t, frame=first, tracks=dict(tracks))
 
@@ -113,16 +124,17 @@ class Tracker:
         for name, tr in self._tracks.items():
             m = claimed.get(name)
             if m is None:
-                new[name] = ObjectTrack(name, None, tr.last_mask, tr.last_seen, lost=True)
+                new[name] = ObjectTrack(name, None, tr.last_mask, tr.last_seen, lost=True, ref_size=tr.ref_size)
             else:
-                new[name] = ObjectTrack(name, m, m, frame.t, lost=False)
+                new[name] = ObjectTrack(name, m, m, frame.t, lost=False, ref_size=tr.ref_size)
         self._tracks = new
         return MaskObservation(t=frame.t, frame=frame, tracks=dict(new))
 
     def _assign(self, names: list[str], masks: list[InstanceMask], cost_fn: CostFn) -> list[tuple[str, int]]:
         if not names or not masks:
             return []
-        cost = np.array([[cost_fn(self._tracks[n].last_mask, m) for m in masks] for n in names], dtype=float)
+        tracks = [self._tracks[n] for n in names]
+        cost = np.array([[cost_fn(t.last_mask, m, t.ref_size) for m in masks] for t in tracks], dtype=float)
         rows, cols = linear_sum_assignment(cost)
         return [(names[r], int(c)) for r, c in zip(rows, cols, strict=True) if cost[r, c] < INFEASIBLE]
 
@@ -132,7 +144,8 @@ class Tracker:
             return None
         return abs(math.log(ratio))
 
-    def _continuity_cost(self, last: InstanceMask, m: InstanceMask) -> float:
+    def _continuity_cost(self, last: InstanceMask, m: InstanceMask, ref_size: float) -> float:
+        del ref_size  # frame to frame, the last mask is the better reference
         cfg = self.config
         area = self._area_term(last, m)
         iou = last.iou(m)
@@ -142,10 +155,11 @@ class Tracker:
             return INFEASIBLE
         return (1.0 - iou) + 0.5 * dist + 0.5 * dd + 0.3 * area
 
-    def _redetection_cost(self, last: InstanceMask, m: InstanceMask) -> float:
+    def _redetection_cost(self, last: InstanceMask, m: InstanceMask, ref_size: float) -> float:
         cfg = self.config
-        area = self._area_term(last, m)
+        ratio = m.size / ref_size if ref_size > 0 else 1.0
         dist = math.dist(last.centroid, m.centroid) / cfg.reacquire_px
-        if area is None or dist > 1.0:
+        lo, hi = cfg.reacquire_size
+        if not lo <= ratio <= hi or dist > 1.0:
             return INFEASIBLE
-        return area + dist
+        return abs(math.log(ratio)) + dist

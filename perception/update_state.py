@@ -35,6 +35,9 @@ from sim.parts import height, support_top
 RELATIONS = ("is_inserted_to", "is_engaged_with", "is_placed_on")
 """Relations that depend on positions (``hold`` does not: the grasp is the robot's own state)."""
 
+RELATION_OF = {"can_insert_to": "is_inserted_to", "can_engage_with": "is_engaged_with", "can_place_on": "is_placed_on"}
+"""The relation each static constraint allows."""
+
 
 @dataclass(frozen=True)
 class UpdateRules:
@@ -74,6 +77,8 @@ class UpdateRules:
     """Rule 3: fastest plausible motion of a part the robot moves (m/s)."""
     add_relations: bool = True
     """Rule 2 may add newly observed relations."""
+    confirm_frames: int = 2
+    """Rules 1 and 2 act on evidence seen in this many frames in a row (one bad frame changes nothing)."""
 
 
 @dataclass(frozen=True)
@@ -83,6 +88,9 @@ class RuleMemory:
 
     anchors: Mapping[str, tuple[float, float, float]] = field(default_factory=dict)
     previous: Mapping[str, PoseEstimate] = field(default_factory=dict)
+    strikes: Mapping[str, int] = field(default_factory=dict)
+    """Evidence of rules 1 and 2 (``moved:gear1``, ``contradicted:is_inserted_to(gear1, shaft1)`` …) →
+    how many frames in a row, before this one, showed it."""
 
 
 def action_parts(action: Action | None, scene: Scene) -> frozenset[str]:
@@ -119,6 +127,24 @@ def position_facts(state: WorldState, name: str) -> tuple[Fact, ...]:
     return (pk, *out) if state.holds(pk) else tuple(out)
 
 
+def _confirmed(memory: RuleMemory, key: str, rules: UpdateRules) -> bool:
+    """True when the evidence ``key``, seen in this frame, was also seen in the frames before it."""
+    return memory.strikes.get(key, 0) + 1 >= rules.confirm_frames
+
+
+def moved_objects(
+    estimates: PoseEstimates, memory: RuleMemory, rules: UpdateRules, involved: Collection[str]
+) -> dict[str, str]:
+    """Rule 1's evidence in this frame: evidence key → object not involved that is away from its anchor."""
+    out = {}
+    for name, est in estimates.items():
+        if name in involved or est is None or not trusted(est, rules):
+            continue
+        if _moved(est, memory.anchors.get(name), rules.move_threshold):
+            out[f"moved:{name}"] = name
+    return out
+
+
 def position_invariance(
     state: WorldState,
     estimates: PoseEstimates,
@@ -129,12 +155,54 @@ def position_invariance(
 ) -> WorldState:
     """Rule 1: objects not involved in the action that moved lose their position facts."""
     drop: list[Fact] = []
-    for name, est in estimates.items():
-        if name in involved or est is None or not trusted(est, rules):
-            continue
-        if _moved(est, memory.anchors.get(name), rules.move_threshold):
+    for key, name in moved_objects(estimates, memory, rules, involved).items():
+        if _confirmed(memory, key, rules):
             drop.extend(position_facts(state, name))
     return state.apply(delete=drop) if drop else state
+
+
+def relation_evidence(
+    state: WorldState,
+    estimates: PoseEstimates,
+    memory: RuleMemory,
+    scene: Scene,
+    rules: UpdateRules,
+    involved: Collection[str],
+) -> tuple[dict[str, Fact], dict[str, Fact]]:
+    """Rule 2's evidence in this frame: (relations of ω contradicted, relations newly observed), by key."""
+
+    def pose_of(name: str) -> PoseEstimate | None:
+        est = estimates.get(name)
+        return est if trusted(est, rules) else memory.previous.get(name)
+
+    contradicted = {}
+    for fact in state.facts:
+        if fact.predicate not in RELATIONS or len(fact.args) != 2:
+            continue
+        part, target = fact.args
+        est = estimates.get(part)
+        if est is None or not trusted(est, rules) or part in involved:
+            continue
+        verdict = relation_holds(
+            fact.predicate, scene.object(part), est, scene.object(target), pose_of(target), rules, keep=True
+        )
+        if verdict is False:
+            contradicted[f"contradicted:{fact}"] = fact
+    observed = {}
+    if rules.add_relations:
+        busy = set(involved) | held_parts(state)
+        for c in scene.constraints:
+            rel = RELATION_OF.get(c.predicate)
+            if rel is None or len(c.args) != 2:
+                continue
+            part, target = c.args
+            fact = Fact(predicate=rel, args=(part, target))
+            est = estimates.get(part)
+            if part in busy or state.holds(fact) or est is None or not trusted(est, rules):
+                continue
+            if relation_holds(rel, scene.object(part), est, scene.object(target), pose_of(target), rules, keep=False):
+                observed[f"observed:{fact}"] = fact
+    return contradicted, observed
 
 
 def relation_validity(
@@ -147,39 +215,9 @@ def relation_validity(
     involved: Collection[str] = (),
 ) -> WorldState:
     """Rule 2: remove relations perception contradicts; add relations it newly observes."""
-
-    def pose_of(name: str) -> PoseEstimate | None:
-        est = estimates.get(name)
-        return est if trusted(est, rules) else memory.previous.get(name)
-
-    drop = []
-    for fact in state.facts:
-        if fact.predicate not in RELATIONS or len(fact.args) != 2:
-            continue
-        part, target = fact.args
-        est = estimates.get(part)
-        if est is None or not trusted(est, rules) or part in involved:
-            continue
-        verdict = relation_holds(
-            fact.predicate, scene.object(part), est, scene.object(target), pose_of(target), rules, keep=True
-        )
-        if verdict is False:
-            drop.append(fact)
-    add = []
-    if rules.add_relations:
-        busy = set(involved) | held_parts(state)
-        for c in scene.constraints:
-            rel = {"can_insert_to": "is_inserted_to", "can_engage_with": "is_engaged_with"}.get(c.predicate)
-            rel = rel or ("is_placed_on" if c.predicate == "can_place_on" else None)
-            if rel is None or len(c.args) != 2:
-                continue
-            part, target = c.args
-            fact = Fact(predicate=rel, args=(part, target))
-            est = estimates.get(part)
-            if part in busy or state.holds(fact) or est is None or not trusted(est, rules):
-                continue
-            if relation_holds(rel, scene.object(part), est, scene.object(target), pose_of(target), rules, keep=False):
-                add.append(fact)
+    contradicted, observed = relation_evidence(state, estimates, memory, scene, rules, involved)
+    drop = [f for k, f in contradicted.items() if _confirmed(memory, k, rules)]
+    add = [f for k, f in observed.items() if _confirmed(memory, k, rules)]
     return state.apply(add=add, delete=drop) if (add or drop) else state
 
 
@@ -249,7 +287,8 @@ def update_state(
 
 def update_memory(
     memory: RuleMemory,
-    state: WorldState,
+    before: WorldState,
+    after: WorldState,
     current_action: Action | None,
     m2: PoseEstimates,
     scene: Scene,
@@ -257,19 +296,25 @@ def update_memory(
     *,
     moving: Collection[str] = (),
 ) -> RuleMemory:
-    """Anchors follow the parts the robot moves, start at an object's first trusted sighting and
-    move on once rule 1 has fired; ``previous`` keeps each object's last trusted estimate."""
+    """Memory after a frame: the strikes of rules 1 and 2 (frames in a row with the same evidence,
+    judged on ω ``before`` the update); anchors follow the parts the robot moves, start at an
+    object's first trusted sighting and move on once a move is confirmed; ``previous`` keeps each
+    object's last trusted estimate."""
+    involved = action_parts(current_action, scene) | set(moving) | held_parts(before)
+    moved = moved_objects(m2, memory, rules, involved)
+    contradicted, observed = relation_evidence(before, m2, memory, scene, rules, involved)
+    strikes = {k: memory.strikes.get(k, 0) + 1 for k in (*moved, *contradicted, *observed)}
+    confirmed_moves = {name for k, name in moved.items() if _confirmed(memory, k, rules)}
     anchors = dict(memory.anchors)
     previous = dict(memory.previous)
-    carried = set(moving) | held_parts(state)
+    carried = set(moving) | held_parts(after)
     for name, est in m2.items():
         if est is None or not trusted(est, rules):
             continue
         previous[name] = est
-        anchor = anchors.get(name)
-        if name in carried or anchor is None or _moved(est, anchor, rules.move_threshold):
+        if name in carried or name in confirmed_moves or name not in anchors:
             anchors[name] = est.pose.position
-    return replace(memory, anchors=anchors, previous=previous)
+    return replace(memory, anchors=anchors, previous=previous, strikes=strikes)
 
 
 def confirm(memory: RuleMemory, est: PoseEstimate) -> RuleMemory:

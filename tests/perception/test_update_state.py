@@ -27,7 +27,7 @@ from sim.parts import height, support_top
 from sim.world import SimWorld
 from specs import load_scene
 
-RULES = UpdateRules()
+RULES = UpdateRules(confirm_frames=1)  # the rules one frame at a time; the debounce has its own test
 F = Fact.parse
 
 
@@ -205,14 +205,40 @@ def test_update_state_and_memory_compose(scene: Scene) -> None:
     action = Action(action="pick_up", args=("panda", "parallel_gripper", "gear2"))
     m1 = obs(1.0, {"gear1": 1.0, "gear2": 0.2})
     m2 = {"gear1": est("gear1", (g1[0], g1[1], g1[2] + 0.1)), "gear2": None}
-    out = update_state(state, action, m1, m2, scene=scene, memory=memory)
+    out = update_state(state, action, m1, m2, scene=scene, memory=memory, rules=RULES)
     assert out == WorldState()  # rule 1 took gear1's facts, rule 3 gear2's pose
-    new = update_memory(memory, out, action, m2, scene, RULES)
+    new = update_memory(memory, state, out, action, m2, scene, RULES)
     assert new.anchors["gear1"] == m2["gear1"].pose.position  # re-anchored where it now is
     assert new.anchors["gear2"] == memory.anchors["gear2"]
     held = WorldState(facts=(F("hold(parallel_gripper, gear2)"),))
-    follow = update_memory(memory, held, action, {"gear2": est("gear2", pos(scene, "gear2", dz=0.05))}, scene, RULES)
+    lifted = {"gear2": est("gear2", pos(scene, "gear2", dz=0.05))}
+    follow = update_memory(memory, held, held, action, lifted, scene, RULES)
     assert follow.anchors["gear2"] == pos(scene, "gear2", dz=0.05)  # anchors follow what the robot carries
+
+
+def test_rules_1_and_2_need_evidence_in_consecutive_frames(scene: Scene) -> None:
+    rules = UpdateRules()  # confirm_frames = 2
+    g1 = on_shaft(scene, "shaft1")
+    state = WorldState(facts=(F("pose_is_known(gear1)"), F("is_inserted_to(gear1, shaft1)")))
+    memory = RuleMemory(anchors={"gear1": g1})
+    m1 = obs(1.0, {"gear1": 1.0})
+    away = {"gear1": est("gear1", (g1[0] - 0.1, g1[1], 0.0))}
+    home = {"gear1": est("gear1", g1)}
+
+    def frame(state: WorldState, memory: RuleMemory, m2: dict) -> tuple[WorldState, RuleMemory]:
+        new = update_state(state, None, m1, m2, scene=scene, memory=memory, rules=rules)
+        return new, update_memory(memory, state, new, None, m2, scene, rules)
+
+    once, memory1 = frame(state, memory, away)
+    assert once == state  # one frame of a moved, contradicted gear: nothing yet
+    assert memory1.strikes == {"moved:gear1": 1, "contradicted:is_inserted_to(gear1, shaft1)": 1}
+    assert memory1.anchors["gear1"] == g1  # the anchor waits for the move to be confirmed
+    glitch, memory2 = frame(once, memory1, home)
+    assert glitch == state and memory2.strikes == {}  # it was a glitch: the strikes reset
+    _, memory3 = frame(glitch, memory2, away)
+    twice, memory4 = frame(glitch, memory3, away)
+    assert twice == WorldState()  # two frames in a row: rule 1 (and 2) act
+    assert memory4.anchors["gear1"] == away["gear1"].pose.position
 
 
 # ---------------------------------------------------------------- the rules on the real render
