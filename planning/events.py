@@ -155,6 +155,8 @@ def events(tokens: Sequence[Token], language: Language, mode: Mode = "narration"
         if generic is None:  # only "stop" meanings: articles, fillers, classifiers
             if cur is not None and cur.head is not None and not tok.has("stop", "cls"):
                 close()  # "gear number 3" keeps its number
+            elif cur is not None and (cur.feats or cur.words) and tok.has("stop", "art"):
+                close()  # "auf die mittlere | das Doppelzahnrad": an article starts a new phrase
             continue
         close()
         out.append(Event(generic.kind, generic.value))  # type: ignore[arg-type]

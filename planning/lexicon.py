@@ -100,6 +100,7 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ("two|2|number two|no 2|to|too", _n("num", 2)),
     ("three|3|number three|no 3|tree", _n("num", 3)),
     ("number|nr|num", _t("stop", "cls")),
+    ("the|a|an", _t("stop", "art")),
     ("two layers|two levels|two tiers|two decks|two stages|double layer|double layered", _feat("layers:2")),
     ("first|1 st", _n("ord", 1)),
     ("second|2 nd", _n("ord", 2)),
@@ -144,7 +145,8 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ("not|never|isnt|doesnt|wrong", _t("neg")),
     (
         "then|next|now|finally|lastly|last|after that|afterwards|after|start|started|begin|first of all|"
-        "to finish|to start|and then|second|third|subsequently|eventually|at the end|in the end",
+        "to finish|to start|and then|second|third|subsequently|eventually|at the end|in the end|first thing|"
+        "first things first|first off|first up|to begin|to begin with",
         _t("seq"),
     ),
     ("side|end|position|spot|slot", _t("side")),
@@ -205,6 +207,7 @@ _DE: tuple[tuple[str, Tag], ...] = (
     ("zwei|2|zwo|nummer zwei|nr 2", _n("num", 2)),
     ("drei|3|nummer drei|nr 3", _n("num", 3)),
     ("nummer|nr", _t("stop", "cls")),
+    ("der|die|das|den|dem|des|ein|eine|einen|einem|einer|eines", _t("stop", "art")),
     ("zwei ebenen|zwei stufen|zwei lagen|zwei schichten|zwei etagen", _feat("layers:2")),
     ("erst|ersten|1 te", _n("ord", 1)),
     ("zweit|2 te", _n("ord", 2)),

@@ -185,6 +185,16 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
                     if slot == "new" or (slot == "part" and cur.part is not None and not cur.pron):
                         flush()
                         slot = "part"
+                    if (
+                        slot == "target"
+                        and cur.target is not None
+                        and cur.part is not None
+                        and prep is None
+                        and m.head is not None
+                        and is_fixed(grounding, m)
+                        and cur.last == "part"
+                    ):
+                        flush()  # "the left shaft gets the large gear, and the right shaft gets …"
                     if slot == "target" and cur.target is not None:
                         if (cur.target.head is None or (cur.target.fuzzy and not cur.target.feats)) and m.head:
                             cur.target = m  # "中到最左边的轴": a stray or misheard word gives way to a real phrase

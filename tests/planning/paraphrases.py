@@ -269,4 +269,9 @@ CASES: list[tuple[str, list[str], list[tuple[str, str, str]]]] = [
     # --- written numbers as recognisers write them
     ("en", ["Put the double gear on shaft2.", "Then the large gear onto the 1st shaft."], [CG, G1]),
     ("de", ["Das Doppelzahnrad auf die 2. Welle.", "Dann das kleine Zahnrad auf Welle 3. Fertig."], [CG, G3]),
+    # --- two steps in one sentence, target first
+    ("en", ["The left shaft gets the large gear, and the middle shaft gets the double one."], [G1, CG]),
+    ("en", ["Onto the left shaft goes the big gear, onto the middle the double gear."], [G1, CG]),
+    ("de", ["Auf die linke Welle kommt das große Zahnrad, auf die mittlere das Doppelzahnrad."], [G1, CG]),
+    ("zh", ["左边的轴装大齿轮，中间的轴装双层齿轮。"], [G1, CG]),
 ]
