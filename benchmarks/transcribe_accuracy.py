@@ -29,7 +29,7 @@ def narrations_dir(explicit: str | None) -> Path:
     return (Path(shared) if shared else ROOT.parent / "shared") / "narrations"
 
 
-def evaluate(folder: Path, prime: bool) -> dict[str, Any]:
+def evaluate(folder: Path, prime: bool, beam_size: int = 5) -> dict[str, Any]:
     """Transcribe every narration in ``folder`` and score it against its YAML ground truth."""
     import yaml
 
@@ -45,7 +45,7 @@ def evaluate(folder: Path, prime: bool) -> dict[str, Any]:
         truth = yaml.safe_load(spec.read_text(encoding="utf-8"))
         audio = decode_audio(spec.with_suffix(".wav"))
         began = time.perf_counter()
-        transcript = transcribe_audio(audio, TranscribeOptions(prime=prime))
+        transcript = transcribe_audio(audio, TranscribeOptions(prime=prime, beam_size=beam_size))
         wall_s += time.perf_counter() - began
         audio_s += len(audio) / 16000
         reference = " ".join(s["text"] for s in truth["sentences"])
@@ -72,15 +72,17 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--narrations")
     parser.add_argument("--only", choices=["primed", "unprimed"])
+    parser.add_argument("--beam", type=int, default=5, help="beam size (the product's default is 5)")
     args = parser.parse_args()
     folder = narrations_dir(args.narrations)
     if not folder.is_dir():
         print(json.dumps({"error": f"no narrations at {folder}"}))
         return 1
-    result: dict[str, Any] = {"narrations": str(folder), "cpu_count": os.cpu_count()}
+    result: dict[str, Any] = {"narrations": str(folder), "cpu_count": os.cpu_count(), "beam": args.beam}
     for mode in ("primed", "unprimed"):
         if args.only in (None, mode):
-            result[mode] = evaluate(folder, prime=mode == "primed")
+            result[mode] = evaluate(folder, prime=mode == "primed", beam_size=args.beam)
+    result["load_avg_1min"] = round(os.getloadavg()[0], 2)
     print(json.dumps(result, ensure_ascii=False))
     return 0
 

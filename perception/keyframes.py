@@ -151,6 +151,11 @@ def select_keyframes(
             found.append((key, pending.frame))
         if reference is None or score > options.change_threshold:
             reference = pending.small
+    if auto and pending is not None and not settled and reference is not None:  # the video ends on a new state
+        score = _changed(pending.small, reference, options.pixel_threshold)
+        if score > options.change_threshold and pending.index != (previous[0] if previous else -1):
+            key = KeyFrame(index=pending.index, time_s=round(pending.time_s, 3), source="auto", score=round(score, 4))
+            found.append((key, pending.frame))
     if manual is not None:
         late = [goal for goal, _ in targets[target_i:] if goal > last_time + 0.5]
         if late:

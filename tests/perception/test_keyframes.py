@@ -170,3 +170,12 @@ def test_cli_keyframes_manual_to_folder_and_auto_as_json(
     assert {r["source"] for r in rows} == {"auto"} and len(rows) == len(EXPECTED)
     assert main(["keyframes", str(video), "--at", "5,120"]) == KeyFrameSpecError.exit_code
     assert "after the video's end" in capsys.readouterr().err
+
+
+def test_a_change_just_before_the_end_still_gives_a_key_frame(tmp_path: Path):
+    base = np.full((96, 128, 3), 70, np.uint8)
+    moved = base.copy()
+    moved[20:60, 30:80] = 220
+    frames = [base] * 25 + [moved] * 5  # 1.0 s still, then 0.2 s of the new state: shorter than settle_s
+    keys = select_keyframes(write_video(tmp_path / "short.mp4", frames, fps=25), options=KeyFrameOptions(images=False))
+    assert [(k.source, k.index) for k in keys] == [("auto", 0), ("auto", 25)]
