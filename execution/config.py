@@ -14,6 +14,9 @@ class ExecutorConfig(Frozen):
     recovery: bool = Field(default=True, description="rollback/replan on FAILURE (off: the ablation)")
     max_replans: int = Field(default=8, ge=0, description="replans + rollbacks per run")
     max_attempts_per_stage: int = Field(default=5, ge=1, description="times one stage may be (re)planned and run")
+    max_resumes_per_attempt: int = Field(
+        default=5, ge=1, description="in-tree recoveries (a halted action resumed) per stage attempt before it fails"
+    )
     max_stage_time_s: float = Field(default=120.0, gt=0, description="simulated seconds one stage attempt may take")
     max_sim_time_s: float = Field(default=900.0, gt=0, description="simulated seconds per run")
     max_ticks: int = Field(default=20_000, ge=1, description="ticks per run")

@@ -63,6 +63,8 @@ class _Run:
         self.replans = 0
         self.attempts = [0] * len(self.subtasks)
         self.failed_stage: int | None = None
+        self.resumes = 0
+        """in-tree recoveries in the current stage attempt"""
         """j when the last FAILURE was at goal r_j (a rollback target)"""
 
     def moment(self, trigger: str, running: Action | None = None) -> Moment:
@@ -88,7 +90,8 @@ class _Run:
 
     def listener(self, event: str, path: str, action: Action, reason: str) -> None:
         t = self.plant.now()
-        self.trace.action(t, self.tick, self.stage, event, path, action, reason)
+        if self.trace.action(t, self.tick, self.stage, event, path, action, reason):
+            self.resumes += 1
         if event == "start":
             self.running = action
         elif self.running == action:
@@ -223,6 +226,7 @@ def _run_stage(run: _Run) -> tuple[str, str]:
     """Tick ``extend(Π, i)`` until it succeeds or fails; ('success'|'failure'|'stop', reason)."""
     config, plant, i = run.config, run.plant, run.stage
     run.failed_stage = None
+    run.resumes = 0
     node = extend(run.plan.model_copy(update={"subtrees": tuple(run.subtrees)}), i, run.domain)
     tree = build(node, plant.world, listener=run.listener)
     run.trace.add(plant.now(), run.tick, "stage", f"start {i}: {run.subtasks[i]} (attempt {run.attempts[i]})", i)
@@ -253,6 +257,10 @@ def _run_stage(run: _Run) -> tuple[str, str]:
         run.trace.tick(plant.now(), run.tick, i, status.value, run.running)
         if status == Status.SUCCESS:
             return "success", ""
+        if run.resumes > config.max_resumes_per_attempt:
+            halt_tree(tree)
+            what = label(run.running) if run.running else "an action"
+            return "failure", f"in-tree recovery does not converge: {what} pre-empted {run.resumes} times"
         if status == Status.FAILURE:
             failed = failed_node(tree, goals=i)
             halt_tree(tree)

@@ -152,3 +152,18 @@ def test_goal_undone_after_the_last_stage_is_caught_by_the_final_check(domain: D
     replan = next(e for e in report.events if e.kind == "replan")
     assert "final check: r_0 = is_inserted_to(gear1, shaft1) does not hold" in replan.detail
     assert [e.detail for e in report.events if e.kind == "stage"][-1] == "verified: every goal holds"
+
+
+def test_in_tree_recovery_that_never_converges_fails_the_attempt(plan5: BTPlan, domain: Domain, scene: Scene) -> None:
+    def flicker(moment: Moment, world: SymbolicWorld) -> tuple[Disturbance, ...]:
+        running = moment.running
+        if moment.trigger == "tick" and running is not None and running.action == "pick_up":
+            world.remove(Fact(predicate="pose_is_known", args=(running.args[2],)))
+        return ()
+
+    plant = SymbolicPlant(domain, scene, disturber=flicker)
+    report = execute(plan5, plant, domain, scene, ExecutorConfig(max_resumes_per_attempt=3, max_attempts_per_stage=2))
+    assert not report.success and report.completed == 0
+    failures = [e.detail for e in report.events if e.kind == "replan"]
+    assert failures and "in-tree recovery does not converge: " in failures[0]
+    assert report.reason == "stage 0 (insert gear1 shaft1) did not succeed in 2 attempts"
