@@ -7,9 +7,11 @@ Method (analysis by synthesis, from prior knowledge only: the scene spec and the
    is out of view, so each still run shows one arrangement of the parts.
 2. Keep a belief of where every part rests (ω_0 from the scene spec). For each still run, render with
    MuJoCo from the demo camera every hypothesis "part p went to site L" (sites: the shafts and the
-   base plate, heights from stacking the part geometry) and "nothing moved", and keep the hypothesis
-   whose render is closest to the observed frame. A run no hypothesis explains better than "nothing
-   moved" adds no movement.
+   base plate; a gear stacked on the site's axis, a plate settled by physics) and "nothing moved", and
+   keep the hypothesis whose render is closest to the observed frame. A run no hypothesis explains
+   better than "nothing moved" adds no movement; a run whose best render still misfits (the hand in
+   view during a pause) is skipped; when no site fits, the part may have been put down elsewhere:
+   the region the render misses is ray-cast onto the table (target None).
 3. Name the target from the site: among the parts already stacked there, the shaft and the plate, the
    first one the scene's constraints let this part go onto (``can_engage_with`` / ``can_insert_to`` /
    ``can_place_on``). Confidence comes from the margins between the best hypothesis and the best one

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from perception.evidence_errors import EvidenceError
 from schemas.scene import GearGeometry, PlateGeometry, Scene
 
 if TYPE_CHECKING:
@@ -113,8 +114,6 @@ class StateRenderer:
         self.model: mujoco.MjModel = build_model(scene, with_robot=False)
         cams = [self.model.camera(i).name for i in range(self.model.ncam)]
         if camera not in cams:
-            from perception.evidence_errors import EvidenceError
-
             raise EvidenceError(f"unknown camera {camera!r}; valid: {cams}")
         self.camera = camera
         self.model.opt.enableflags &= ~int(mujoco.mjtEnableBit.mjENBL_SLEEP)  # settle() writes qpos every step

@@ -34,7 +34,9 @@ class Site:
 
 @dataclass(frozen=True)
 class Hypothesis:
-    """Part ``part`` moved to ``site`` (None: nothing moved), and the error of its render against the frame."""
+    """Part ``part`` moved to ``site`` at ``pose``, with the error of its render against the frame (and the render).
+
+    ``part`` None: nothing moved. ``site`` None with a part: put down somewhere that is no site."""
 
     part: str | None
     site: Site | None

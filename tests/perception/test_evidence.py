@@ -16,6 +16,7 @@ from perception.evidence import EvidenceError, keyframe_runs, movements_from_run
 from perception.evidence_render import PartPose, StateRenderer, initial_state, rest_height
 from perception.evidence_search import Site, explained, name_target, sites
 from perception.evidence_study import match_steps
+from planning.evidence import VisualEvidence
 from schemas.media import KeyFrame
 from schemas.scene import Scene
 from sim.demo_types import DemoTruth
@@ -91,19 +92,24 @@ def test_key_frames_alone_give_the_same_evidence(demos: dict[str, tuple[Path, De
     assert [(m.part, m.target) for m in moves] == [(s.part, s.target) for s in truth.steps]
 
 
-def test_vague_narration_is_resolved_by_the_evidence(scene: Scene, tmp_path: Path) -> None:
-    """'I take this one and put it there': only the video tells which part and where; the planner gets it right."""
-    from planning.interpret import interpret_offline, transcript_of
+VAGUE = {
+    "en": ["I take this one and put it there.", "And then this one goes over here."],
+    "de": ["Ich nehme das hier und stecke es dort drauf.", "Und dann setze ich dieses hier dort auf."],
+    "zh": ["我拿这个放到那里。", "然后把这个放在这儿。"],
+}
+VAGUE_STEPS = (("insert", "gear3", "shaft3"), ("insert", "gear1", "shaft1"))
+
+
+@pytest.fixture(scope="module")
+def vague_evidence(scene: Scene, tmp_path_factory: pytest.TempPathFactory) -> VisualEvidence:
+    """Evidence from a demo of two steps timed to :func:`planning.interpret.transcript_of`'s sentence slots."""
+    from planning.interpret import transcript_of
     from schemas.task import Subtask
     from sim.demo_render import DemoOptions, render_demo
     from sim.demo_types import Narration, Sentence
 
-    said = ["I take this one and put it there.", "And then this one goes over here."]
-    transcript = transcript_of(said, "en")
-    steps = (
-        Subtask(skill="insert", part="gear3", target="shaft3"),
-        Subtask(skill="insert", part="gear1", target="shaft1"),
-    )
+    transcript = transcript_of(VAGUE["en"], "en")
+    steps = tuple(Subtask(skill=k, part=p, target=t) for k, p, t in VAGUE_STEPS)
     sentences = tuple(
         Sentence(text=seg.text, start_s=seg.start, end_s=seg.end, step=i) for i, seg in enumerate(transcript.segments)
     )
@@ -113,19 +119,27 @@ def test_vague_narration_is_resolved_by_the_evidence(scene: Scene, tmp_path: Pat
         id="vague", language="en", steps=steps, sentences=sentences, sample_rate=rate,
         audio=np.zeros(int(duration * rate), dtype=np.float32),
     )  # fmt: skip
-    video = tmp_path / "vague.mp4"
+    video = tmp_path_factory.mktemp("vague") / "vague.mp4"
     render_demo(narration, video, scene=scene, options=DemoOptions(fps=8, width=320, height=240))
+    return visual_evidence(video, scene)
 
-    evidence = visual_evidence(video, scene)
-    assert [(m.part, m.target) for m in evidence.movements] == [("gear3", "shaft3"), ("gear1", "shaft1")]
+
+@pytest.mark.parametrize("language", sorted(VAGUE))
+def test_vague_narration_is_resolved_by_the_evidence(
+    language: str, vague_evidence: VisualEvidence, scene: Scene
+) -> None:
+    """'I take this one and put it there': only the video tells which part and where; the planner gets it right."""
+    from planning.errors import PlanningError
+    from planning.interpret import interpret_offline, transcript_of
+
+    evidence = vague_evidence
+    assert [(m.part, m.target) for m in evidence.movements] == [s[1:] for s in VAGUE_STEPS]
+    transcript = transcript_of(VAGUE[language], language)  # type: ignore[arg-type]
     domain = load_domain()
     plan = interpret_offline(transcript, scene, domain, evidence=evidence)
-    assert plan.subtasks == steps
-    try:
-        blind = interpret_offline(transcript, scene, domain).subtasks
-    except Exception:  # the words alone name no step
-        blind = ()
-    assert blind != steps
+    assert [(s.skill, s.part, s.target) for s in plan.subtasks] == list(VAGUE_STEPS)
+    with pytest.raises(PlanningError):  # the words alone name no step
+        interpret_offline(transcript, scene, domain)
 
 
 def test_sites_merge_the_base_plate_with_the_middle_shaft(scene: Scene) -> None:
