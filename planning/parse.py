@@ -77,6 +77,7 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
     times = [(s.start_s, s.end_s, s.text) for s in sentences]
     cur = _Draft()
     last_part: Mention | None = None
+    parts_said: list[Mention] = []
     flushed_parts: list[Mention] = []
 
     def flush() -> None:
@@ -134,11 +135,15 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
                 else:
                     prep = ev.value
             elif ev.kind == "pron":
-                prep = None
-                if cur.part is None:
+                earlier = next((m for m in reversed(parts_said) if m is not cur.part), None)
+                if prep in ("target", "with") and cur.part is not None and cur.target is None and earlier is not None:
+                    cur.target, cur.last = earlier, "target"  # "put the medium gear onto it"
+                    cur.sentences.append(si)
+                elif cur.part is None:
                     cur.part, cur.pron = last_part, last_part is not None
                     cur.deictic = last_part is None
                     cur.sentences.append(si)
+                prep = None
             elif ev.kind == "corr":
                 corr, neg = True, False
             elif ev.kind == "neg":
@@ -210,6 +215,7 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
                 cur.sentences.append(si)
                 if slot == "part":
                     last_part = cur.part
+                    parts_said.append(m)
                 prep = None
                 negated = None
         # end of sentence

@@ -274,4 +274,7 @@ CASES: list[tuple[str, list[str], list[tuple[str, str, str]]]] = [
     ("en", ["Onto the left shaft goes the big gear, onto the middle the double gear."], [G1, CG]),
     ("de", ["Auf die linke Welle kommt das große Zahnrad, auf die mittlere das Doppelzahnrad."], [G1, CG]),
     ("zh", ["左边的轴装大齿轮，中间的轴装双层齿轮。"], [G1, CG]),
+    # --- a pronoun as the target: the part said before
+    ("en", ["Insert the double gear onto the middle shaft.", "Then put the medium gear onto it."], [CG, G2]),
+    ("zh", ["把双层齿轮插到中间的轴上。", "再把中齿轮放在它上面。"], [CG, G2]),
 ]
