@@ -30,9 +30,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from perception.evidence_errors import EvidenceError
-from perception.evidence_render import PartPose, StateRenderer, initial_state
+from perception.evidence_render import PartPose, State, StateRenderer, initial_state
 from perception.evidence_search import (
+    Hypothesis,
     SettleCache,
+    Site,
     best_step,
     confidence,
     free_placement,
@@ -60,6 +62,10 @@ FREE_TRIES = 2
 FIT_SLACK = 0.1
 """…plus this much (0–255 scale), for videos that match their renders almost exactly."""
 MIN_STILL_S = 0.3
+LONG_STILL_S = 1.0
+"""A still run this long is no pause mid-motion: if no single move fits it, two moves are tried."""
+BASELINE_RUNS = 3
+"""The first arrangement is looked for among this many first still runs (a video may start mid-motion)."""
 """Still runs shorter than this are ignored (pauses mid-motion), unless the video is too slow to show one."""
 
 __all__ = ["EvidenceError", "StillRun", "keyframe_runs", "movements_from_runs", "still_runs", "visual_evidence"]
@@ -151,6 +157,24 @@ def decode_frames(video: Path, width: int = WORK_WIDTH) -> Iterator[tuple[float,
             raise EvidenceError(f"cannot decode video {str(video)!r}: {exc}") from None
 
 
+def _ranked(
+    scene: Scene,
+    state: State,
+    run: StillRun,
+    renderer: StateRenderer,
+    site_list: Sequence[Site],
+    cache: SettleCache,
+    limit: float,
+) -> list[Hypothesis]:
+    """Single-move hypotheses for a run, best first; when no site fits, the likeliest parts put down elsewhere."""
+    ranked = best_step(scene, state, run.image, renderer, site_list, cache)
+    if ranked[0].error > limit:
+        tried = list(dict.fromkeys(h.part for h in ranked if h.part is not None))[:FREE_TRIES]
+        free = [f for p in tried if (f := free_placement(scene, state, p, run.image, renderer)) is not None]
+        ranked = sorted([*free, *ranked], key=lambda h: h.error)
+    return ranked
+
+
 def movements_from_runs(
     runs: Sequence[StillRun],
     scene: Scene,
@@ -159,9 +183,11 @@ def movements_from_runs(
     min_explained: float = MIN_EXPLAINED,
     min_still_s: float = MIN_STILL_S,
 ) -> tuple[Movement, ...]:
-    """Follow the arrangement of the parts from still run to still run; one movement per change.
+    """Follow the arrangement of the parts from still run to still run; one movement per change (two when a
+    long still run fits no single move: two steps with no pause between them).
 
-    The first run is taken to show ω_0; its error against the render of ω_0 sets the fit floor.
+    The best fitting of the first :data:`BASELINE_RUNS` runs is taken to show ω_0; its error against the render
+    of ω_0 sets the fit floor.
     """
     if not runs:
         return ()
@@ -170,47 +196,59 @@ def movements_from_runs(
     state: dict[str, PartPose] = initial_state(scene)
     site_list = sites(scene)
     cache: SettleCache = {}
-    floor = image_error(renderer.render(state), runs[0].image)
-    since = runs[0].end_s
-    seen = grey_small(runs[0].image.astype(np.uint8))
+    start = renderer.render(state)
+    errors = [image_error(start, r.image) for r in runs[:BASELINE_RUNS]]
+    base = int(np.argmin(errors))
+    floor = errors[base]
+    since = runs[base].end_s
+    seen = grey_small(runs[base].image.astype(np.uint8))
     out: list[Movement] = []
-    for run in runs[1:]:
+    for run in runs[base + 1 :]:
         if run.n_frames > 1 and run.end_s - run.start_s < min_span:
             continue  # a pause mid-motion (a key frame, one frame, was chosen as still already)
         small = grey_small(run.image.astype(np.uint8))
         if float(np.abs(small - seen).max()) < STILL_THRESHOLD:
             since = run.end_s  # the same arrangement as the last settled one
             continue
-        ranked = best_step(scene, state, run.image, renderer, site_list, cache)
         limit = floor * (1.0 + FIT_TOLERANCE) + FIT_SLACK
-        if ranked[0].error > limit:  # put down somewhere that is no site? try the likeliest parts
-            tried = list(dict.fromkeys(h.part for h in ranked if h.part is not None))[:FREE_TRIES]
-            free = [f for p in tried if (f := free_placement(scene, state, p, run.image, renderer)) is not None]
-            ranked = sorted([*free, *ranked], key=lambda h: h.error)
-        best = ranked[0]
+        ranked = _ranked(scene, state, run, renderer, site_list, cache, limit)
+        steps = [(ranked, state)]
+        first = ranked[0]
+        if first.error > limit and first.part and first.pose and run.end_s - run.start_s >= LONG_STILL_S:
+            after = {**state, first.part: first.pose}  # a long still no single move explains: a second move?
+            steps.append((_ranked(scene, after, run, renderer, site_list, cache, limit), after))
+        best = steps[-1][0][0]
         if best.error > limit:
             continue  # the hand is in view, or something this model cannot explain: not a settled arrangement
         if best.part is None or best.pose is None:
             since, seen = run.end_s, small
             continue
-        conf = confidence(ranked, state, run.image, renderer)
-        if conf < min_explained:
+        moves = []
+        for ranked_i, state_i in steps:
+            h = ranked_i[0]
+            if h.part is None or h.pose is None:
+                continue
+            conf = confidence(ranked_i, state_i, run.image, renderer) if len(steps) == 1 else 0.5
+            target: str | None = None
+            if h.site is not None:
+                target, admissible = name_target(scene, h.part, h.site, state_i)
+                conf *= 1.0 if admissible else 0.5
+            moves.append((h, target, conf))
+        if len(steps) == 1 and moves[0][2] < min_explained:
             since, seen = run.end_s, small  # no clear winner over "nothing moved" or a rival: noise, not a step
             continue
-        target: str | None = None
-        if best.site is not None:
-            target, admissible = name_target(scene, best.part, best.site, state)
-            conf *= 1.0 if admissible else 0.5
-        out.append(
-            Movement(
-                start_s=round(since, 3),
-                end_s=round(run.start_s, 3),
-                part=best.part,
-                target=target,
-                confidence=round(conf, 3),
+        for h, target, conf in moves:
+            assert h.part is not None and h.pose is not None
+            out.append(
+                Movement(
+                    start_s=round(since, 3),
+                    end_s=round(run.start_s, 3),
+                    part=h.part,
+                    target=target,
+                    confidence=round(conf, 3),
+                )
             )
-        )
-        state[best.part] = best.pose
+            state[h.part] = h.pose
         floor = min(floor, best.error)
         since, seen = run.end_s, small
     return tuple(out)

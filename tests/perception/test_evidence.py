@@ -230,3 +230,24 @@ def test_a_part_put_down_off_site_is_found_without_a_target(scene: Scene) -> Non
         vs, us = np.nonzero(np.abs(a.astype(int) - b.astype(int)).max(axis=2) > 20)
         hit = r.pixel_to_plane(float(us.mean()), float(vs.mean()), 0.006)
         assert hit is not None and hit == pytest.approx((0.40, -0.24), abs=0.004)
+
+
+def test_two_steps_without_a_pause_and_a_video_starting_mid_motion(scene: Scene) -> None:
+    """A long still that no single move explains is explained by two; a first run that does not show ω_0
+    (the hand already in view) is not taken as the starting arrangement."""
+    from perception.evidence import StillRun
+
+    with StateRenderer(scene, 320, 240) as r:
+        s0 = initial_state(scene)
+        s2 = {**s0, "gear1": PartPose(0.55, 0.085, 0.012, 0.3), "gear3": PartPose(0.55, -0.085, 0.012, -1.1)}
+        busy = r.render(s0).astype(np.float32)
+        busy[40:200, 150:260] = 200.0  # something big in view: no arrangement fits this
+        runs = [
+            StillRun(0.0, 0.3, busy, 3),
+            StillRun(1.0, 2.0, r.render(s0).astype(np.float32), 9),
+            StillRun(6.0, 7.5, r.render(s2).astype(np.float32), 12),
+        ]
+        moves = movements_from_runs(runs, scene, r)
+    assert sorted((m.part, m.target) for m in moves) == [("gear1", "shaft1"), ("gear3", "shaft3")]
+    assert all((m.start_s, m.end_s) == (2.0, 6.0) for m in moves)
+    assert all(m.confidence <= 0.5 for m in moves)  # the order of the two is not seen
