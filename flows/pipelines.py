@@ -39,7 +39,7 @@ def plan_flow(
     model: str | None = None,
     language: str | None = None,
     keyframes_at: list[float] | None = None,
-    poll_interval_s: int = 10,
+    poll_interval_s: int | None = None,
     run_id: str | None = None,
 ) -> dict[str, Any]:
     """Plan one video: transcript, key frames, subtasks (reviewed), BT plan (reviewed), all stored."""

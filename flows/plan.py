@@ -29,7 +29,7 @@ class PlanOptions:
     model: str | None = None
     language: str | None = None
     keyframes_at: tuple[float, ...] = ()
-    poll_interval_s: int = 10
+    poll_interval_s: int | None = None
 
 
 def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: PipelineSpec, opts: PlanOptions) -> BTPlan:
@@ -64,7 +64,7 @@ def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: Pipeli
         # Feedback on the tree names what is wrong with the steps; the tree is re-derived from them.
         task = run_stage(
             ctx, "refine_synthesize", refine_stage, plan.task, review.feedback, transcript.language,
-            pipeline.domain, pipeline.scene, backend, artifacts=lambda p: {"task_plan_refined": p},
+            pipeline.domain, pipeline.scene, backend, transcript, artifacts=lambda p: {"task_plan_refined": p},
         )  # fmt: skip
         plan = run_stage(
             ctx, "resynthesize", synthesize_stage, task, pipeline.domain, pipeline.scene, synth_backend,
@@ -83,7 +83,7 @@ def _review_and_refine(
         return task
     refined: TaskPlan = run_stage(
         ctx, "refine_interpret", refine_stage, task, review.feedback, transcript.language, pipeline.domain,
-        pipeline.scene, backend, artifacts=lambda p: {"task_plan_round1": p},
+        pipeline.scene, backend, transcript, artifacts=lambda p: {"task_plan_round1": p},
     )  # fmt: skip
     _review(ctx, stage, task_plan_markdown(refined, transcript), pipeline, opts, 1, after_feedback=True)
     return refined

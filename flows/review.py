@@ -8,6 +8,7 @@ run with :class:`ReviewTimeout`.
 
 from __future__ import annotations
 
+import os
 from datetime import UTC, datetime
 
 from prefect.artifacts import create_markdown_artifact
@@ -36,9 +37,19 @@ class ReviewInput(RunInput):
 
 
 def request_review(
-    stage: str, summary_markdown: str, policy: ReviewPolicy, *, timeout_s: float = 3600, poll_interval_s: int = 10
+    stage: str,
+    summary_markdown: str,
+    policy: ReviewPolicy,
+    *,
+    timeout_s: float = 3600,
+    poll_interval_s: int | None = None,
 ) -> Review:
-    """Resolve one review point under ``policy`` and return the verdict."""
+    """Resolve one review point under ``policy`` and return the verdict.
+
+    ``poll_interval_s`` defaults to ``$VIDEO2BT_REVIEW_POLL_S`` or 10 s (how often the paused flow looks for an answer).
+    """
+    if poll_interval_s is None:
+        poll_interval_s = int(os.environ.get("VIDEO2BT_REVIEW_POLL_S", "10"))
     if policy not in REVIEW_POLICIES:
         raise Video2BTError(f"unknown review policy {policy!r}; valid: {list(REVIEW_POLICIES)}")
     if policy in ("auto", "none"):

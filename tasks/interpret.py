@@ -37,8 +37,12 @@ def refine_stage(
     domain: str = "gearset",
     scene: str = "gearset",
     backend: str = "offline",
+    transcript: Transcript | None = None,
 ) -> TaskPlan:
-    """Apply one round of a reviewer's natural-language feedback to a task plan."""
+    """Apply one round of a reviewer's natural-language feedback to a task plan.
+
+    A model backend rebuilds the interpretation's conversation from ``transcript`` (tasks share no state).
+    """
     from specs import load_domain, load_scene
 
     dom, scn = load_domain(domain), load_scene(scene)
@@ -51,4 +55,4 @@ def refine_stage(
         return refine_offline(plan, feedback, lang, scn, dom)
     from planning.model import ModelBackend
 
-    return ModelBackend(backend).refine(plan, feedback, scn, dom, lang)
+    return ModelBackend(backend).refine(plan, feedback, scn, dom, lang, transcript=transcript)

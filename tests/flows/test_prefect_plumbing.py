@@ -52,7 +52,33 @@ def test_second_run_reports_both_stages_cached() -> None:
 
 @flow(name="review-pause")
 def review_flow(timeout_s: float) -> Review:
-    return request_review("interpret", "## Subtasks\n1. insert gear1 shaft1", "ui", timeout_s=timeout_s, poll_interval_s=1)
+    return request_review(
+        "interpret", "## Subtasks\n1. insert gear1 shaft1", "ui", timeout_s=timeout_s, poll_interval_s=1
+    )
+
+
+def resume_when_paused(flow_name: str, run_input: dict[str, Any], count: int, deadline_s: float = 120) -> list[str]:
+    """Act as a second client: resume the next ``count`` paused runs of ``flow_name`` with ``run_input``."""
+    import asyncio
+    import uuid
+
+    from prefect.flow_runs import resume_flow_run
+
+    async def paused() -> list[str]:
+        async with get_client() as client:
+            runs = await client.read_flow_runs(limit=50)
+            flows = {str(f.id): f.name for f in await client.read_flows(limit=50)}
+        return [str(r.id) for r in runs if r.state and r.state.is_paused() and flows.get(str(r.flow_id)) == flow_name]
+
+    done: list[str] = []
+    end = time.monotonic() + deadline_s
+    while len(done) < count and time.monotonic() < end:
+        for run_id in asyncio.run(paused()):
+            if len(done) < count:
+                resume_flow_run(uuid.UUID(run_id), run_input=run_input)
+                done.append(run_id)
+        time.sleep(0.5)
+    return done
 
 
 def _paused_run_id(name: str, deadline_s: float = 60) -> str:
@@ -92,7 +118,9 @@ def test_review_pause_resolved_by_a_second_client() -> None:
         "'feedback': 'the second step is the small gear', 'reviewer': 'ana'})\n"
     )
     env = {**os.environ, "PREFECT_API_URL": str(PREFECT_API_URL.value())}
-    proc = subprocess.run([sys.executable, "-c", client_code, run_id], env=env, capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-c", client_code, run_id], env=env, capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode == 0, proc.stderr
     worker.join(timeout=120)
     review = result["review"]
