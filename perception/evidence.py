@@ -23,7 +23,7 @@ Nothing here reads the video's ground-truth sidecar or the narration.
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +33,7 @@ from perception.evidence_errors import EvidenceError
 from perception.evidence_render import PartPose, State, StateRenderer, initial_state
 from perception.evidence_search import (
     Hypothesis,
+    Registration,
     SettleCache,
     Site,
     best_step,
@@ -40,6 +41,7 @@ from perception.evidence_search import (
     free_placement,
     image_error,
     name_target,
+    register,
     sites,
 )
 from planning.evidence import Movement, VisualEvidence
@@ -182,12 +184,14 @@ def movements_from_runs(
     *,
     min_explained: float = MIN_EXPLAINED,
     min_still_s: float = MIN_STILL_S,
+    calibrate: bool = True,
 ) -> tuple[Movement, ...]:
     """Follow the arrangement of the parts from still run to still run; one movement per change (two when a
     long still run fits no single move: two steps with no pause between them).
 
-    The best fitting of the first :data:`BASELINE_RUNS` runs is taken to show ω_0; its error against the render
-    of ω_0 sets the fit floor.
+    The best fitting of the first :data:`BASELINE_RUNS` runs is taken to show ω_0. With ``calibrate``, a shift
+    and a colour gain fitted on it against the render of ω_0 (:func:`register`) are applied to every run (a
+    camera a few pixels off its calibration, other exposure); its remaining error sets the fit floor.
     """
     if not runs:
         return ()
@@ -199,7 +203,9 @@ def movements_from_runs(
     start = renderer.render(state)
     errors = [image_error(start, r.image) for r in runs[:BASELINE_RUNS]]
     base = int(np.argmin(errors))
-    floor = errors[base]
+    registration = register(start, runs[base].image) if calibrate else Registration()
+    runs = [replace(r, image=registration.apply(r.image)) for r in runs]
+    floor = image_error(start, runs[base].image)
     since = runs[base].end_s
     seen = grey_small(runs[base].image.astype(np.uint8))
     out: list[Movement] = []

@@ -230,3 +230,53 @@ def free_placement(
     pose = PartPose(hit[0], hit[1], z, state[part].yaw)
     img = renderer.render({**state, part: pose})
     return Hypothesis(part, None, pose, image_error(img, observed), img)
+
+
+@dataclass(frozen=True)
+class Registration:
+    """How an observed frame maps onto the renders: a shift (px) and a per-channel gain and offset, fitted once
+    on the first arrangement (ω_0), then applied to every still frame of the video."""
+
+    dx: float = 0.0
+    dy: float = 0.0
+    gain: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def apply(self, observed: NDArray[np.float32]) -> NDArray[np.float32]:
+        """The observed frame shifted and colour-corrected onto the render's grid."""
+        import cv2
+
+        out = observed
+        if abs(self.dx) > 0.25 or abs(self.dy) > 0.25:
+            m = np.array([[1.0, 0.0, -self.dx], [0.0, 1.0, -self.dy]], dtype=np.float32)
+            h, w = observed.shape[:2]
+            warped = cv2.warpAffine(observed, m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            out = np.asarray(warped, dtype=np.float32)
+        g, o = np.asarray(self.gain, np.float32), np.asarray(self.offset, np.float32)
+        return np.asarray(np.clip(out * g + o, 0, 255), dtype=np.float32)
+
+
+MAX_SHIFT_PX = 12.0
+
+
+def register(render: NDArray[np.uint8], observed: NDArray[np.float32]) -> Registration:
+    """Fit :class:`Registration` of ``observed`` to ``render`` (the same arrangement): the shift by phase
+    correlation of the grey images, then gain and offset per channel by least squares. A shift larger than
+    :data:`MAX_SHIFT_PX` is not trusted (left at zero)."""
+    import cv2
+
+    a = cv2.cvtColor(render, cv2.COLOR_RGB2GRAY).astype(np.float32)
+    b = cv2.cvtColor(np.clip(observed, 0, 255).astype(np.uint8), cv2.COLOR_RGB2GRAY).astype(np.float32)
+    window = cv2.createHanningWindow((a.shape[1], a.shape[0]), cv2.CV_32F)
+    (dx, dy), _ = cv2.phaseCorrelate(a, b, window)
+    if math.hypot(dx, dy) > MAX_SHIFT_PX:
+        dx = dy = 0.0
+    shifted = Registration(dx=float(dx), dy=float(dy)).apply(observed)
+    gain, offset = [], []
+    for c in range(3):
+        x = shifted[:, :, c].ravel().astype(np.float64)
+        y = render[:, :, c].ravel().astype(np.float64)
+        slope, icept = np.polyfit(x, y, 1)
+        gain.append(float(np.clip(slope, 0.5, 2.0)))
+        offset.append(float(np.clip(icept, -60.0, 60.0)))
+    return Registration(float(dx), float(dy), (gain[0], gain[1], gain[2]), (offset[0], offset[1], offset[2]))

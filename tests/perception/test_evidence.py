@@ -251,3 +251,33 @@ def test_two_steps_without_a_pause_and_a_video_starting_mid_motion(scene: Scene)
     assert sorted((m.part, m.target) for m in moves) == [("gear1", "shaft1"), ("gear3", "shaft3")]
     assert all((m.start_s, m.end_s) == (2.0, 6.0) for m in moves)
     assert all(m.confidence <= 0.5 for m in moves)  # the order of the two is not seen
+
+
+def test_registration_absorbs_a_shifted_camera_and_other_exposure(
+    demos: dict[str, tuple[Path, DemoTruth]], scene: Scene
+) -> None:
+    """The same video seen 4×3 px off the calibrated camera and 10 % darker still gives the steps."""
+    import cv2
+
+    from perception.evidence import decode_frames
+    from perception.evidence_search import register
+
+    video, truth = demos["demo_09"]
+    shift = np.array([[1.0, 0.0, 4.0], [0.0, 1.0, 3.0]], dtype=np.float32)
+
+    def off(img: np.ndarray) -> np.ndarray:
+        moved = cv2.warpAffine(img, shift, (img.shape[1], img.shape[0]), borderMode=cv2.BORDER_REPLICATE)
+        return np.clip(moved.astype(np.float32) * 0.9, 0, 255).astype(np.uint8)
+
+    runs = still_runs((t, off(img)) for t, img in decode_frames(video))
+    steps = [(s.part, s.target) for s in truth.steps]
+    with StateRenderer(scene, 320, 240) as r:
+        reg = register(r.render(initial_state(scene)), runs[0].image)
+        raw = movements_from_runs(runs, scene, r, calibrate=False)
+        moves = movements_from_runs(runs, scene, r)
+    assert (reg.dx, reg.dy) == pytest.approx((4.0, 3.0), abs=0.3)
+    assert reg.gain[0] == pytest.approx(1 / 0.9, abs=0.06)
+    assert [(m.part, m.target) for m in moves] == steps
+    assert min(m.confidence for m in moves) > 0.7
+    raw_ok = [(m.part, m.target) for m in raw] == steps
+    assert not raw_ok or min(m.confidence for m in raw) < min(m.confidence for m in moves)  # calibration matters
