@@ -77,6 +77,11 @@ class DetectConfig:
     min_area_px: int = 250
     split_solidity: float = 0.86
     """Blobs less convex than this are tried for a watershed split."""
+    bridge_px: int = 12
+    occluder_gap: float = 0.03
+    """Fragments whose in-between pixels are this much nearer the camera are one occluded part…"""
+    occluded_share: float = 0.25
+    """…when at least this share of the in-between pixels is that near."""
 
 
 @dataclass(frozen=True)
@@ -145,7 +150,7 @@ def detect(
     cand &= ~_known_footprints(pts, scene, cfg)
     cand &= ~_depth_edges(depth, cfg.depth_jump)
     cand = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)).astype(bool)
-    labels = _components(cand, cfg)
+    labels = _merge_occluded(_components(cand, cfg), depth, cfg)
     gray = rgb.astype(np.float64).mean(axis=2) / 255.0
     blobs = [labels == k for k in range(1, int(labels.max()) + 1)]
     blobs = [b for b in blobs if b.sum() >= cfg.min_area_px]
@@ -204,6 +209,40 @@ def _components(cand: NDArray[np.bool_], cfg: DetectConfig) -> NDArray[np.int32]
             out[part] = nxt
             nxt += 1
     return out
+
+
+def _merge_occluded(labels: NDArray[np.int32], depth: NDArray[np.float32], cfg: DetectConfig) -> NDArray[np.int32]:
+    """Join fragments of one part cut apart by something in front of it (a finger across a plate).
+
+    Two blobs are one part when enough of the pixels bridging them (near both) are much nearer the
+    camera than either blob: an occluder. Parts that merely touch have no nearer bridge.
+    """
+    n = int(labels.max())
+    if n < 2:
+        return labels
+    kernel = np.ones((2 * cfg.bridge_px + 1, 2 * cfg.bridge_px + 1), np.uint8)
+    grown = [cv2.dilate((labels == k).astype(np.uint8), kernel).astype(bool) for k in range(1, n + 1)]
+    med = [float(np.median(depth[labels == k])) for k in range(1, n + 1)]
+    parent = list(range(n))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            i = parent[i]
+        return i
+
+    for i in range(n):
+        for j in range(i + 1, n):
+            bridge = grown[i] & grown[j] & (labels == 0)
+            if bridge.sum() < 10:
+                continue
+            nearer = depth[bridge] < min(med[i], med[j]) - cfg.occluder_gap
+            if nearer.mean() > cfg.occluded_share:
+                parent[root(j)] = root(i)
+    out = np.zeros_like(labels)
+    for k in range(1, n + 1):
+        out[labels == k] = root(k - 1) + 1
+    _, compact = np.unique(out, return_inverse=True)
+    return compact.reshape(labels.shape).astype(np.int32)
 
 
 def _fill_holes(blob: NDArray[np.bool_]) -> NDArray[np.bool_]:

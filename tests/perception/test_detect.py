@@ -87,3 +87,17 @@ def test_annotated_image_marks_every_mask(views: list[tuple[Capture, Detection]]
     outside = ~np.any([m.pixels for m in det.masks], axis=0)
     assert (img[outside] == cap.rgb[outside]).mean() > 0.97
     assert png_bytes(img)[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_fragments_behind_an_occluder_are_one_mask() -> None:
+    from perception.detect import DetectConfig, _merge_occluded
+
+    labels = np.zeros((60, 100), np.int32)
+    labels[20:40, 10:45] = 1
+    labels[20:40, 55:90] = 2
+    depth = np.full((60, 100), 0.80, np.float32)
+    depth[:, 45:55] = 0.70  # a finger in front, between the two fragments
+    merged = _merge_occluded(labels, depth, DetectConfig())
+    assert merged.max() == 1 and (merged[labels > 0] == 1).all()
+    depth[:, 45:55] = 0.81  # only table between them: two parts
+    assert _merge_occluded(labels, depth, DetectConfig()).max() == 2
