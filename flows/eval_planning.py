@@ -1,0 +1,145 @@
+"""``video2bt eval planning DIR``: plan every demonstration of a folder from its video alone, and score it.
+
+DIR holds ``<id>.yaml`` (ground truth: language, steps, sentences) with ``<id>.mp4``, or with ``<id>.wav``
+only — then the narration is first rendered into a narrated demonstration video with the project's own
+renderer (the ground truth drives the hand's motion). Planning reads only the video; the ground truth is
+used to render and to score. Items run in parallel on the flow's task runner.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+from prefect import flow
+
+from flows.recorded import recorded_run
+from flows.runners import task_runner
+from planning.evidence import VisualEvidence
+from schemas import Subtask, TaskPlan
+from storage.paths import cache_dir
+from tasks.conventions import stage_task
+from tasks.interpret import interpret_stage, refine_stage
+from tasks.keyframes import evidence_stage, keyframes_stage
+from tasks.transcribe import transcribe_stage
+
+
+@dataclass(frozen=True)
+class Item:
+    """One demonstration of the evaluation folder."""
+
+    id: str
+    truth_yaml: Path
+    media: Path
+    language: str
+    steps: tuple[Subtask, ...]
+
+
+def discover(directory: Path) -> list[Item]:
+    """The items of ``directory`` in id order; a YAML with neither MP4 nor WAV is an error naming it."""
+    from flows.pipelines import PipelineError
+
+    if not directory.is_dir():
+        raise PipelineError(f"{directory} is not a folder of <id>.yaml + <id>.wav|.mp4 demonstrations")
+    items = []
+    for truth in sorted(directory.glob("*.yaml")):
+        doc = yaml.safe_load(truth.read_text(encoding="utf-8")) or {}
+        if not isinstance(doc, dict) or "steps" not in doc or "language" not in doc:
+            continue  # not a demonstration (e.g. a README in YAML)
+        media = next((p for p in (truth.with_suffix(".mp4"), truth.with_suffix(".wav")) if p.is_file()), None)
+        if media is None:
+            raise PipelineError(f"{truth.name} has neither {truth.stem}.mp4 nor {truth.stem}.wav next to it")
+        steps = tuple(Subtask.model_validate(s) for s in doc["steps"])
+        items.append(Item(str(doc.get("id", truth.stem)), truth, media, str(doc["language"]), steps))
+    if not items:
+        raise PipelineError(f"{directory} holds no demonstration (<id>.yaml with steps and language)")
+    return items
+
+
+def _sha(*paths: Path) -> str:
+    digest = hashlib.sha256()
+    for p in paths:
+        digest.update(p.read_bytes())
+    return digest.hexdigest()
+
+
+@stage_task("render-item")
+def render_item(truth_yaml: str, content_sha256: str, fps: int = 12) -> str:
+    """Render a WAV-only narration into a narrated demonstration video (cached by content)."""
+    from sim.demo_audio import load_narration
+    from sim.demo_render import DemoOptions, render_demo
+    from specs import load_scene
+
+    scene = load_scene()
+    out = cache_dir("eval-videos") / f"{content_sha256[:16]}.mp4"
+    if not out.is_file():
+        render_demo(
+            load_narration(truth_yaml, scene), out, scene=scene, source=truth_yaml, options=DemoOptions(fps=fps)
+        )
+    return str(out)
+
+
+def _evidence_or_none(state: Any) -> VisualEvidence | None:
+    return state.result() if state.is_completed() else None
+
+
+@flow(name="eval-planning")
+def eval_planning_flow(directory: str, model: str | None = None) -> dict[str, Any]:
+    """Plan and score every item; returns the ``--json`` report (overall, by_language, items)."""
+    from planning.evaluate import evaluate_item, summarise
+    from specs import load_domain, load_scene
+
+    scene, domain = load_scene(), load_domain()
+    backend = model or "offline"
+    items = discover(Path(directory))
+    with recorded_run("eval-planning", {"directory": str(Path(directory).resolve()), "model": backend}) as ctx:
+        videos: dict[str, tuple[Path | None, str]] = {}
+        for it in items:
+            if it.media.suffix == ".mp4":
+                videos[it.id] = (it.media, _sha(it.media))
+            else:
+                sha = _sha(it.truth_yaml, it.media)
+                videos[it.id] = (None, sha)
+        renders = {
+            i.id: render_item.submit(str(i.truth_yaml), videos[i.id][1]) for i in items if videos[i.id][0] is None
+        }
+        planned = {}
+        for it in items:
+            video = str(videos[it.id][0]) if videos[it.id][0] is not None else renders[it.id].result()
+            sha = videos[it.id][1]
+            heard = transcribe_stage.submit(video, sha, "gearset")
+            # Prefect resolves futures passed as arguments; the stubs only know the plain types
+            seen = keyframes_stage.submit(video, sha, heard)  # type: ignore[call-overload]
+            planned[it.id] = (heard, seen, evidence_stage.submit(video, sha, "gearset", seen))
+        results = []
+        for it in items:
+            transcript_f, frames_f, evidence_f = planned[it.id]
+            evidence_f.wait()
+            evidence = _evidence_or_none(evidence_f.state)
+            transcript = transcript_f.result()
+            initial: TaskPlan = interpret_stage(transcript, frames_f.result(), "gearset", "gearset", backend, evidence)
+
+            def refine(plan: TaskPlan, feedback: str, _t: Any = transcript) -> TaskPlan:
+                refined: TaskPlan = refine_stage(plan, feedback, _t.language, "gearset", "gearset", backend, _t)
+                return refined
+
+            row = evaluate_item(it.id, transcript.language, it.steps, initial, refine, scene, domain)
+            row["detected_language"], row["language"] = transcript.language, it.language
+            results.append(row)
+            ctx.record(f"item:{it.id}", {"result": row, "transcript": transcript, "task_plan": initial})
+        report = summarise(results)
+        ctx.store.save_metrics(
+            ctx.run_id,
+            {f"{phase}.{k}": (v, "fraction") for phase, vals in report["overall"].items() for k, v in vals.items()},
+        )
+        report["run_id"] = ctx.run_id
+        return report
+
+
+def run_eval_planning(directory: Path, model: str | None, workers: int, dask_address: str | None) -> dict[str, Any]:
+    """Run the evaluation flow on the chosen task runner."""
+    runner = task_runner("dask" if dask_address else "threads", workers=workers, dask_address=dask_address)
+    return eval_planning_flow.with_options(task_runner=runner)(str(directory), model)
