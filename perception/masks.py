@@ -46,8 +46,10 @@ class MaskConfig:
     """Extra drop-out chance, scaled by how much of the mask's rim the arm or a tool covers (0…1)."""
     merge_touching_p: float = 0.02
     """Chance two touching masks are fused when neither is occluded."""
-    merge_occluded_p: float = 0.5
-    """Chance two touching masks are fused when the arm occludes either of them."""
+    merge_occluded_p: float = 0.15
+    """Chance two touching masks are fused when the arm covers more than ``occluded_rim`` of either's rim."""
+    occluded_rim: float = 0.15
+    """Rim fraction covered by an occluder above which a mask counts as occluded for merging."""
     occlusion_rim_px: int = 3
     """Width of the rim around a mask that is checked for occluders and for touching masks."""
     min_pixels: int = 25
@@ -88,6 +90,12 @@ class InstanceMask:
         """Area × depth²: the mask's area on a plane facing the camera, up to the focal length² (pixel·m²);
         unlike the pixel area it does not change as a part moves nearer or farther."""
         return self.area * self.depth**2
+
+    @property
+    def extent(self) -> float:
+        """Longer bounding-box side × depth: the outline's span, up to the focal length (pixel·m); a ring
+        whose middle is hidden keeps the extent of its whole outline."""
+        return max(self.bbox[2] - self.bbox[0], self.bbox[3] - self.bbox[1]) * self.depth
 
     def iou(self, other: InstanceMask) -> float:
         """Intersection over union with another mask of the same image size."""
@@ -239,7 +247,7 @@ class MaskGenerator:
             j = i + 1
             while j < len(merged):
                 a, b = merged[i], merged[j]
-                p = cfg.merge_occluded_p if max(a.occlusion, b.occlusion) > 0.05 else cfg.merge_touching_p
+                p = cfg.merge_occluded_p if max(a.occlusion, b.occlusion) > cfg.occluded_rim else cfg.merge_touching_p
                 if p > 0 and self._touching(a, b, shape) and self._rng.random() < p:
                     merged[i] = a.fuse(b)
                     del merged[j]

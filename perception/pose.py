@@ -131,6 +131,8 @@ class PoseEstimate:
     """How the position was found: "circle" (a gear's rim, known radius) or "centroid" (of the top)."""
     arc: float = 0.0
     """For a circle fit, the fraction of the rim (0…1) that was seen unoccluded."""
+    gear: bool = False
+    """True for a gear (its trust rests on the rim fit), False for a plate."""
 
     @property
     def position(self) -> FloatArray:
@@ -223,6 +225,7 @@ class PoseEstimator:
             top_z=top_z,
             fit=fit,
             arc=arc,
+            gear=isinstance(g, GearGeometry),
         )
 
     def _fit_layers(

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -24,7 +24,6 @@ from schemas.match import MatchResult
 INFEASIBLE = 1e6
 MERGED_SIZE = 1.5
 """A mask larger than this factor × the object's seed mask size is suspected of covering two objects."""
-CostFn = Callable[[InstanceMask, InstanceMask, float], float]
 
 
 @dataclass(frozen=True)
@@ -42,7 +41,12 @@ class TrackerConfig:
     reacquire_px: float = 160.0
     """A lost track is re-detected only within this distance (pixels) of where it was last seen …"""
     reacquire_size: tuple[float, float] = (0.65, 1.5)
-    """… and only by a mask whose size (area × depth²) is within this factor of the seed mask's."""
+    """… and only by a mask whose size (area × depth²) is within this factor of the seed mask's …"""
+    reacquire_extent: tuple[float, float] = (0.6, 1.5)
+    """… and whose extent (outline span) is within this factor of the seed's …"""
+    reappear_iou: float = 0.3
+    reappear_size: float = 0.3
+    """… or, for a mask overlapping the track's last mask by ``reappear_iou``, down to this factor."""
 
 
 @dataclass(frozen=True)
@@ -58,7 +62,9 @@ class ObjectTrack:
     """Time of the last frame the object was seen in (s)."""
     lost: bool
     ref_size: float = 0.0
-    """Size (area × depth²) of the object's seed mask: what the whole object looks like."""
+    """Size (area × depth²) of the object's seed mask: what the whole object looks like …"""
+    ref_extent: float = 0.0
+    """… and its extent (longer bounding-box side × depth)."""
 
     @property
     def suspect(self) -> bool:
@@ -85,6 +91,9 @@ class MaskObservation:
         return track is None or track.lost
 
 
+CostFn = Callable[[ObjectTrack, InstanceMask], float]
+
+
 class Tracker:
     """Keeps object names on anonymous masks frame after frame."""
 
@@ -98,7 +107,7 @@ class Tracker:
                     f"match pairs mask {pair.mask} with {pair.name!r}, but the first frame has masks {numbers}"
                 )
             m = first.mask(pair.mask)
-            tracks[pair.name] = ObjectTrack(pair.name, m, m, first.t, lost=False, ref_size=m.size)
+            tracks[pair.name] = ObjectTrack(pair.name, m, m, first.t, lost=False, ref_size=m.size, ref_extent=m.extent)
         self._tracks = tracks
         self.first = MaskObservation(t=first.t, frame=first, tracks=dict(tracks))
 
@@ -124,9 +133,9 @@ class Tracker:
         for name, tr in self._tracks.items():
             m = claimed.get(name)
             if m is None:
-                new[name] = ObjectTrack(name, None, tr.last_mask, tr.last_seen, lost=True, ref_size=tr.ref_size)
+                new[name] = replace(tr, mask=None, lost=True)
             else:
-                new[name] = ObjectTrack(name, m, m, frame.t, lost=False, ref_size=tr.ref_size)
+                new[name] = replace(tr, mask=m, last_mask=m, last_seen=frame.t, lost=False)
         self._tracks = new
         return MaskObservation(t=frame.t, frame=frame, tracks=dict(new))
 
@@ -134,7 +143,7 @@ class Tracker:
         if not names or not masks:
             return []
         tracks = [self._tracks[n] for n in names]
-        cost = np.array([[cost_fn(t.last_mask, m, t.ref_size) for m in masks] for t in tracks], dtype=float)
+        cost = np.array([[cost_fn(t, m) for m in masks] for t in tracks], dtype=float)
         rows, cols = linear_sum_assignment(cost)
         return [(names[r], int(c)) for r, c in zip(rows, cols, strict=True) if cost[r, c] < INFEASIBLE]
 
@@ -144,9 +153,9 @@ class Tracker:
             return None
         return abs(math.log(ratio))
 
-    def _continuity_cost(self, last: InstanceMask, m: InstanceMask, ref_size: float) -> float:
-        del ref_size  # frame to frame, the last mask is the better reference
+    def _continuity_cost(self, track: ObjectTrack, m: InstanceMask) -> float:
         cfg = self.config
+        last = track.last_mask
         area = self._area_term(last, m)
         iou = last.iou(m)
         dist = math.dist(last.centroid, m.centroid) / cfg.gate_px
@@ -155,11 +164,16 @@ class Tracker:
             return INFEASIBLE
         return (1.0 - iou) + 0.5 * dist + 0.5 * dd + 0.3 * area
 
-    def _redetection_cost(self, last: InstanceMask, m: InstanceMask, ref_size: float) -> float:
+    def _redetection_cost(self, track: ObjectTrack, m: InstanceMask) -> float:
         cfg = self.config
-        ratio = m.size / ref_size if ref_size > 0 else 1.0
+        last = track.last_mask
+        ratio = m.size / track.ref_size if track.ref_size > 0 else 1.0
+        span = m.extent / track.ref_extent if track.ref_extent > 0 else 1.0
         dist = math.dist(last.centroid, m.centroid) / cfg.reacquire_px
+        overlap = last.iou(m)
         lo, hi = cfg.reacquire_size
-        if not lo <= ratio <= hi or dist > 1.0:
+        if overlap >= cfg.reappear_iou:
+            lo = min(lo, cfg.reappear_size)  # back where it vanished, still partly hidden: accept it smaller
+        if not lo <= ratio <= hi or not cfg.reacquire_extent[0] <= span <= cfg.reacquire_extent[1] or dist > 1.0:
             return INFEASIBLE
-        return abs(math.log(ratio)) + dist
+        return abs(math.log(ratio)) + 2.0 * abs(math.log(span)) + dist - overlap

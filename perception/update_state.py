@@ -50,9 +50,9 @@ class UpdateRules:
     max_completeness: float = 1.6
     """… and at most this much (more: the mask is merged with a neighbour)."""
     min_arc: float = 0.4
-    """A gear's circle fit on at least this fraction of its rim is trusted even when the top is partly hidden …"""
+    """A gear is trusted when its circle fit saw at least this fraction of its rim …"""
     min_completeness_rim: float = 0.2
-    """… down to this completeness."""
+    """… and this much of its top face (plates: ``min_completeness``)."""
     insert_xy_tol: float = 0.004
     """Rule 2, adding ``is_inserted_to``: axis offset from the shaft."""
     insert_keep_xy_tol: float = 0.009
@@ -111,8 +111,8 @@ def trusted(est: PoseEstimate | None, rules: UpdateRules) -> bool:
     rim for the circle fit), and not so much that the mask must be fused with a neighbour's."""
     if est is None or est.completeness > rules.max_completeness:
         return False
-    if est.fit == "circle" and est.arc >= rules.min_arc and est.completeness >= rules.min_completeness_rim:
-        return True
+    if est.gear:  # a gear seen well always shows enough rim for the circle fit
+        return est.fit == "circle" and est.arc >= rules.min_arc and est.completeness >= rules.min_completeness_rim
     return est.completeness >= rules.min_completeness
 
 
@@ -308,6 +308,9 @@ def update_memory(
     anchors = dict(memory.anchors)
     previous = dict(memory.previous)
     carried = set(moving) | held_parts(after)
+    for name in carried:
+        if not trusted(m2.get(name), rules):
+            anchors.pop(name, None)  # moved out of sight: re-anchor at the next good sighting
     for name, est in m2.items():
         if est is None or not trusted(est, rules):
             continue

@@ -47,8 +47,22 @@ def on_shaft(scene: Scene, shaft: str, dx: float = 0.0, dz: float = 0.0) -> tupl
     return pos(scene, shaft, dz=-pos(scene, shaft)[2] + base.pose.position[2] + height(base) + dz, dx=dx)
 
 
-def est(name: str, p: tuple[float, float, float], *, yaw: float = 0.0, t: float = 1.0, c: float = 1.0) -> PoseEstimate:
-    return PoseEstimate(name=name, pose=Pose(position=p, yaw=yaw), t=t, points=200, completeness=c, top_z=p[2])
+def est(
+    name: str, p: tuple[float, float, float], *, yaw: float = 0.0, t: float = 1.0, c: float = 1.0, arc: float = 0.9
+) -> PoseEstimate:
+    """A synthetic M2 estimate: gears as from a rim fit seeing ``arc`` of the rim, plates from the top's centroid."""
+    gear = name != "cover_plate"
+    return PoseEstimate(
+        name=name,
+        pose=Pose(position=p, yaw=yaw),
+        t=t,
+        points=200,
+        completeness=c,
+        top_z=p[2],
+        fit="circle" if gear else "centroid",
+        arc=arc if gear else 0.0,
+        gear=gear,
+    )
 
 
 _PIX = np.zeros((4, 4), bool)
@@ -92,7 +106,7 @@ def test_rule1_spares_the_action_objects_small_moves_and_untrusted_views(scene: 
     assert position_invariance(state, {"gear2": moved}, memory, RULES, involved={"gear2"}) == state
     small = est("gear2", pos(scene, "gear2", dx=0.01))
     assert position_invariance(state, {"gear2": small}, memory, RULES) == state
-    half_hidden = est("gear2", pos(scene, "gear2", dx=0.05), c=0.3)
+    half_hidden = est("gear2", pos(scene, "gear2", dx=0.05), c=0.3, arc=0.2)
     assert position_invariance(state, {"gear2": half_hidden}, memory, RULES) == state
     assert position_invariance(state, {"gear2": None}, memory, RULES) == state  # unseen: assumed still
     assert not position_invariance(state, {"gear2": moved}, memory, RULES).holds(F("pose_is_known(gear2)"))
