@@ -151,10 +151,13 @@ def decode_frames(video: Path, width: int = WORK_WIDTH) -> Iterator[tuple[float,
         stream.thread_type = "AUTO"
         try:
             for frame in container.decode(stream):
-                yield (
-                    float(frame.time or 0.0),
-                    to_work(np.asarray(frame.to_ndarray(format="rgb24"), dtype=np.uint8), width),
-                )
+                if frame.width > width:  # downscale in swscale (area averaging): half the cost of numpy + OpenCV
+                    h = round(frame.height * width / frame.width)
+                    nd = frame.to_ndarray(width=width, height=h, format="rgb24", interpolation="AREA")
+                else:
+                    nd = frame.to_ndarray(format="rgb24")
+                rgb = np.asarray(nd, dtype=np.uint8)
+                yield float(frame.time or 0.0), rgb
         except av.error.FFmpegError as exc:
             raise EvidenceError(f"cannot decode video {str(video)!r}: {exc}") from None
 
