@@ -83,7 +83,8 @@ def _changed(a: npt.NDArray[np.float32], b: npt.NDArray[np.float32], threshold: 
 def _png(frame: Any) -> bytes:
     import cv2
 
-    ok, data = cv2.imencode(".png", frame.to_ndarray(format="bgr24"), [cv2.IMWRITE_PNG_COMPRESSION, 1])
+    params = [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_NONE]  # fast
+    ok, data = cv2.imencode(".png", frame.to_ndarray(format="bgr24"), params)
     if not ok:  # pragma: no cover - OpenCV encodes any uint8 BGR image
         raise KeyFrameSpecError("could not encode a key frame as PNG")
     return bytes(data.tobytes())
