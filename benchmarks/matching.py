@@ -50,7 +50,9 @@ def main() -> None:
         "train_meta": model.meta,
         "cached_load_s": round(load_s, 3),
         "study_s": round(time.perf_counter() - t0, 1),
-        "per_match_ms": {k.removesuffix("_match_s"): round(1000 * v, 1) for k, v in study.timings.items()},
+        "per_view_ms": {
+            k.removesuffix("_s").removesuffix("_match"): round(1000 * v, 1) for k, v in study.timings.items()
+        },
         "detection_ok": study.detection_ok,
         "trials": args.trials,
         "table": format_table(study),

@@ -220,8 +220,13 @@ def _merge_occluded(labels: NDArray[np.int32], depth: NDArray[np.float32], cfg: 
     n = int(labels.max())
     if n < 2:
         return labels
-    kernel = np.ones((2 * cfg.bridge_px + 1, 2 * cfg.bridge_px + 1), np.uint8)
-    grown = [cv2.dilate((labels == k).astype(np.uint8), kernel).astype(bool) for k in range(1, n + 1)]
+    b = cfg.bridge_px
+    kernel = np.ones((2 * b + 1, 2 * b + 1), np.uint8)
+    h, w = labels.shape
+    boxes = []
+    for k in range(1, n + 1):
+        ys, xs = np.nonzero(labels == k)
+        boxes.append((max(0, ys.min() - b), min(h, ys.max() + b + 1), max(0, xs.min() - b), min(w, xs.max() + b + 1)))
     med = [float(np.median(depth[labels == k])) for k in range(1, n + 1)]
     parent = list(range(n))
 
@@ -232,10 +237,17 @@ def _merge_occluded(labels: NDArray[np.int32], depth: NDArray[np.float32], cfg: 
 
     for i in range(n):
         for j in range(i + 1, n):
-            bridge = grown[i] & grown[j] & (labels == 0)
+            (a0, a1, a2, a3), (b0, b1, b2, b3) = boxes[i], boxes[j]
+            if a1 <= b0 or b1 <= a0 or a3 <= b2 or b3 <= a2:
+                continue  # too far apart to be bridged
+            y0, y1, x0, x1 = min(a0, b0), max(a1, b1), min(a2, b2), max(a3, b3)
+            lab = labels[y0:y1, x0:x1]
+            gi = cv2.dilate((lab == i + 1).astype(np.uint8), kernel).astype(bool)
+            gj = cv2.dilate((lab == j + 1).astype(np.uint8), kernel).astype(bool)
+            bridge = gi & gj & (lab == 0)
             if bridge.sum() < 10:
                 continue
-            nearer = depth[bridge] < min(med[i], med[j]) - cfg.occluder_gap
+            nearer = depth[y0:y1, x0:x1][bridge] < min(med[i], med[j]) - cfg.occluder_gap
             if nearer.mean() > cfg.occluded_share:
                 parent[root(j)] = root(i)
     out = np.zeros_like(labels)
