@@ -42,7 +42,7 @@ class TrackerConfig:
     """A lost track is re-detected only within this distance (pixels) of where it was last seen …"""
     reacquire_size: tuple[float, float] = (0.65, 1.5)
     """… and only by a mask whose size (area × depth²) is within this factor of the seed mask's …"""
-    reacquire_extent: tuple[float, float] = (0.6, 1.5)
+    reacquire_extent: tuple[float, float] = (0.75, 1.25)
     """… and whose extent (outline span) is within this factor of the seed's …"""
     reappear_iou: float = 0.3
     reappear_size: float = 0.3
