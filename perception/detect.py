@@ -81,7 +81,9 @@ class DetectConfig:
     occluder_gap: float = 0.03
     """Fragments whose in-between pixels are this much nearer the camera are one occluded part…"""
     occluded_share: float = 0.25
-    """…when at least this share of the in-between pixels is that near."""
+    """…when at least this share of the in-between pixels is that near…"""
+    same_top: float = 0.003
+    """…and their median heights above the table agree within this."""
 
 
 @dataclass(frozen=True)
@@ -150,7 +152,7 @@ def detect(
     cand &= ~_known_footprints(pts, scene, cfg)
     cand &= ~_depth_edges(depth, cfg.depth_jump)
     cand = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)).astype(bool)
-    labels = _merge_occluded(_components(cand, cfg), depth, cfg)
+    labels = _merge_occluded(_components(cand, cfg), depth, z, cfg)
     gray = rgb.astype(np.float64).mean(axis=2) / 255.0
     blobs = [labels == k for k in range(1, int(labels.max()) + 1)]
     blobs = [b for b in blobs if b.sum() >= cfg.min_area_px]
@@ -211,11 +213,14 @@ def _components(cand: NDArray[np.bool_], cfg: DetectConfig) -> NDArray[np.int32]
     return out
 
 
-def _merge_occluded(labels: NDArray[np.int32], depth: NDArray[np.float32], cfg: DetectConfig) -> NDArray[np.int32]:
+def _merge_occluded(
+    labels: NDArray[np.int32], depth: NDArray[np.float32], height: NDArray[np.float64], cfg: DetectConfig
+) -> NDArray[np.int32]:
     """Join fragments of one part cut apart by something in front of it (a finger across a plate).
 
     Two blobs are one part when enough of the pixels bridging them (near both) are much nearer the
-    camera than either blob: an occluder. Parts that merely touch have no nearer bridge.
+    camera than either blob: an occluder, and both stand equally high (one part's top). Parts that
+    merely touch have no nearer bridge; two parts behind one hand differ in height (or stay apart).
     """
     n = int(labels.max())
     if n < 2:
@@ -228,6 +233,7 @@ def _merge_occluded(labels: NDArray[np.int32], depth: NDArray[np.float32], cfg: 
         ys, xs = np.nonzero(labels == k)
         boxes.append((max(0, ys.min() - b), min(h, ys.max() + b + 1), max(0, xs.min() - b), min(w, xs.max() + b + 1)))
     med = [float(np.median(depth[labels == k])) for k in range(1, n + 1)]
+    tops = [float(np.median(height[labels == k])) for k in range(1, n + 1)]
     parent = list(range(n))
 
     def root(i: int) -> int:
@@ -238,6 +244,8 @@ def _merge_occluded(labels: NDArray[np.int32], depth: NDArray[np.float32], cfg: 
     for i in range(n):
         for j in range(i + 1, n):
             (a0, a1, a2, a3), (b0, b1, b2, b3) = boxes[i], boxes[j]
+            if abs(tops[i] - tops[j]) > cfg.same_top:
+                continue
             if a1 <= b0 or b1 <= a0 or a3 <= b2 or b3 <= a2:
                 continue  # too far apart to be bridged
             y0, y1, x0, x1 = min(a0, b0), max(a1, b1), min(a2, b2), max(a3, b3)

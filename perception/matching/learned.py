@@ -29,7 +29,7 @@ from perception.matching.layouts import TrialConfig, TrialWorld, mask_truth
 from schemas.match import MatchResult
 from schemas.scene import Scene
 
-CODE_VERSION = "learned-v3"
+CODE_VERSION = "learned-v4"
 """Bump when the network, the crops or the training data change meaning (invalidates caches)."""
 
 TRAIN_SEED_BASE = 1_000_000

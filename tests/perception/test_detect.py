@@ -97,7 +97,11 @@ def test_fragments_behind_an_occluder_are_one_mask() -> None:
     labels[20:40, 55:90] = 2
     depth = np.full((60, 100), 0.80, np.float32)
     depth[:, 45:55] = 0.70  # a finger in front, between the two fragments
-    merged = _merge_occluded(labels, depth, DetectConfig())
+    height = np.where(labels > 0, 0.012, 0.0)
+    merged = _merge_occluded(labels, depth, height, DetectConfig())
     assert merged.max() == 1 and (merged[labels > 0] == 1).all()
+    height[labels == 2] = 0.006  # a plate and a gear behind the same hand stay two parts
+    assert _merge_occluded(labels, depth, height, DetectConfig()).max() == 2
+    height[labels == 2] = 0.012
     depth[:, 45:55] = 0.81  # only table between them: two parts
-    assert _merge_occluded(labels, depth, DetectConfig()).max() == 2
+    assert _merge_occluded(labels, depth, height, DetectConfig()).max() == 2
