@@ -335,9 +335,12 @@ def annotate(detection: Detection, labels: dict[int, str] | None = None) -> NDAr
         cv2.drawContours(out, contours, -1, colour, 1)
         cx, cy = m.centroid
         text = str(m.number) if not labels or m.number not in labels else f"{m.number}:{labels[m.number]}"
-        org = (int(cx) - 6, int(cy) + 6)
-        cv2.putText(out, text, org, cv2.FONT_HERSHEY_SIMPLEX, 0.6, (0, 0, 0), 3, cv2.LINE_AA)
-        cv2.putText(out, text, org, cv2.FONT_HERSHEY_SIMPLEX, 0.6, (255, 255, 255), 1, cv2.LINE_AA)
+        font, scale = cv2.FONT_HERSHEY_SIMPLEX, 0.5
+        (tw, th), base = cv2.getTextSize(text, font, scale, 1)
+        x0 = int(min(max(cx - tw / 2, 0), out.shape[1] - tw - 4))
+        y0 = int(min(max(cy - th / 2 - 3, 0), out.shape[0] - th - base - 4))
+        cv2.rectangle(out, (x0, y0), (x0 + tw + 4, y0 + th + base + 4), tuple(int(0.5 * c) for c in colour), -1)
+        cv2.putText(out, text, (x0 + 2, y0 + th + 2), font, scale, (255, 255, 255), 1, cv2.LINE_AA)
     return out
 
 
