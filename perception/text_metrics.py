@@ -1,7 +1,7 @@
 """Word and character error rates with a light, language-aware text normalisation.
 
 English and German are scored by words (WER), Chinese by characters (CER). Normalisation folds case,
-drops punctuation, splits hyphenated words and spells small numbers the way a narrator says them, so
+drops punctuation, joins hyphenated words and spells small numbers the way a narrator says them, so
 "Shaft 1." and "shaft one" count as the same words.
 """
 
@@ -19,6 +19,7 @@ _NUMBERS: dict[str, tuple[str, ...]] = {
     "zh": ("零", "一", "二", "三", "四", "五", "六", "七", "八", "九"),
 }
 _DIGIT = re.compile(r"\d")
+_HYPHENATED = re.compile(r"(?<=\w)-(?=\w)")
 
 
 def normalize(text: str, language: Language) -> list[str]:
@@ -29,6 +30,7 @@ def normalize(text: str, language: Language) -> list[str]:
 
         text = _DIGIT.sub(lambda m: _NUMBERS["zh"][int(m.group())], to_simplified(text))
         return [ch for ch in text if unicodedata.category(ch)[0] in "LN"]
+    text = _HYPHENATED.sub("", text)  # "Doppel-Zahnrad" = "Doppelzahnrad", "two-layer" = "twolayer" on both sides
     text = _DIGIT.sub(lambda m: f" {_NUMBERS[language][int(m.group())]} ", text.lower())
     text = "".join(ch if unicodedata.category(ch)[0] in "LN" or ch == "'" else " " for ch in text)
     return [w.strip("'") for w in text.split() if w.strip("'")]

@@ -4,8 +4,8 @@ The pipeline, for 16 kHz mono audio:
 
 1. reject silence; find the speech regions (energy above the noise floor, pauses ≥ 0.45 s split them);
 2. detect the language (or take the forced one) and refuse anything but en / de / zh;
-3. decode the whole file once with word timestamps, the initial prompt built from the scene's part and
-   shaft names in that language (so "shaft" is not heard as "chaff", 齿轮 not as 尺轮);
+3. decode it in chunks of ≤ 28 s cut at pauses, with word timestamps and the initial prompt built from
+   the scene's part and shaft names in that language (so "shaft" is not heard as "chaff", 齿轮 not 尺轮);
 4. drop words that fall in no speech region (hallucinated tails), and decode again only the speech
    regions no word covers (Whisper sometimes ends a window early when primed);
 5. one segment per speech region, its start/end the region's (Whisper's own times drift by ~0.3 s);
@@ -33,6 +33,10 @@ if TYPE_CHECKING:
     from schemas.scene import Scene
 
 SAMPLE_RATE = 16000
+END_PAD_S = 0.3
+"""Audio kept after the last speech region of a chunk: a window over trailing silence only hallucinates."""
+CHUNK_S = 28.0
+"""Longest stretch decoded in one go (Whisper's window is 30 s)."""
 ProgressFn = Callable[[float, float], None]
 """Called with (seconds transcribed, total seconds)."""
 
@@ -125,15 +129,17 @@ def transcribe_audio(
     model = load_model(model_dir)
     if language is None:
         language = detect_language(model, audio)
-    prompt = None
+    prompt, known = None, {}
     if options.prime:
+        from perception.glued_words import scene_words
         from specs import load_scene
 
-        prompt = vocabulary_prompt(scene or load_scene(), language)
-    speech_end = min(duration, regions[-1].end + 0.3)  # no window over trailing silence: it only hallucinates
-    words = _decode(
-        model, audio[: int(speech_end * SAMPLE_RATE)], language, prompt, options.beam_size, 0.0, progress, duration
-    )
+        scene = scene or load_scene()
+        prompt, known = vocabulary_prompt(scene, language), scene_words(vocabulary(scene, language))
+    words: list[_Word] = []
+    for start, end in _chunks(regions, duration):  # ≤ 28 s each, cut at pauses: every chunk gets the prompt
+        clip = audio[int(start * SAMPLE_RATE) : int(end * SAMPLE_RATE)]
+        words += _decode(model, clip, language, prompt, options.beam_size, start, progress, duration)
     words = [w for w in words if _region_of(w, regions) is not None]
     for start, end in _uncovered_spans(words, regions, duration):
         clip = audio[int(start * SAMPLE_RATE) : int(end * SAMPLE_RATE)]
@@ -144,7 +150,7 @@ def transcribe_audio(
         ]
     if progress:
         progress(duration, duration)
-    segments = _segments(words, regions, language)
+    segments = _segments(words, regions, language, known)
     if not segments:
         raise SilentAudioError(f"no words were recognised in {duration:.1f} s of audio")
     return Transcript(language=language, segments=tuple(segments), model=model_dir.name)
@@ -170,11 +176,29 @@ def _decode(
         initial_prompt=prompt,
     )
     words: list[_Word] = []
-    for segment in segments:
+    speech_end = len(audio) / SAMPLE_RATE - END_PAD_S
+    for segment in segments:  # lazy: each further 30 s window is decoded only when asked for
         words += [_Word(w.start + offset, w.end + offset, w.word, w.probability) for w in segment.words or ()]
         if progress:
             progress(min(segment.end + offset, total), total)
+        if segment.end >= speech_end - 0.5:  # the speech is done: a window over the rest only hallucinates
+            break
     return words
+
+
+def _chunks(regions: Sequence[Region], duration: float, longest: float = CHUNK_S) -> list[tuple[float, float]]:
+    """Audio spans of consecutive speech regions, each at most ``longest`` s (a longer region stands alone)."""
+    spans: list[tuple[float, float]] = []
+    first = regions[0]
+    last = regions[0]
+    for region in regions[1:]:
+        if region.end - first.start > longest:
+            spans.append((first.start, last.end))
+            first = region
+        last = region
+    spans.append((first.start, last.end))
+    ends = [min(duration, b + END_PAD_S) for _, b in spans]
+    return list(zip([0.0, *ends[:-1]], ends, strict=True))  # contiguous from 0: no speech is cut off
 
 
 def _region_of(word: _Word, regions: Sequence[Region], early: float = 0.5, late: float = 0.08) -> int | None:
@@ -201,12 +225,16 @@ def _uncovered_spans(words: Sequence[_Word], regions: Sequence[Region], duration
             run.append(region)
             continue
         if run:
-            spans.append((max(0.0, run[0].start - 0.2), min(duration, run[-1].end + 0.2)))
+            spans.append((max(0.0, run[0].start - 0.2), min(duration, run[-1].end + END_PAD_S)))
             run = []
     return spans
 
 
-def _segments(words: Iterable[_Word], regions: Sequence[Region], language: Language) -> list[Segment]:
+def _segments(
+    words: Iterable[_Word], regions: Sequence[Region], language: Language, known: dict[str, str]
+) -> list[Segment]:
+    from perception.glued_words import split_glued
+
     groups: dict[int, list[_Word]] = {}
     for word in sorted(words, key=lambda w: w.start):
         index = _region_of(word, regions)
@@ -214,7 +242,7 @@ def _segments(words: Iterable[_Word], regions: Sequence[Region], language: Langu
             groups.setdefault(index, []).append(word)
     segments: list[Segment] = []
     for index in sorted(groups):
-        text = "".join(w.text for w in _trim_tail(groups[index])).strip()
+        text = split_glued("".join(w.text for w in _trim_tail(groups[index])).strip(), known, language)
         if language == "zh":
             from perception.chinese import to_simplified
 

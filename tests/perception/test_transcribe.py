@@ -14,7 +14,13 @@ import yaml
 from flows.cli import main
 from perception.chinese import to_simplified
 from perception.media import decode_audio
-from perception.media_errors import ModelError, NotMediaError, SilentAudioError, UnsupportedLanguageError
+from perception.media_errors import (
+    ModelError,
+    NoAudioError,
+    NotMediaError,
+    SilentAudioError,
+    UnsupportedLanguageError,
+)
 from perception.media_writer import write_video
 from perception.text_metrics import error_rate
 from perception.transcribe import (
@@ -162,5 +168,46 @@ def test_cli_errors_have_their_exit_codes(tmp_path: Path, capsys: pytest.Capture
     notes.write_text("not audio\n" * 50)
     assert main(["transcribe", str(notes)]) == NotMediaError.exit_code
     assert main(["transcribe", str(notes), "--language", "fr"]) == UnsupportedLanguageError.exit_code
+    from perception.media_writer import write_audio
+
+    quiet = write_audio(tmp_path / "quiet.flac", np.zeros(2 * 16000, np.float32))
+    assert main(["transcribe", str(quiet), "--json"]) == SilentAudioError.exit_code
+    mute = write_video(tmp_path / "mute.mp4", [np.zeros((32, 32, 3), np.uint8)] * 5, fps=5)
+    assert main(["transcribe", str(mute)]) == NoAudioError.exit_code
+    captured = capsys.readouterr()
+    assert captured.out == ""  # nothing half-done is printed
+    err = captured.err
+    assert err.count("video2bt: error: ") == 4 and "not an audio or video file" in err and "'fr'" in err
+    assert "silent" in err and "no audio stream" in err
+
+
+def test_long_inputs_report_progress_on_stderr(capsys: pytest.CaptureFixture[str]):
+    from perception.transcribe import stderr_progress
+
+    report = stderr_progress("transcribe", min_total_s=60)
+    report(5.0, 30.0)  # short input: quiet
+    for done in (12.0, 13.0, 60.0, 120.0):
+        report(done, 120.0)
     err = capsys.readouterr().err
-    assert err.count("video2bt: error: ") == 2 and "not an audio or video file" in err and "'fr'" in err
+    assert "5.0/30.0" not in err
+    assert err.splitlines() == [
+        "transcribe: 12.0/120.0 s (10 %)",
+        "transcribe: 60.0/120.0 s (50 %)",
+        "transcribe: 120.0/120.0 s (100 %)",
+    ]
+
+
+def test_error_rates_normalise_case_numbers_hyphens_and_script():
+    assert error_rate("Zahnrad eins auf Welle eins.", "zahnrad 1 auf Welle eins", "de") == 0.0
+    assert error_rate("Stecke das Doppelzahnrad", "Stecke das Doppel-Zahnrad", "de") == 0.0
+    assert error_rate("Large gear, shaft one.", "large gear chaff 1", "en") == 0.25
+    assert error_rate("把大齿轮插到左边的轴上。", "把大齒輪插到左邊的周上", "zh") == pytest.approx(1 / 11)
+
+
+def test_glued_function_words_are_split_only_before_scene_words():
+    from perception.glued_words import scene_words, split_glued
+    from perception.transcribe import vocabulary
+
+    known = scene_words(vocabulary(load_scene(), "de"))
+    text = "Doppelzahnrad aufwelle zwei, Auflage und Aufwellen."
+    assert split_glued(text, known, "de") == "Doppelzahnrad auf Welle zwei, Auflage und Aufwellen."
