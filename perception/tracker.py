@@ -162,7 +162,10 @@ class Tracker:
         dd = abs(last.depth - m.depth) / cfg.depth_gate
         if area is None or dd > 1.0 or (iou < cfg.min_iou and dist > 1.0):
             return INFEASIBLE
-        return (1.0 - iou) + 0.5 * dist + 0.5 * dd + 0.3 * area
+        # identity: how far the outline's span is from the whole object's (after a merge splits, the
+        # parts' sizes tell which is which; IoU with the fused mask cannot)
+        span = abs(math.log(m.extent / track.ref_extent)) if track.ref_extent > 0 and m.extent > 0 else 0.0
+        return (1.0 - iou) + 0.5 * dist + 0.5 * dd + 0.3 * area + 2.0 * span
 
     def _redetection_cost(self, track: ObjectTrack, m: InstanceMask) -> float:
         cfg = self.config

@@ -49,7 +49,7 @@ class UpdateRules:
     """A trusted estimate sees at least this fraction of the CAD top face …"""
     max_completeness: float = 1.6
     """… and at most this much (more: the mask is merged with a neighbour)."""
-    min_arc: float = 0.4
+    min_arc: float = 0.45
     """A gear is trusted when its circle fit saw at least this fraction of its rim …"""
     min_completeness_rim: float = 0.2
     """… and this much of its top face (plates: ``min_completeness``)."""
