@@ -5,7 +5,7 @@ from schemas.bt import Action, BTNode, BTPlan, Condition, Selector, Sequence
 from schemas.domain import OBJECT_KINDS, ActionDef, Domain, ObjectKind, Parameter, PredicateDef, SkillDef
 from schemas.errors import Video2BTError
 from schemas.execution import ExecutionEvent, ExecutionReport
-from schemas.match import MaskMatch, MatchResult
+from schemas.match import MaskMatch, MatchOutcome, MatchResult
 from schemas.media import KeyFrame, Segment, Transcript
 from schemas.pipeline import DisturbanceSpec, PipelineSpec, ReviewPolicy, StageSpec
 from schemas.review import Review
@@ -33,6 +33,7 @@ __all__ = [
     "KeyFrame",
     "Language",
     "MaskMatch",
+    "MatchOutcome",
     "MatchResult",
     "ObjectKind",
     "Parameter",

@@ -13,6 +13,9 @@ class MaskMatch(Frozen):
     mask: int = Field(ge=0)
     name: str
     score: float | None = Field(default=None, ge=0, le=1, description="matcher confidence in [0, 1], when it has one")
+    position: tuple[float, float, float] | None = Field(
+        default=None, description="world position (m) of the mask's points, when depth gave one"
+    )
 
 
 class MatchResult(Frozen):
@@ -34,3 +37,11 @@ class MatchResult(Frozen):
 
     def as_dict(self) -> dict[int, str]:
         return {p.mask: p.name for p in self.pairs}
+
+
+class MatchOutcome(Frozen):
+    """What the match stage hands on: the assignment, and what a reviewer is shown."""
+
+    result: MatchResult
+    annotated_png: bytes
+    summary_markdown: str

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-MATCHERS = ("learned", "descriptor", "vlm", "manual")
+from perception.matching.registry import MATCHERS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -53,27 +53,9 @@ def register_eval(eval_sub: argparse._SubParsersAction) -> None:
 
 
 def _matcher(name: str, scene: Any, args: argparse.Namespace) -> Any:
-    from perception.matching.base import MatchError
+    from perception.matching.registry import make_matcher
 
-    if name == "learned":
-        from perception.matching.learned import LearnedMatcher
-
-        return LearnedMatcher(scene)
-    if name == "descriptor":
-        from perception.matching.descriptor import DescriptorMatcher
-
-        return DescriptorMatcher()
-    if name == "vlm":
-        from perception.matching.vlm import VlmMatcher
-
-        return VlmMatcher(getattr(args, "model", None))
-    if name == "manual":
-        from perception.matching.manual import ManualMatcher, load_mapping
-
-        if not getattr(args, "mapping", None):
-            raise MatchError("--matcher manual needs --mapping MASK=NAME,… or a mapping file")
-        return ManualMatcher(load_mapping(args.mapping))
-    raise MatchError(f"unknown matcher {name!r}; valid: {', '.join(MATCHERS)}")
+    return make_matcher(name, scene, model=getattr(args, "model", None), mapping=getattr(args, "mapping", None))
 
 
 def _match(args: argparse.Namespace) -> int:

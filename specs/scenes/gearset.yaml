@@ -103,7 +103,7 @@ objects:
   - id: cover_plate
     kind: part
     geometry: {shape: plate, size: [0.10, 0.26, 0.006], holes: [[0.0, 0.085], [0.0, 0.0], [0.0, -0.085]],
-               hole_radius: 0.0075}
+               hole_radius: 0.0095}
     pose: {position: [0.22, -0.30, 0.0], yaw: 0.0}
     appearance: {material: anodized_aluminium, rgba: [0.55, 0.57, 0.6, 1.0], specular: 0.4, shininess: 0.4}
     aliases:

@@ -1,0 +1,65 @@
+"""Planning speed: plan time / video duration for a ~30 s narrated demo with offline defaults, and a cached rerun.
+
+Prints one JSON object. The demo is rendered here (piper narration of the 5-step assembly); the first plan
+runs every stage, the second finds them all in Prefect's cache.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+
+def main() -> None:
+    work = Path(tempfile.mkdtemp(prefix="video2bt-bench-planning-"))
+    os.environ.setdefault("VIDEO2BT_HOME", str(work / "home"))
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    shared = ROOT.parent / "shared" / "menagerie"
+    if shared.is_dir():
+        os.environ.setdefault("MENAGERIE_ROOT", str(shared))
+    from flows.prefect_env import configure
+
+    configure()
+    from flows.pipelines import plan_flow
+    from sim.demo_audio import default_sentences, synthesize_narration
+    from sim.demo_render import render_demo
+    from specs import load_assembly, load_scene
+    from storage import Store
+
+    scene = load_scene()
+    steps = load_assembly("gearset_5").steps
+    video = work / "demo.mp4"
+    t0 = time.perf_counter()
+    truth = render_demo(synthesize_narration(steps, default_sentences(steps, scene), scene), video, scene=scene)
+    render_s = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    first = plan_flow(str(video))
+    first_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    second = plan_flow(str(video))
+    second_s = time.perf_counter() - t0
+    with Store() as store:
+        stage_s = {k.removeprefix("stage_seconds."): v for k, (v, _u) in store.metrics(first["run_id"]).items()}
+    print(json.dumps({
+        "video_duration_s": round(truth.duration_s, 2),
+        "render_s": round(render_s, 2),
+        "plan_s": round(first_s, 2),
+        "plan_time_per_video_s": round(first_s / truth.duration_s, 3),
+        "stages_s": {k: round(v, 2) for k, v in stage_s.items()},
+        "stages_time_per_video_s": round(sum(stage_s.values()) / truth.duration_s, 3),
+        "cached_rerun_s": round(second_s, 2),
+        "cached_stages": second["stages"],
+        "subtasks": len(first["plan"]["task"]["subtasks"]),
+    }))  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,50 @@
+"""Stage ``match``: the cell's camera view → numbered masks → object names (learned, descriptor, VLM, manual).
+
+The view is the execution cell at its start (the scene spec's layout, seen by the RGB-D camera with its
+noise), so the names found here seed the tracker that keeps them during execution.
+"""
+
+from __future__ import annotations
+
+from schemas import MatchOutcome
+from tasks.conventions import stage_task
+
+
+@stage_task("match")
+def match_stage(
+    scene: str = "gearset",
+    matcher: str = "learned",
+    constraints: tuple[tuple[int, str], ...] = (),
+    seed: int = 0,
+    model: str | None = None,
+) -> MatchOutcome:
+    """Detect the parts in the cell's first camera frame and name them; ``constraints`` are reviewer pairs."""
+    import os
+
+    import numpy as np
+
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from perception.detect import detect
+    from perception.matching.layouts import TrialWorld
+    from perception.matching.registry import make_matcher
+    from perception.matching.summary import annotated_png, match_summary_markdown
+    from specs import load_scene
+
+    scn = load_scene(scene)
+    world = TrialWorld(scn)
+    try:
+        world.world.reset()
+        capture = world.shoot(np.random.default_rng(seed))
+    finally:
+        world.close()
+    detection = detect(capture.rgb, capture.depth, capture.camera, scn)
+    result = make_matcher(matcher, scn, model=model).match(detection, scn, dict(constraints))
+    where = {m.number: tuple(float(v) for v in np.median(m.points, axis=0)) for m in detection.masks}
+    located = result.model_copy(
+        update={"pairs": tuple(p.model_copy(update={"position": where.get(p.mask)}) for p in result.pairs)}
+    )
+    return MatchOutcome(
+        result=located,
+        annotated_png=annotated_png(located, detection),
+        summary_markdown=match_summary_markdown(located, detection),
+    )
