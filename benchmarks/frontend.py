@@ -104,7 +104,7 @@ def best_of(runs: int, fn: Any) -> tuple[float, Any, float]:
 def main() -> int:
     """Make the clip, time the stages, print one JSON object."""
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--runs", type=int, default=3, help="repetitions; the best time counts (shared CPUs)")
+    parser.add_argument("--runs", type=int, default=5, help="repetitions; the best time counts (shared CPUs)")
     parser.add_argument("--keep", type=Path, help="write the clip into this folder and keep it")
     args = parser.parse_args()
 
@@ -126,13 +126,17 @@ def main() -> int:
     began = time.perf_counter()
     load_model()
     load_s = time.perf_counter() - began
-    decode_s, frame_count, _ = best_of(args.runs, lambda: sum(1 for _ in iter_frames(clip)))
     audio_decode_s, pcm, _ = best_of(args.runs, lambda: decode_audio(clip))
     duration = len(pcm) / 16000
     transcribe_s, transcript, transcribe_cpu_s = best_of(
         max(1, args.runs - 1), lambda: transcribe_audio(pcm, TranscribeOptions())
     )
-    keyframe_s, keys, _ = best_of(args.runs, lambda: select_keyframes(clip, transcript=transcript))
+    decode_s = keyframe_s = float("inf")
+    for _ in range(args.runs):  # interleaved, best of each: the shared CPUs' load drifts between runs
+        t, frame_count, _ = best_of(1, lambda: sum(1 for _ in iter_frames(clip)))
+        decode_s = min(decode_s, t)
+        t, keys, _ = best_of(1, lambda: select_keyframes(clip, transcript=transcript))
+        keyframe_s = min(keyframe_s, t)
     peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     result = {
         "clip": {"size": [W, H], "fps": FPS, "seconds": round(duration, 2), "frames": frame_count, "codec": "h264/aac"},
@@ -149,6 +153,7 @@ def main() -> int:
         "keyframe_over_decode": round(keyframe_s / decode_s, 3),
         "keyframes": [{"t": k.time_s, "source": k.source} for k in keys],
         "wer": round(error_rate(" ".join(SENTENCES), transcript.text, "en"), 4),
+        "text": transcript.text,
         "language": transcript.language,
         "peak_rss_mib": round(peak_kib / 1024, 1),
         "make_clip_s": round(make_s, 2),
