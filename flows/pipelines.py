@@ -59,3 +59,79 @@ def plan_flow(
     with recorded_run("plan", inputs, run_id=run_id, video_sha256=sha, model=model or "offline") as ctx:
         plan = plan_stages(ctx, path, sha, spec, opts)
         return {"run_id": ctx.run_id, "plan": plan.model_dump(mode="json"), "stages": dict(ctx.stage_states)}
+
+
+DEMO_SAY = (
+    "First, I slide the large gear onto the left shaft.",
+    "Next, the double gear goes onto the middle shaft.",
+    "Now I mesh the medium gear with the double gear.",
+    "Then the small gear goes onto the right shaft.",
+    "Finally, I put the cover plate on the base plate.",
+)
+"""The demo's English narration, one sentence per step of the canonical assembly."""
+
+
+@flow(name="assemble", log_prints=False)
+def assemble_flow(
+    video: str,
+    pipeline: str = "default",
+    review: str | None = None,
+    model: str | None = None,
+    language: str | None = None,
+    disturbance: str = "none",
+    seed: int = 0,
+    execution_video: str | None = None,
+    poll_interval_s: int | None = None,
+    run_id: str | None = None,
+) -> dict[str, Any]:
+    """plan → match → execute for one video, every stage cached and stored."""
+    from flows.assemble import ExecuteOptions, assemble_stages
+
+    spec = load_pipeline(pipeline)
+    path, sha = _video(video)
+    inputs = {
+        "video": path, "video_sha256": sha, "pipeline": pipeline, "review": review, "model": model,
+        "language": language, "disturbance": disturbance, "seed": seed, "execution_video": execution_video,
+    }  # fmt: skip
+    plan_opts = PlanOptions(review=review, model=model, language=language, poll_interval_s=poll_interval_s)  # type: ignore[arg-type]
+    exec_opts = ExecuteOptions(disturbance=disturbance, seed=seed, video=execution_video)
+    with recorded_run("assemble", inputs, run_id=run_id, video_sha256=sha, model=model or "offline") as ctx:
+        plan, outcome, report = assemble_stages(ctx, path, sha, spec, plan_opts, exec_opts)
+        return {
+            "run_id": ctx.run_id,
+            "plan": plan.model_dump(mode="json"),
+            "match": outcome.result.model_dump(mode="json"),
+            "report": report.model_dump(mode="json", exclude={"events"}),
+            "stages": dict(ctx.stage_states),
+        }
+
+
+@flow(name="demo", log_prints=False)
+def demo_flow(out_dir: str, disturbance: str = "III", seed: int = 0, run_id: str | None = None) -> dict[str, Any]:
+    """The main job: narrate and render a demonstration, then plan, match and execute it with one disturbance."""
+    from flows.assemble import ExecuteOptions, assemble_stages
+    from flows.stages import run_stage
+    from specs import load_assembly
+    from tasks.render import render_stage
+
+    out = Path(out_dir).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    spec = load_pipeline("default")
+    steps = load_assembly("gearset_5").steps
+    inputs = {"out_dir": str(out), "disturbance": disturbance, "seed": seed}
+    with recorded_run("demo", inputs, run_id=run_id) as ctx:
+        demo = str(out / "demo.mp4")
+        run_stage(ctx, "render", render_stage, demo, steps, DEMO_SAY, artifacts=lambda t: {"truth": t})
+        if not Path(demo).is_file():  # a cached render whose file was deleted since
+            render_stage.with_options(refresh_cache=True)(demo, steps, DEMO_SAY)
+        sha = file_sha256(demo)
+        exec_opts = ExecuteOptions(disturbance=disturbance, seed=seed, video=str(out / "execution.mp4"))
+        plan, outcome, report = assemble_stages(ctx, demo, sha, spec, PlanOptions(review="auto"), exec_opts)
+        return {
+            "run_id": ctx.run_id,
+            "video": demo,
+            "plan": plan.model_dump(mode="json"),
+            "match": outcome.result.model_dump(mode="json"),
+            "report": report.model_dump(mode="json", exclude={"events"}),
+            "stages": dict(ctx.stage_states),
+        }

@@ -9,11 +9,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from flows.review import request_review
-from flows.stages import RunContext, run_stage
+from flows.stages import RunContext, review_point, run_stage
 from flows.summaries import bt_plan_markdown, task_plan_markdown
 from planning.evidence import VisualEvidence
-from schemas import BTPlan, KeyFrame, PipelineSpec, Review, ReviewPolicy, TaskPlan, Transcript
+from schemas import BTPlan, KeyFrame, PipelineSpec, ReviewPolicy, TaskPlan, Transcript
 from storage.store import ArtifactValue
 from tasks.interpret import interpret_stage, refine_stage
 from tasks.keyframes import evidence_stage, keyframes_stage
@@ -59,7 +58,8 @@ def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: Pipeli
         ctx, "synthesize", synthesize_stage, task, pipeline.domain, pipeline.scene, synth_backend,
         artifacts=lambda p: _plan_artifacts(p, pipeline),
     )  # fmt: skip
-    review = _review(ctx, "synthesize", bt_plan_markdown(plan, _checks(plan, pipeline)), pipeline, opts, 0)
+    summary = bt_plan_markdown(plan, _checks(plan, pipeline))
+    review = review_point(ctx, "synthesize", summary, pipeline, opts.review, 0, opts.poll_interval_s)
     if not review.approved and review.feedback:
         # Feedback on the tree names what is wrong with the steps; the tree is re-derived from them.
         task = run_stage(
@@ -70,7 +70,10 @@ def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: Pipeli
             ctx, "resynthesize", synthesize_stage, task, pipeline.domain, pipeline.scene, synth_backend,
             artifacts=lambda p: _plan_artifacts(p, pipeline),
         )  # fmt: skip
-        _review(ctx, "synthesize", bt_plan_markdown(plan), pipeline, opts, 1)
+        review_point(
+            ctx, "synthesize", bt_plan_markdown(plan), pipeline, opts.review, 1, opts.poll_interval_s,
+            after_feedback=True,
+        )  # fmt: skip
     return plan
 
 
@@ -78,33 +81,20 @@ def _review_and_refine(
     ctx: RunContext, stage: str, task: TaskPlan, transcript: Transcript, pipeline: PipelineSpec,
     opts: PlanOptions, backend: str,
 ) -> TaskPlan:  # fmt: skip
-    review = _review(ctx, stage, task_plan_markdown(task, transcript), pipeline, opts, 0)
+    review = review_point(
+        ctx, stage, task_plan_markdown(task, transcript), pipeline, opts.review, 0, opts.poll_interval_s
+    )
     if review.approved or not review.feedback:
         return task
     refined: TaskPlan = run_stage(
         ctx, "refine_interpret", refine_stage, task, review.feedback, transcript.language, pipeline.domain,
         pipeline.scene, backend, transcript, artifacts=lambda p: {"task_plan_round1": p},
     )  # fmt: skip
-    _review(ctx, stage, task_plan_markdown(refined, transcript), pipeline, opts, 1, after_feedback=True)
+    review_point(
+        ctx, stage, task_plan_markdown(refined, transcript), pipeline, opts.review, 1, opts.poll_interval_s,
+        after_feedback=True,
+    )  # fmt: skip
     return refined
-
-
-def _review(
-    ctx: RunContext, stage: str, markdown: str, pipeline: PipelineSpec, opts: PlanOptions, round_: int,
-    *, after_feedback: bool = False,
-) -> Review:  # fmt: skip
-    """One review point; a review already stored for this run, stage and round is reused (reruns ask nobody twice)."""
-    for done_round, done in ctx.store.reviews(ctx.run_id):
-        if done.stage == stage and done_round == round_:
-            return done
-    policy = opts.review or pipeline.stage(stage).review
-    if after_feedback and policy == "ui":
-        policy = "auto"  # one correction round: the refined result is recorded, not asked again
-    review = request_review(
-        stage, markdown, policy, timeout_s=pipeline.review_timeout_s, poll_interval_s=opts.poll_interval_s
-    )
-    ctx.store.save_review(ctx.run_id, review, round_)
-    return review
 
 
 def _keyframe_artifacts(frames: tuple[KeyFrame, ...]) -> dict[str, ArtifactValue]:

@@ -35,6 +35,6 @@ def rerun(run_id: str) -> dict[str, Any]:
 
 
 def _flows() -> dict[str, Callable[..., dict[str, Any]]]:
-    from flows.pipelines import plan_flow
+    from flows.pipelines import assemble_flow, demo_flow, plan_flow
 
-    return {"plan": plan_flow}
+    return {"plan": plan_flow, "assemble": assemble_flow, "demo": demo_flow}

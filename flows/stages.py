@@ -14,6 +14,7 @@ from typing import Any, TypeVar
 
 from prefect import Task
 
+from schemas import PipelineSpec, Review, ReviewPolicy
 from storage import Store
 from storage.store import ArtifactValue
 
@@ -53,3 +54,34 @@ def run_stage(
     stored["stage_state"] = {"state": ctx.stage_states[stage], "flow_run_id": ctx.flow_run_id}
     ctx.record(stage, stored)
     return result
+
+
+def review_point(
+    ctx: RunContext,
+    stage: str,
+    markdown: str,
+    pipeline: PipelineSpec,
+    policy: ReviewPolicy | None,
+    round_: int,
+    poll_interval_s: int | None = None,
+    *,
+    after_feedback: bool = False,
+) -> Review:
+    """One review point under ``policy`` (else the pipeline's for ``stage``), stored with its round.
+
+    A review already stored for this run, stage and round is reused, so a rerun asks nobody twice. After
+    feedback the refined result is recorded automatically: there is one correction round.
+    """
+    from flows.review import request_review
+
+    for done_round, done in ctx.store.reviews(ctx.run_id):
+        if done.stage == stage and done_round == round_:
+            return done
+    chosen = policy or pipeline.stage(stage).review
+    if after_feedback and chosen == "ui":
+        chosen = "auto"
+    review = request_review(
+        stage, markdown, chosen, timeout_s=pipeline.review_timeout_s, poll_interval_s=poll_interval_s
+    )
+    ctx.store.save_review(ctx.run_id, review, round_)
+    return review

@@ -20,6 +20,25 @@ def register(sub: argparse._SubParsersAction) -> None:
     plan.add_argument("--at", help="manual key-frame times in seconds, comma-separated")
     plan.add_argument("--json", action="store_true", help="print the result as JSON")
     plan.set_defaults(handler=_plan)
+    demo = sub.add_parser("demo", help="the main job, offline: narrate + render a demo, plan, match, execute")
+    demo.add_argument(
+        "--out", type=Path, default=Path("video2bt-demo"), help="output folder (default: ./video2bt-demo)"
+    )
+    demo.add_argument("--disturbance", choices=("none", "I", "II", "III"), default="III", help="default: III")
+    demo.add_argument("--seed", type=int, default=0, help="disturbance seed (default 0)")
+    demo.add_argument("--json", action="store_true", help="print the summary as JSON")
+    demo.set_defaults(handler=_demo)
+    run = sub.add_parser("run", help="plan, match and execute a user's demonstration video (Prefect flow)")
+    run.add_argument("video", type=Path, help="narrated demonstration video")
+    run.add_argument("--out", type=Path, default=Path("video2bt-run"), help="output folder (default: ./video2bt-run)")
+    run.add_argument("--model", help="litellm model for interpret/synthesize (default: the offline planner)")
+    run.add_argument("--review", choices=("auto", "ui"), help="review policy (default: the pipeline spec's)")
+    run.add_argument("--language", choices=("en", "de", "zh"), help="force the narration language")
+    run.add_argument("--pipeline", default="default", help="pipeline spec name or YAML path (default: default)")
+    run.add_argument("--disturbance", choices=("none", "I", "II", "III"), default="none", help="default: none")
+    run.add_argument("--seed", type=int, default=0, help="disturbance seed (default 0)")
+    run.add_argument("--json", action="store_true", help="print the summary as JSON")
+    run.set_defaults(handler=_run)
     rerun = sub.add_parser(
         "rerun", help="run a failed (or any) run again with the same inputs; finished stages are cached"
     )
@@ -81,6 +100,64 @@ def _print_plan(result: dict[str, Any], as_json: bool) -> None:
         print(f"  {d['path']}: [{d['rule']}] {d['message']}")
     print(f"stored: artifacts synthesize/bt_plan (JSON) and synthesize/btcpp_xml (BT.CPP v4) of run {result['run_id']}")
     print(f"        (video2bt show {result['run_id'][:12]}; video2bt report {result['run_id'][:12]})")
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from flows.pipelines import demo_flow
+
+    result = demo_flow(str(args.out), disturbance=args.disturbance, seed=args.seed)
+    _print_outcome(result, args.out, args.json)
+    return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    from flows.pipelines import assemble_flow
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    result = assemble_flow(
+        str(args.video), pipeline=args.pipeline, review=args.review, model=args.model, language=args.language,
+        disturbance=args.disturbance, seed=args.seed, execution_video=str((args.out / "execution.mp4").resolve()),
+    )  # fmt: skip
+    _print_outcome(result, args.out, args.json)
+    return 0
+
+
+def _print_outcome(result: dict[str, Any], out: Path, as_json: bool) -> None:
+    """Write the BT (BT.CPP XML) and the HTML report next to the videos, then print where everything is."""
+    from flows.report import write_report
+    from storage import Store
+
+    run_id = result["run_id"]
+    with Store() as store:
+        xml = store.artifact(run_id, "synthesize", "btcpp_xml").blob or b""
+        report_path = write_report(store, run_id, out)
+    bt_path = out / "plan.btcpp.xml"
+    bt_path.write_bytes(xml)
+    rep = result["report"]
+    video = rep.get("video") or str(out / "execution.mp4")
+    summary = {
+        "run_id": run_id, "TS": 1.0 if rep["success"] else 0.0,
+        "CR": rep["completed"] / rep["subtasks"] if rep["subtasks"] else 0.0,
+        "DRR": rep["recovered"] / rep["disturbances"] if rep["disturbances"] else None,
+        "disturbance": rep["disturbance"], "reason": rep["reason"], "subtasks": [
+            f"{s['skill']} {s['part']} {s['target']}" for s in result["plan"]["task"]["subtasks"]
+        ], "report": str(report_path.resolve()), "bt": str(bt_path.resolve()), "execution_video": video,
+        "demo_video": result.get("video"), "stages": result["stages"],
+    }  # fmt: skip
+    if as_json:
+        print(json.dumps(summary, indent=2))
+        return
+    print(f"run {run_id}")
+    print("subtasks: " + "; ".join(summary["subtasks"]))
+    drr = "n/a" if summary["DRR"] is None else f"{summary['DRR']:.0%}"
+    print(f"execution: TS {summary['TS']:.0f}  CR {summary['CR']:.0%}  DRR {drr}  (disturbance {rep['disturbance']})")
+    if rep["reason"]:
+        print(f"  {rep['reason']}")
+    if summary["demo_video"]:
+        print(f"demo video:      {summary['demo_video']}")
+    print(f"report:          {summary['report']}")
+    print(f"behaviour tree:  {summary['bt']}  (BT.CPP v4 XML)")
+    print(f"execution video: {video}")
 
 
 def _rerun(args: argparse.Namespace) -> int:

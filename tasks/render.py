@@ -1,0 +1,21 @@
+"""Stage ``render``: steps + English sentences → a narrated demonstration video (piper speech, a hand, no robot)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from schemas import Subtask
+from sim.demo_types import DemoTruth
+from tasks.conventions import stage_task
+
+
+@stage_task("render")
+def render_stage(out: str, steps: tuple[Subtask, ...], sentences: tuple[str, ...], fps: int = 24) -> DemoTruth:
+    """Synthesize the narration offline and render the demonstration to ``out`` (MP4 + ground-truth sidecar)."""
+    from sim.demo_audio import synthesize_narration
+    from sim.demo_render import DemoOptions, render_demo
+    from specs import load_scene
+
+    scene = load_scene()
+    narration = synthesize_narration(steps, sentences, scene, narration_id=Path(out).stem)
+    return render_demo(narration, Path(out), scene=scene, source="piper", options=DemoOptions(fps=fps))
