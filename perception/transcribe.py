@@ -244,9 +244,9 @@ def _segments(
     for index in sorted(groups):
         text = split_glued("".join(w.text for w in _trim_tail(groups[index])).strip(), known, language)
         if language == "zh":
-            from perception.chinese import to_simplified
+            from perception.chinese import normalize_chinese
 
-            text = to_simplified(text)
+            text = normalize_chinese(text)
         if text:
             region = regions[index]
             segments.append(Segment(start=round(region.start, 2), end=round(region.end, 2), text=text))

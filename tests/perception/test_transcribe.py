@@ -86,7 +86,7 @@ def test_segment_starts_match_sentence_starts(narrated):
 @pytest.mark.slow
 def test_chinese_is_written_in_simplified_characters(narrated):
     chinese = [t.text for truth, t in narrated if truth["language"] == "zh"]
-    assert chinese and all(text == to_simplified(text) for text in chinese)
+    assert chinese and all(text == to_simplified(text) and "," not in text for text in chinese)
     assert any("齿轮" in text for text in chinese)  # primed: 齿轮, not 尺轮 / 翅轮
 
 
