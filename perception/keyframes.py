@@ -37,7 +37,7 @@ class KeyFrameOptions:
     blur_px: int = 5
     pixel_threshold: float = 20.0
     motion_threshold: float = 0.004
-    change_threshold: float = 0.01
+    change_threshold: float = 0.002
     settle_s: float = 0.4
     merge_window_s: float = 0.75
     include_first: bool = True

@@ -179,3 +179,31 @@ def test_a_change_just_before_the_end_still_gives_a_key_frame(tmp_path: Path):
     frames = [base] * 25 + [moved] * 5  # 1.0 s still, then 0.2 s of the new state: shorter than settle_s
     keys = select_keyframes(write_video(tmp_path / "short.mp4", frames, fps=25), options=KeyFrameOptions(images=False))
     assert [(k.source, k.index) for k in keys] == [("auto", 0), ("auto", 25)]
+
+
+SHARED = Path(__file__).resolve().parents[3] / "shared"
+
+
+@pytest.mark.skipif(not (SHARED / "narrations").is_dir(), reason="shared narrations not found")
+@pytest.mark.parametrize("name", ["demo_04", "demo_12"])
+def test_rendered_hand_demonstration_gives_one_key_frame_per_step(name: str, tmp_path: Path, monkeypatch):
+    """The project's own demonstration renderer: each step's key frame falls after its part settled."""
+    monkeypatch.setenv("MUJOCO_GL", "egl")
+    monkeypatch.setenv("MENAGERIE_ROOT", str(SHARED / "menagerie"))
+    from sim.demo_audio import load_narration
+    from sim.demo_render import DemoOptions, render_demo
+    from specs import load_scene
+
+    scene = load_scene()
+    narration = load_narration(SHARED / "narrations" / f"{name}.yaml", scene)
+    video = tmp_path / f"{name}.mp4"
+    truth = render_demo(narration, video, scene=scene, options=DemoOptions(fps=12, width=320, height=240))
+    keys = [k.time_s for k in select_keyframes(video, options=KeyFrameOptions(images=False))]
+    assert keys[0] == 0.0
+    timings = truth.step_timings
+    windows = [
+        (s.settled_s - 0.3, timings[i + 1].start_s + 0.3 if i + 1 < len(timings) else truth.duration_s)
+        for i, s in enumerate(timings)
+    ]
+    assert all(any(a <= k <= b for k in keys) for a, b in windows), (keys, windows)
+    assert sum(any(a <= k <= b for a, b in windows) for k in keys[1:]) / len(keys[1:]) >= 0.9
