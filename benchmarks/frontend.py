@@ -19,6 +19,7 @@ import argparse
 import json
 import os
 import resource
+import shutil
 import sys
 import tempfile
 import time
@@ -160,6 +161,8 @@ def main() -> int:
         "targets": {"transcription_rtf": 0.15, "keyframe_over_decode": 1.3},
     }
     print(json.dumps(result))
+    if args.keep is None:
+        shutil.rmtree(folder, ignore_errors=True)
     return 0
 
 
