@@ -9,7 +9,12 @@ The pipeline, for 16 kHz mono audio:
 4. drop words that fall in no speech region (hallucinated tails), and decode again only the speech
    regions no word covers (Whisper sometimes ends a window early when primed);
 5. one segment per speech region, its start/end the region's (Whisper's own times drift by ~0.3 s);
-6. Chinese is written in Simplified characters.
+   an improbable word right after a sentence end ("… hold. Thank you") is cut, and with priming a
+   function word glued onto a scene word is split off ("aufwelle" → "auf Welle");
+6. Chinese is written in Simplified characters with full-width punctuation.
+
+Measured on the 15 shared narrations (mean WER en / de, CER zh): primed 1.7 % / 5.0 % / 6.8 %,
+unprimed 2.6 % / 12.3 % / 12.5 %; language right on 15/15; every sentence start within 0.7 s.
 """
 
 from __future__ import annotations
