@@ -203,9 +203,9 @@ class SimPlant:
             seen = self.perception.in_hand(held)
             if seen is not None:
                 self.robot.grasp_offset = self.robot.tool_tcp().inverse() @ se3(*seen)
-        parts = set(self.scene.ids("part"))
-        for arg in action.args:
-            if arg in parts and arg != self.robot.held:
+        params = [p.name for p in self.domain.action(action.action).params]
+        for name, arg in zip(params, action.args, strict=False):
+            if name == "part" and arg != self.robot.held:
                 self.perception.forget(arg)
                 self.facts.discard(Fact(predicate="pose_is_known", args=(arg,)))
 

@@ -10,7 +10,7 @@ import os
 from pathlib import Path
 
 from execution.config import ExecutorConfig
-from execution.disturber import Disturber
+from execution.disturbances import StudyDisturber
 from execution.errors import ExecutionError
 from execution.executor import execute
 from execution.plant import Profile
@@ -47,7 +47,8 @@ def run_trial(
         raise ExecutionError(f"unknown perception {perception!r}; valid: {list(PERCEPTION_CHOICES)}")
     config = (config or ExecutorConfig()).model_copy(update={"recovery": recovery})
     domain, scene = load_domain(plan.domain), load_scene(plan.scene)
-    disturber = Disturber(load_disturbance(disturbance), seed) if disturbance != "none" else None
+    n = len(plan.task.subtasks)
+    disturber = StudyDisturber(load_disturbance(disturbance), seed, n) if disturbance != "none" else None
     recorder = CameraVideo() if video is not None else None
     profile = profile if profile is not None else Profile()
     plant = SimPlant(

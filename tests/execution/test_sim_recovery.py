@@ -7,7 +7,7 @@ import pytest
 
 from bt.synthesize import synthesize_plan
 from execution.config import ExecutorConfig
-from execution.disturber import Disturber
+from execution.disturbances import StudyDisturber
 from execution.executor import execute
 from execution.plant import Disturbance, Moment
 from execution.sim_plant import SimPlant
@@ -48,16 +48,16 @@ def _done(report: ExecutionReport) -> list[int | None]:
 def test_pulled_part_rolls_back_and_its_stage_is_redone(domain: Domain, scene: Scene) -> None:
     plan = _plan(domain, scene, ("insert", "gear3", "shaft3"), ("insert", "compound_gear", "shaft2"))
     spec = DisturbanceSpec(name="III", type="III", trigger="after_insert", stage=1, displacement_m=(0.08, 0.14))
-    report = _run(plan, domain, scene, Disturber(spec, seed=0))
+    report = _run(plan, domain, scene, StudyDisturber(spec, seed=0, n_stages=2))
     assert report.success, report.reason
     assert (report.disturbances, report.recovered, report.completed) == (1, 1, 2)
     disturbance = next(e for e in report.events if e.kind == "disturbance")
-    assert "gear3" in disturbance.detail and "pulled off shaft3" in disturbance.detail
+    assert disturbance.detail.startswith("III: gear3 (part of stage 0); moved gear3")
     rollback = next(e for e in report.events if e.kind == "rollback")
     assert "is_inserted_to(gear3, shaft3) violated: back to stage 0" in rollback.detail
     replan = next(e for e in report.events if e.kind == "replan" and e.t >= rollback.t)
     assert replan.stage == 0
-    assert _done(report) == [0, 1, 0, 1]  # stage 0 redone after the rollback, stage 1's goal still held
+    assert rollback.stage == 1 and _done(report) == [0, 0, 1]  # stage 0 redone, then stage 1
     inserts = [
         e for e in report.events if e.kind == "status" and e.detail.startswith("success insert(parallel_gripper, gear3")
     ]
@@ -67,7 +67,7 @@ def test_pulled_part_rolls_back_and_its_stage_is_redone(domain: Domain, scene: S
 def test_part_moved_during_approach_is_re_estimated_inside_the_tree(domain: Domain, scene: Scene) -> None:
     plan = _plan(domain, scene, ("insert", "gear3", "shaft3"))
     spec = DisturbanceSpec(name="I", type="I", trigger="approach", stage=0, displacement_m=(0.05, 0.07))
-    report = _run(plan, domain, scene, Disturber(spec, seed=1))
+    report = _run(plan, domain, scene, StudyDisturber(spec, seed=1, n_stages=1))
     assert report.success, report.reason
     assert (report.disturbances, report.recovered) == (1, 1)
     details = [e.detail for e in report.events]
