@@ -15,6 +15,7 @@ estimated live, so the skills can check an alignment while carrying it.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Protocol
 
 import numpy as np
@@ -26,8 +27,15 @@ from sim.poses import PoseSource, PoseTuple
 from sim.robot import Robot
 from sim.world import SimWorld
 
+OCCLUDED_PHASES = frozenset({"descend", "grasp"})
+"""Phases of a pick-up in which the tool hides the part it is about to grasp from the camera."""
+
 IN_HAND_LOOKS = 5
 """Observations averaged when the oracle re-measures a part in the hand."""
+
+
+PhaseOf = Callable[[str], str]
+"""The phase of the running skill if it acts on the named object, else ``""``."""
 
 
 class Perception(Protocol):
@@ -55,6 +63,10 @@ class Perception(Protocol):
         """A fresh estimate of the held part ``name`` (to re-measure the grasp after a misaligned insertion)."""
         ...
 
+    def action_ended(self) -> None:
+        """The running skill ended (success, failure or halt)."""
+        ...
+
     def close(self) -> None:
         """Free renderers."""
         ...
@@ -75,11 +87,13 @@ def held_pose(robot: Robot) -> PoseTuple | None:
 
 class _RuntimePoses:
     """Parts from the runtime's estimates; a held part from kinematics (the palm of a tool hides it from the
-    camera); a part just released stays where the robot put it until the runtime sees it again."""
+    camera); a part just released stays where the robot put it until the releasing skill ends (its check
+    is then optimistic; ``update_state``'s relation validity judges the result from the next frames)."""
 
     def __init__(self, owner: RuntimePerception) -> None:
         self.owner = owner
         self.released: dict[str, tuple[PoseTuple, float]] = {}
+        self.last: dict[str, PoseTuple] = {}
 
     def pose(self, name: str) -> PoseTuple | None:
         o = self.owner
@@ -91,13 +105,13 @@ class _RuntimePoses:
             if pose is not None:
                 self.released[name] = (pose, o.world.time)
                 return pose
-        if name in self.released:
-            pose, since = self.released[name]
-            est = o.runtime.memory.previous.get(name)
-            if est is None or est.t <= since:
-                return pose
-            del self.released[name]
+        if name in self.released:  # until the releasing skill has retreated: the fingers and palm hide it
+            return self.released[name][0]
+        if o.phase(name) in OCCLUDED_PHASES and name in self.last:
+            return self.last[name]  # the tool is over the part now: keep the estimate from before the descent
         result: PoseTuple | None = o.runtime.pose(name)
+        if result is not None:
+            self.last[name] = result
         return result
 
 
@@ -116,9 +130,12 @@ class _RuntimeRetrieve:
 class RuntimePerception:
     """The perception runtime on the plant's camera (seeded per trial)."""
 
-    def __init__(self, world: SimWorld, robot: Robot, scene: Scene, seed: int = 0) -> None:
+    def __init__(
+        self, world: SimWorld, robot: Robot, scene: Scene, seed: int = 0, phase: PhaseOf = lambda name: ""
+    ) -> None:
         from perception.runtime import PerceptionConfig, PerceptionRuntime
 
+        self.phase = phase
         self.world = world
         self.robot = robot
         self.kinds = {o.id: o.kind for o in scene.objects}
@@ -144,6 +161,10 @@ class RuntimePerception:
     def forget(self, name: str) -> None:
         """The runtime re-anchors on the next ``retrieve_pose``; nothing to drop here."""
 
+    def action_ended(self) -> None:
+        """Released parts are the camera's again."""
+        self._poses.released.clear()
+
     def in_hand(self, name: str) -> PoseTuple | None:
         """M2 on a fresh frame, when the part is visible enough to trust it."""
         est = self.runtime.estimate(name)
@@ -157,7 +178,15 @@ class RuntimePerception:
 class OraclePerception:
     """Noisy true poses (:data:`execution.estimates.DEFAULT_NOISE`) and :func:`execution.update_rules.track`."""
 
-    def __init__(self, world: SimWorld, robot: Robot, scene: Scene, seed: int = 0, noise: Noise = DEFAULT_NOISE):
+    def __init__(
+        self,
+        world: SimWorld,
+        robot: Robot,
+        scene: Scene,
+        seed: int = 0,
+        phase: PhaseOf = lambda name: "",
+        noise: Noise = DEFAULT_NOISE,
+    ) -> None:
         self.robot = robot
         self.scene = scene
         self.belief = BeliefPoses(world, NoisyObserver(world, noise, seed), lambda: robot.held)
@@ -181,6 +210,9 @@ class OraclePerception:
     def forget(self, name: str) -> None:
         """Drop the estimate."""
         self.belief.forget(name)
+
+    def action_ended(self) -> None:
+        """Nothing to do: the oracle sees through the fingers."""
 
     def in_hand(self, name: str) -> PoseTuple | None:
         """The mean of a few observations (the part is still in the hand, a few looks cost nothing)."""

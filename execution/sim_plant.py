@@ -83,6 +83,7 @@ class SimBTWorld:
         if status is None or status.state is SkillState.RUNNING:
             return ActionStatus.RUNNING
         self.active = None
+        self.plant.perception.action_ended()
         if status.state is SkillState.SUCCESS:
             self.plant.apply_effects(action)
             return ActionStatus.SUCCESS
@@ -94,6 +95,7 @@ class SimBTWorld:
         if self.active is not None and self.active[0] == action:
             self.active[1].halt()
             self.active = None
+            self.plant.perception.action_ended()
 
 
 class SimPlant:
@@ -123,7 +125,7 @@ class SimPlant:
             from execution.errors import ExecutionError
 
             raise ExecutionError(f"unknown perception {perception!r}; valid: {sorted(backends)}")
-        self.perception: Perception = backends[perception](self.sim, self.robot, scene, seed)
+        self.perception: Perception = backends[perception](self.sim, self.robot, scene, seed, self._phase_of)
         self.update_state = update_state
         self.disturber = disturber
         self.recorder = recorder
@@ -208,6 +210,10 @@ class SimPlant:
             if name == "part" and arg != self.robot.held:
                 self.perception.forget(arg)
                 self.facts.discard(Fact(predicate="pose_is_known", args=(arg,)))
+
+    def _phase_of(self, name: str) -> str:
+        active = self.bt_world.active if hasattr(self, "bt_world") else None
+        return active[1].phase if active is not None and name in active[0].args else ""
 
     def close(self) -> None:
         """Free the renderers."""
