@@ -29,6 +29,9 @@ from sim.robot import Robot
 from sim.skills import SKILLS, Skill, SkillState, SkillStatus
 from sim.world import SimWorld
 
+FREE_PHASES = frozenset({"idle", "approach", "observe"})
+"""Skill phases in which the robot neither touches nor hides the part it acts on."""
+
 RELEASING = ("insert", "engage", "place", "put_down")
 """Skills that carry a held part to a goal and let it go."""
 
@@ -154,7 +157,7 @@ class SimPlant:
         if not self.update_state:
             return
         t0 = time.perf_counter()
-        moving = frozenset({self.robot.held} if self.robot.held else ())
+        moving = self._moving()
         state = self.perception.update(self.belief(), moment.running, moving)
         self.facts = set(state.facts)
         if moment.running is None:
@@ -210,6 +213,18 @@ class SimPlant:
             if name == "part" and arg != self.robot.held:
                 self.perception.forget(arg)
                 self.facts.discard(Fact(predicate="pose_is_known", args=(arg,)))
+
+    def _moving(self) -> frozenset[str]:
+        """Parts the robot itself moves or hides now: the held part, and the running skill's part once the
+        tool is over it (descending, grasping, lifting, releasing, retreating) — not during the approach,
+        when a part that moves was moved by someone else."""
+        out = {self.robot.held} if self.robot.held else set()
+        active = self.bt_world.active
+        if active is not None and active[1].phase not in FREE_PHASES:
+            action = active[0]
+            params = [p.name for p in self.domain.action(action.action).params]
+            out |= {a for n, a in zip(params, action.args, strict=False) if n == "part"}
+        return frozenset(out)
 
     def _phase_of(self, name: str) -> str:
         active = self.bt_world.active if hasattr(self, "bt_world") else None
