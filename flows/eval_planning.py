@@ -20,10 +20,9 @@ from flows.recorded import recorded_run
 from flows.runners import task_runner
 from planning.evidence import VisualEvidence
 from schemas import Subtask, TaskPlan
-from storage.paths import cache_dir
-from tasks.conventions import stage_task
 from tasks.interpret import interpret_stage, refine_stage
 from tasks.keyframes import evidence_stage, keyframes_stage
+from tasks.render import render_item
 from tasks.transcribe import transcribe_stage
 
 
@@ -64,22 +63,6 @@ def _sha(*paths: Path) -> str:
     for p in paths:
         digest.update(p.read_bytes())
     return digest.hexdigest()
-
-
-@stage_task("render-item")
-def render_item(truth_yaml: str, content_sha256: str, fps: int = 12) -> str:
-    """Render a WAV-only narration into a narrated demonstration video (cached by content)."""
-    from sim.demo_audio import load_narration
-    from sim.demo_render import DemoOptions, render_demo
-    from specs import load_scene
-
-    scene = load_scene()
-    out = cache_dir("eval-videos") / f"{content_sha256[:16]}.mp4"
-    if not out.is_file():
-        render_demo(
-            load_narration(truth_yaml, scene), out, scene=scene, source=truth_yaml, options=DemoOptions(fps=fps)
-        )
-    return str(out)
 
 
 def _evidence_or_none(state: Any) -> VisualEvidence | None:

@@ -22,13 +22,19 @@ def task_runner(kind: RunnerKind = "threads", *, workers: int = 2, dask_address:
     """A Prefect task runner: ``threads`` / ``processes`` (``workers`` of them), or ``dask`` at ``dask_address``.
 
     ``dask`` without an address starts a local cluster of ``workers`` processes for the flow's lifetime.
+
+    Dask workers that may spill to disk put a ``storage/`` folder first on their ``sys.path``, which hides
+    this project's ``storage`` package; so the local cluster runs without a memory limit (no spilling), and
+    a remote cluster's workers must too (``dask worker --memory-limit 0``).
     """
     if dask_address or kind == "dask":
         from prefect_dask import DaskTaskRunner
 
         if dask_address:
             return DaskTaskRunner(address=dask_address)
-        return DaskTaskRunner(cluster_kwargs={"n_workers": workers, "threads_per_worker": 1, "processes": True})
+        return DaskTaskRunner(
+            cluster_kwargs={"n_workers": workers, "threads_per_worker": 1, "processes": True, "memory_limit": 0}
+        )
     if kind == "threads":
         from prefect.task_runners import ThreadPoolTaskRunner
 

@@ -19,3 +19,20 @@ def render_stage(out: str, steps: tuple[Subtask, ...], sentences: tuple[str, ...
     scene = load_scene()
     narration = synthesize_narration(steps, sentences, scene, narration_id=Path(out).stem)
     return render_demo(narration, Path(out), scene=scene, source="piper", options=DemoOptions(fps=fps))
+
+
+@stage_task("render-item")
+def render_item(truth_yaml: str, content_sha256: str, fps: int = 12) -> str:
+    """Render a WAV-only narration into a narrated demonstration video (cached by content)."""
+    from sim.demo_audio import load_narration
+    from sim.demo_render import DemoOptions, render_demo
+    from specs import load_scene
+    from storage.paths import cache_dir
+
+    scene = load_scene()
+    out = cache_dir("eval-videos") / f"{content_sha256[:16]}.mp4"
+    if not out.is_file():
+        render_demo(
+            load_narration(truth_yaml, scene), out, scene=scene, source=truth_yaml, options=DemoOptions(fps=fps)
+        )
+    return str(out)
