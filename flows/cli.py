@@ -13,6 +13,7 @@ from collections.abc import Sequence
 
 from flows.commands import bt as bt_commands
 from flows.commands import demo as demo_commands
+from flows.commands import evaluate as evaluate_commands
 from flows.commands import execute as execute_commands
 from flows.commands import match as match_commands
 from flows.commands import media as media_commands
@@ -32,6 +33,7 @@ COMMAND_GROUPS = (
     sim_commands,
     match_commands,
     media_commands,
+    evaluate_commands,
 )
 """Modules that add subcommands, in help order. Add a module here to add its commands."""
 

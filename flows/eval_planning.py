@@ -123,6 +123,7 @@ def eval_planning_flow(directory: str, model: str | None = None) -> dict[str, An
 
 
 def run_eval_planning(directory: Path, model: str | None, workers: int, dask_address: str | None) -> dict[str, Any]:
-    """Run the evaluation flow on the chosen task runner."""
+    """Run the evaluation flow on the chosen task runner (the folder is checked before any server starts)."""
+    discover(directory)
     runner = task_runner("dask" if dask_address else "threads", workers=workers, dask_address=dask_address)
     return eval_planning_flow.with_options(task_runner=runner)(str(directory), model)

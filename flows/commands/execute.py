@@ -1,8 +1,7 @@
 """``video2bt execute PLAN.json`` and ``video2bt eval execution`` (the execution study, RQ3).
 
-``register(sub)`` adds ``execute`` and, when no ``eval`` group exists yet, creates one; it then adds
-``execution`` to the ``eval`` group through :func:`register_eval` (the group another module made, if
-any). Handlers import the heavy parts; the flow process is the only DuckDB writer.
+``register(sub)`` adds ``execute``; :func:`register_eval` adds ``execution`` to the ``eval`` group that
+:mod:`flows.commands.evaluate` makes. Handlers import the heavy parts; the flow process is the only DuckDB writer.
 """
 
 from __future__ import annotations
@@ -18,7 +17,7 @@ PERCEPTIONS = ("runtime", "oracle")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add ``execute``, and ``execution`` to the (shared) ``eval`` group."""
+    """Add ``execute``."""
     ex = sub.add_parser("execute", help="run a BT plan on the simulated Panda with reactive recovery")
     ex.add_argument("plan", type=Path, help="BT plan JSON (from `video2bt bt synthesize`), or an assembly name/YAML")
     ex.add_argument("--disturbance", choices=DISTURBANCES, default="none", help="disturbance type (default: none)")
@@ -29,18 +28,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     ex.add_argument("--tick-hz", type=float, default=10.0, help="BT tick rate f (default: 10)")
     ex.add_argument("--json", action="store_true", help="print the report as JSON")
     ex.set_defaults(handler=_execute)
-    group = sub.choices.get("eval")
-    if group is None:
-        group = sub.add_parser("eval", help="quality studies")
-        group.add_subparsers(dest="eval_command", metavar="STUDY", required=True)
-    register_eval(_subparsers(group))
-
-
-def _subparsers(parser: argparse.ArgumentParser) -> argparse._SubParsersAction:
-    for action in parser._actions:
-        if isinstance(action, argparse._SubParsersAction):
-            return action
-    return parser.add_subparsers(dest="eval_command", metavar="STUDY", required=True)
 
 
 def register_eval(eval_sub: argparse._SubParsersAction) -> None:

@@ -1,7 +1,7 @@
 """``video2bt match`` (numbered masks → part names on a simulated camera view) and ``video2bt eval matching``.
 
-``register_eval(eval_sub)`` adds ``matching`` to a shared ``eval`` group; :func:`register` joins the
-``eval`` group another command group made, or creates it.
+:func:`register` adds ``match``; :func:`register_eval` adds ``matching`` to the ``eval`` group that
+:mod:`flows.commands.evaluate` makes.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from perception.matching.registry import MATCHERS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add ``match`` and an ``eval`` group holding ``matching``."""
+    """Add ``match``."""
     match = sub.add_parser("match", help="match numbered part masks in a camera view to object names")
     match.add_argument("--scene", default="gearset", help="scene spec name or path (default: gearset)")
     match.add_argument("--seed", type=int, default=0, help="randomized view to render (layout, light, camera)")
@@ -27,18 +27,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     match.add_argument("--image", type=Path, help="write the annotated image (PNG) here")
     match.add_argument("--json", action="store_true", help="print the result as JSON")
     match.set_defaults(handler=_match)
-    group = sub.choices.get("eval")
-    if group is None:
-        group = sub.add_parser("eval", help="quality studies")
-    register_eval(_subparsers(group))
-
-
-def _subparsers(parser: argparse.ArgumentParser) -> argparse._SubParsersAction:
-    """The subparsers of the shared ``eval`` group (created by whichever group registers first)."""
-    for action in parser._actions:
-        if isinstance(action, argparse._SubParsersAction):
-            return action
-    return parser.add_subparsers(dest="eval_command", metavar="STUDY", required=True)
 
 
 def register_eval(eval_sub: argparse._SubParsersAction) -> None:

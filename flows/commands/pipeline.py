@@ -69,9 +69,18 @@ def parse_times(text: str | None) -> list[float]:
         raise PipelineError(f"--at {text!r}: give seconds separated by commas, e.g. --at 2.5,7,12.25") from None
 
 
+def _require_file(path: Path) -> None:
+    """Fail before any server starts when the input is not there."""
+    from flows.pipelines import PipelineError
+
+    if not path.is_file():
+        raise PipelineError(f"no such video or audio file: {path}")
+
+
 def _plan(args: argparse.Namespace) -> int:
     from flows.pipelines import plan_flow
 
+    _require_file(args.video)
     result = plan_flow(
         str(args.video), pipeline=args.pipeline, review=args.review, model=args.model, language=args.language,
         keyframes_at=parse_times(args.at),
@@ -113,6 +122,7 @@ def _demo(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     from flows.pipelines import assemble_flow
 
+    _require_file(args.video)
     args.out.mkdir(parents=True, exist_ok=True)
     result = assemble_flow(
         str(args.video), pipeline=args.pipeline, review=args.review, model=args.model, language=args.language,
