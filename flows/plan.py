@@ -52,7 +52,7 @@ def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: Pipeli
         ctx, "interpret", interpret_stage, transcript, keyframes, pipeline.domain, pipeline.scene,
         backend, evidence, artifacts=lambda p: {"task_plan": p},
     )  # fmt: skip
-    task = _review_and_refine(ctx, "interpret", task, transcript, pipeline, opts, backend)
+    task = _review_and_refine(ctx, "interpret", task, transcript, keyframes, pipeline, opts, backend)
     synth_backend = opts.model or pipeline.stage("synthesize").backend
     plan: BTPlan = run_stage(
         ctx, "synthesize", synthesize_stage, task, pipeline.domain, pipeline.scene, synth_backend,
@@ -78,11 +78,11 @@ def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: Pipeli
 
 
 def _review_and_refine(
-    ctx: RunContext, stage: str, task: TaskPlan, transcript: Transcript, pipeline: PipelineSpec,
-    opts: PlanOptions, backend: str,
+    ctx: RunContext, stage: str, task: TaskPlan, transcript: Transcript, keyframes: tuple[KeyFrame, ...],
+    pipeline: PipelineSpec, opts: PlanOptions, backend: str,
 ) -> TaskPlan:  # fmt: skip
     review = review_point(
-        ctx, stage, task_plan_markdown(task, transcript), pipeline, opts.review, 0, opts.poll_interval_s
+        ctx, stage, task_plan_markdown(task, transcript, keyframes), pipeline, opts.review, 0, opts.poll_interval_s
     )
     if review.approved or not review.feedback:
         return task

@@ -5,11 +5,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from schemas import BTPlan, TaskPlan, Transcript
+from schemas import BTPlan, KeyFrame, TaskPlan, Transcript
 
 
-def task_plan_markdown(plan: TaskPlan, transcript: Transcript | None = None) -> str:
-    """Subtask table, constraints and (optionally) the transcript, for the interpret review."""
+def task_plan_markdown(
+    plan: TaskPlan, transcript: Transcript | None = None, keyframes: tuple[KeyFrame, ...] = ()
+) -> str:
+    """Subtask table, constraints, the transcript and key-frame thumbnails, for the interpret review."""
     lines = ["## Subtasks", "", "| # | skill | part | target |", "|---|---|---|---|"]
     lines += [f"| {i + 1} | {s.skill} | {s.part} | {s.target} |" for i, s in enumerate(plan.subtasks)]
     lines += ["", "## Constraints", ""]
@@ -17,6 +19,9 @@ def task_plan_markdown(plan: TaskPlan, transcript: Transcript | None = None) -> 
     if transcript is not None:
         lines += ["", f"## Transcript ({transcript.language})", ""]
         lines += [f"- {s.start:.1f}–{s.end:.1f} s: {s.text}" for s in transcript.segments]
+    thumbs = [f"![{k.time_s:.1f} s]({_thumbnail(k.png)})" for k in keyframes if k.png]
+    if thumbs:
+        lines += ["", "## Key frames", "", " ".join(thumbs)]
     lines += ["", "Approve, or write what is wrong (e.g. *the second step is the small gear onto the right shaft*)."]
     return "\n".join(lines)
 
@@ -31,3 +36,18 @@ def bt_plan_markdown(plan: BTPlan, checks: Mapping[str, Any] | None = None) -> s
     for i, tree in enumerate(plan.subtrees):
         lines += [f"### b_{i}: {plan.task.subtasks[i]}", "", "```", to_ascii(tree), "```", ""]
     return "\n".join(lines)
+
+
+def _thumbnail(png: bytes, width: int = 160) -> str:
+    """A small inline PNG (data URI) of a key frame, so the review page stays light."""
+    import base64
+
+    import cv2
+    import numpy as np
+
+    image = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)
+    if image is None:
+        return ""
+    height = max(1, round(image.shape[0] * width / image.shape[1]))
+    ok, data = cv2.imencode(".png", cv2.resize(image, (width, height), interpolation=cv2.INTER_AREA))
+    return "data:image/png;base64," + base64.b64encode(data.tobytes()).decode() if ok else ""
