@@ -17,6 +17,15 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 
+SAY = (  # about 30 s of speech for the five steps
+    "First I take the large gear from the table and slide it all the way down onto the left shaft.",
+    "Next I pick up the double gear and push it onto the middle shaft until it sits on the plate.",
+    "Now the medium gear goes on top of the double gear, so that their teeth mesh with each other.",
+    "Then I put the small gear onto the right shaft, right next to the double gear.",
+    "Finally I lay the cover plate over all three shafts, so that it rests on the base plate.",
+)
+
+
 def main() -> None:
     work = Path(tempfile.mkdtemp(prefix="video2bt-bench-planning-"))
     os.environ.setdefault("VIDEO2BT_HOME", str(work / "home"))
@@ -28,7 +37,7 @@ def main() -> None:
 
     configure()
     from flows.pipelines import plan_flow
-    from sim.demo_audio import default_sentences, synthesize_narration
+    from sim.demo_audio import synthesize_narration
     from sim.demo_render import render_demo
     from specs import load_assembly, load_scene
     from storage import Store
@@ -37,7 +46,7 @@ def main() -> None:
     steps = load_assembly("gearset_5").steps
     video = work / "demo.mp4"
     t0 = time.perf_counter()
-    truth = render_demo(synthesize_narration(steps, default_sentences(steps, scene), scene), video, scene=scene)
+    truth = render_demo(synthesize_narration(steps, SAY, scene), video, scene=scene)
     render_s = time.perf_counter() - t0
 
     t0 = time.perf_counter()

@@ -91,8 +91,9 @@ def _answer_in_ui(base: str, run_id: str, *, approve: bool, feedback: str = "") 
             props.filter(has_text="Feedback").locator("textarea").fill(feedback)
         if approve:
             props.filter(has_text="Approved").get_by_role("switch").click()
-        page.get_by_role("button", name="Submit").click()
-        page.wait_for_timeout(1500)
+        with page.expect_response(lambda r: "/resume" in r.url, timeout=60_000) as answer:
+            page.get_by_role("button", name="Submit").click()
+        assert answer.value.ok, answer.value.status
         browser.close()
 
 
