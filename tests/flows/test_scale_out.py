@@ -26,14 +26,16 @@ def test_eval_planning_on_a_local_dask_cluster(
     items.mkdir()
     for suffix in (".yaml", ".wav"):
         shutil.copy(shared_dir / "narrations" / f"demo_01{suffix}", items / f"demo_01{suffix}")
-    with LocalCluster(
-        n_workers=1, threads_per_worker=2, processes=True, dashboard_address=None, memory_limit=0
-    ) as cluster:
-        with Client(cluster) as client:
-            with get_task_stream(client) as stream:  # its records arrive when the block closes
-                report = run_eval_planning(items, None, workers=2, dask_address=cluster.scheduler_address)
-            ran = {entry["key"].split("-")[0] for entry in stream.data}
-            worker_pids = set(client.run(lambda: __import__("os").getpid()).values())
+    with (
+        LocalCluster(
+            n_workers=1, threads_per_worker=2, processes=True, dashboard_address=None, memory_limit=0
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        with get_task_stream(client) as stream:  # its records arrive when the block closes
+            report = run_eval_planning(items, None, workers=2, dask_address=cluster.scheduler_address)
+        ran = {entry["key"].split("-")[0] for entry in stream.data}
+        worker_pids = set(client.run(lambda: __import__("os").getpid()).values())
     assert worker_pids and __import__("os").getpid() not in worker_pids
     # the heavy stages ran as Dask tasks in the worker process
     assert any(k.startswith(("render", "transcribe")) for k in ran), ran
