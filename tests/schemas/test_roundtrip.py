@@ -15,9 +15,14 @@ def _values() -> list[BaseModel]:
     tree = s.Selector(
         children=(
             s.Condition(predicate="is_inserted_to", args=("gear1", "shaft1")),
-            s.Sequence(children=(s.Condition(predicate="hold", args=("wide_gripper", "gear1")), s.Action(action="insert", args=("wide_gripper", "gear1", "shaft1")))),
+            s.Sequence(
+                children=(
+                    s.Condition(predicate="hold", args=("wide_gripper", "gear1")),
+                    s.Action(action="insert", args=("wide_gripper", "gear1", "shaft1")),
+                )
+            ),
         )
-    )  # fmt: skip
+    )
     task = s.TaskPlan(
         subtasks=(s.Subtask(skill="insert", part="gear1", target="shaft1"),),
         constraints=(s.Constraint(predicate="can_insert_to", o1="gear1", o2="shaft1"),),
@@ -33,8 +38,17 @@ def _values() -> list[BaseModel]:
         s.Transcript(language="de", segments=(s.Segment(start=0.0, end=1.5, text="Stecke das Zahnrad"),)),
         s.KeyFrame(index=3, time_s=0.1, source="auto", png=b"\x89PNG\x00\xff"),
         s.Review(stage="interpret", approved=False, feedback="drop the last step", time=datetime.now(UTC)),
-        s.ExecutionReport(success=True, subtasks=5, completed=5, disturbances=1, recovered=1, sim_time_s=3, wall_time_s=1, ticks=30,
-                          events=(s.ExecutionEvent(t=0.1, tick=1, kind="disturbance", detail="I"),)),  # fmt: skip
+        s.ExecutionReport(
+            success=True,
+            subtasks=5,
+            completed=5,
+            disturbances=1,
+            recovered=1,
+            sim_time_s=3,
+            wall_time_s=1,
+            ticks=30,
+            events=(s.ExecutionEvent(t=0.1, tick=1, kind="disturbance", detail="I"),),
+        ),
         s.MatchResult(pairs=(s.MaskMatch(mask=1, name="gear1"), s.MaskMatch(mask=2, name="gear2")), matcher="learned"),
     ]
 
@@ -72,5 +86,7 @@ def test_match_result_must_be_one_to_one() -> None:
 
 
 def test_execution_rates() -> None:
-    r = s.ExecutionReport(success=False, subtasks=5, completed=4, disturbances=0, recovered=0, sim_time_s=1, wall_time_s=1, ticks=1)
+    r = s.ExecutionReport(
+        success=False, subtasks=5, completed=4, disturbances=0, recovered=0, sim_time_s=1, wall_time_s=1, ticks=1
+    )
     assert r.cr == 0.8 and r.drr is None and r.ts == 0.0

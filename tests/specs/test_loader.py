@@ -26,11 +26,19 @@ def test_domain_has_the_papers_table_one_names() -> None:
     assert set(d.names("constraint")) == {"can_manipulate", "can_insert_to", "can_engage_with", "can_place_on"}
     assert set(d.names("relation")) == {"is_inserted_to", "is_engaged_with", "is_placed_on", "hold"}
     assert {a.name for a in d.actions} == {
-        "change_tool", "pick_up", "put_down", "insert", "engage", "place", "retrieve_pose",
-    }  # fmt: skip
+        "change_tool",
+        "pick_up",
+        "put_down",
+        "insert",
+        "engage",
+        "place",
+        "retrieve_pose",
+    }
     assert {s.name: s.relation for s in d.skills} == {
-        "insert": "is_inserted_to", "engage": "is_engaged_with", "place": "is_placed_on",
-    }  # fmt: skip
+        "insert": "is_inserted_to",
+        "engage": "is_engaged_with",
+        "place": "is_placed_on",
+    }
 
 
 def test_scene_has_the_contract_ids() -> None:
@@ -102,7 +110,7 @@ def test_schema_error_names_field_line_and_valid_values(spec_tree: Path) -> None
 def test_unknown_field_lists_the_valid_fields(spec_tree: Path) -> None:
     pipeline = spec_tree / "pipelines" / "default.yaml"
     _edit(pipeline, "review_timeout_s: 3600", "review_timeout_s: 3600\nreviwe: ui")
-    with pytest.raises(SpecError, match="valid fields here: .*'review_timeout_s'") as err:
+    with pytest.raises(SpecError, match=r"valid fields here: .*'review_timeout_s'") as err:
         check_files([pipeline])
     assert err.value.line == _line_of(pipeline, "reviwe")
 
@@ -135,5 +143,7 @@ def test_cli_exit_code_and_one_line_message(spec_tree: Path) -> None:
     assert proc.returncode == SpecError.exit_code
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert f"{domain}:{_line_of(domain, 'name: Tool')}" in proc.stderr
-    ok = subprocess.run([sys.executable, "-m", "flows.cli", "specs", "check"], capture_output=True, text=True, timeout=60)
+    ok = subprocess.run(
+        [sys.executable, "-m", "flows.cli", "specs", "check"], capture_output=True, text=True, timeout=60
+    )
     assert ok.returncode == 0 and "gearset.yaml" in ok.stdout

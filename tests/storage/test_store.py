@@ -66,7 +66,8 @@ def test_a_failing_stage_leaves_no_partial_artifacts(tmp_path: Path) -> None:
         run = store.start_run("plan", {})
         with pytest.raises(RuntimeError), store.transaction() as cur:
             cur.execute(
-                "INSERT INTO artifacts (run_id, stage, name, kind, payload, sha256, created) VALUES (?, 's', 'a', 'json', '1', 'x', now())",
+                "INSERT INTO artifacts (run_id, stage, name, kind, payload, sha256, created) "
+                "VALUES (?, 's', 'a', 'json', '1', 'x', now())",
                 [run],
             )
             raise RuntimeError("stage crashed halfway")
@@ -99,9 +100,15 @@ def test_a_killed_process_mid_transaction_leaves_no_partial_stage(tmp_path: Path
 def test_second_process_retries_then_fails_clearly(tmp_path: Path) -> None:
     db = tmp_path / "l.duckdb"
     holder = subprocess.Popen(
-        [sys.executable, "-c", f"from storage import Store; import time; s = Store({str(db)!r}); print('ready', flush=True); time.sleep(30)"],
-        stdout=subprocess.PIPE, text=True,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-c",
+            f"from storage import Store; import time; s = Store({str(db)!r}); print('ready', flush=True); "
+            "time.sleep(30)",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert holder.stdout is not None and holder.stdout.readline().strip() == "ready"
         start = time.monotonic()
@@ -110,7 +117,9 @@ def test_second_process_retries_then_fails_clearly(tmp_path: Path) -> None:
         assert time.monotonic() - start >= 0.9  # it retried before giving up
         assert "--db" in str(err.value)
         env = {**os.environ, "VIDEO2BT_DB": str(db)}
-        cli = subprocess.run([sys.executable, "-m", "flows.cli", "runs"], capture_output=True, text=True, env=env, timeout=90)
+        cli = subprocess.run(
+            [sys.executable, "-m", "flows.cli", "runs"], capture_output=True, text=True, env=env, timeout=90
+        )
         assert cli.returncode == StoreLockedError.exit_code and "Traceback" not in cli.stderr
     finally:
         holder.kill()
@@ -122,9 +131,15 @@ def test_second_process_retries_then_fails_clearly(tmp_path: Path) -> None:
 def test_lock_released_while_waiting_is_picked_up(tmp_path: Path) -> None:
     db = tmp_path / "w.duckdb"
     holder = subprocess.Popen(
-        [sys.executable, "-c", f"from storage import Store; import time; s = Store({str(db)!r}); print('ready', flush=True); time.sleep(1.5)"],
-        stdout=subprocess.PIPE, text=True,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-c",
+            f"from storage import Store; import time; s = Store({str(db)!r}); print('ready', flush=True); "
+            "time.sleep(1.5)",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     assert holder.stdout is not None and holder.stdout.readline().strip() == "ready"
     with Store(db, lock_timeout_s=30) as store:
         assert store.schema_version() == LATEST
@@ -134,11 +149,15 @@ def test_lock_released_while_waiting_is_picked_up(tmp_path: Path) -> None:
 def test_reviews_executions_metrics(tmp_path: Path) -> None:
     with Store(tmp_path / "r.duckdb") as store:
         run = store.start_run("execute", {"plan": "x"})
-        review = Review(stage="interpret", approved=False, feedback="drop the last step", reviewer="ana", time=datetime.now(UTC))
+        review = Review(
+            stage="interpret", approved=False, feedback="drop the last step", reviewer="ana", time=datetime.now(UTC)
+        )
         store.save_review(run, review, 0)
         store.save_review(run, review, 0)  # same round: stored once
         assert store.reviews(run) == [(0, review)]
-        report = ExecutionReport(success=True, subtasks=5, completed=5, disturbances=1, recovered=1, sim_time_s=40, wall_time_s=4, ticks=400)
+        report = ExecutionReport(
+            success=True, subtasks=5, completed=5, disturbances=1, recovered=1, sim_time_s=40, wall_time_s=4, ticks=400
+        )
         store.save_execution(run, "trial-0", report)
         assert store.executions(run) == [report]
         store.save_metrics(run, {"TS": (1.0, "fraction")})
