@@ -8,35 +8,15 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
 import pytest
 
-from flows.server import ensure_server, free_port
 from schemas import Subtask
 from storage import Store
 
 pytestmark = pytest.mark.slow
-
-
-@pytest.fixture(scope="module")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    home = tmp_path_factory.mktemp("prefect-serve")
-    saved = {k: os.environ.get(k) for k in ("PREFECT_API_URL", "PREFECT_HOME")}
-    os.environ.pop("PREFECT_API_URL", None)
-    os.environ["PREFECT_HOME"] = str(home)
-    srv = ensure_server(port=free_port(), log=home / "server.log", timeout_s=180)
-    for key, value in saved.items():
-        if value is None:
-            os.environ.pop(key, None)
-        else:
-            os.environ[key] = value
-    try:
-        yield srv.url
-    finally:
-        srv.stop()
 
 
 def _second_video(out: Path) -> Path:
@@ -66,22 +46,22 @@ def _wait_for(predicate: object, deadline_s: float, what: str) -> None:
     raise AssertionError(f"timed out waiting for {what}")
 
 
-def test_serve_plans_each_new_video_once(server: str, demo_video: Path, tmp_path: Path) -> None:
+def test_serve_plans_each_new_video_once(real_server: str, demo_video: Path, tmp_path: Path) -> None:
     inbox = tmp_path / "inbox"
     inbox.mkdir()
     shutil.copy(demo_video, inbox / "a.mp4")
     shutil.copy(demo_video, inbox / "a-again.mp4")  # same content under another name: planned once
     (inbox / "notes.txt").write_text("not a video")
     db = tmp_path / "serve.duckdb"
-    env = {**os.environ, "PREFECT_API_URL": server, "VIDEO2BT_DB": str(db), "PREFECT_RUNNER_POLL_FREQUENCY": "2"}
+    env = {**os.environ, "PREFECT_API_URL": real_server, "VIDEO2BT_DB": str(db), "PREFECT_RUNNER_POLL_FREQUENCY": "2"}
     serve = subprocess.Popen(
         [sys.executable, "-m", "flows.cli", "serve", "--inbox", str(inbox), "--interval", "5"],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
     )  # fmt: skip
     try:
-        _wait_for(lambda: _completed_plan_runs(server) >= 1, 300, "the first video to be planned")
+        _wait_for(lambda: _completed_plan_runs(real_server) >= 1, 300, "the first video to be planned")
         _second_video(inbox / "b.mp4")
-        _wait_for(lambda: _completed_plan_runs(server) >= 2, 300, "the new video to be planned")
+        _wait_for(lambda: _completed_plan_runs(real_server) >= 2, 300, "the new video to be planned")
         time.sleep(12)  # two more scheduled passes find nothing new
     finally:
         os.killpg(serve.pid, signal.SIGINT)
@@ -89,7 +69,7 @@ def test_serve_plans_each_new_video_once(server: str, demo_video: Path, tmp_path
             serve.wait(timeout=30)
         except subprocess.TimeoutExpired:
             os.killpg(serve.pid, signal.SIGKILL)
-    assert _completed_plan_runs(server) == 2
+    assert _completed_plan_runs(real_server) == 2
     with Store(db, lock_timeout_s=30) as store:
         runs = store.runs("plan")
         assert len(runs) == 2 and {r.status for r in runs} == {"completed"}

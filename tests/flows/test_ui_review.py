@@ -12,13 +12,11 @@ import shutil
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
 import pytest
 
-from flows.server import ensure_server, free_port
 from storage import Store
 
 pytestmark = pytest.mark.slow
@@ -39,24 +37,6 @@ def _ensure_chromium() -> str:
             env={**os.environ, "DEBIAN_FRONTEND": "noninteractive"},
         )  # fmt: skip
     return CHROMIUM
-
-
-@pytest.fixture(scope="module")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    home = tmp_path_factory.mktemp("prefect-ui")
-    saved = {k: os.environ.get(k) for k in ("PREFECT_API_URL", "PREFECT_HOME")}
-    os.environ.pop("PREFECT_API_URL", None)
-    os.environ["PREFECT_HOME"] = str(home)
-    srv = ensure_server(port=free_port(), log=home / "server.log", timeout_s=180)
-    for key, value in saved.items():
-        if value is None:
-            os.environ.pop(key, None)
-        else:
-            os.environ[key] = value
-    try:
-        yield srv.url
-    finally:
-        srv.stop()
 
 
 def _paused_run(api: str, deadline_s: float = 240) -> str:
@@ -107,25 +87,25 @@ def _wait_resumed(api: str, run_id: str, deadline_s: float = 60) -> None:
     raise AssertionError("the run stayed paused after the form was submitted")
 
 
-def test_reviews_in_the_prefect_ui(server: str, demo_video: Path, tmp_path: Path) -> None:
+def test_reviews_in_the_prefect_ui(real_server: str, demo_video: Path, tmp_path: Path) -> None:
     _ensure_chromium()
     video = tmp_path / "ui.mp4"
     shutil.copy(demo_video, video)
     db = tmp_path / "ui.duckdb"
     env = {
-        **os.environ, "PREFECT_API_URL": server, "VIDEO2BT_DB": str(db), "VIDEO2BT_REVIEW_POLL_S": "1",
+        **os.environ, "PREFECT_API_URL": real_server, "VIDEO2BT_DB": str(db), "VIDEO2BT_REVIEW_POLL_S": "1",
         "PREFECT_HOME": str(tmp_path / "prefect-client"),
     }  # fmt: skip
     flow = subprocess.Popen(
         [sys.executable, "-m", "flows.cli", "plan", str(video), "--review", "ui", "--json"],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
-    base = server.removesuffix("/api")
+    base = real_server.removesuffix("/api")
     try:
-        first = _paused_run(server)
+        first = _paused_run(real_server)
         _answer_in_ui(base, first, approve=False, feedback="drop the last step")
-        _wait_resumed(server, first)
-        second = _paused_run(server)
+        _wait_resumed(real_server, first)
+        second = _paused_run(real_server)
         assert second == first  # the same run pauses again at the synthesize review
         _answer_in_ui(base, second, approve=True)
         out, err = flow.communicate(timeout=300)
