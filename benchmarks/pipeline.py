@@ -30,7 +30,7 @@ def main() -> None:
     from flows.pipelines import demo_flow
     from storage import Store
 
-    disturbance = sys.argv[1] if len(sys.argv) > 1 else "III"
+    disturbance = sys.argv[1] if len(sys.argv) > 1 else "I"
     t0 = time.perf_counter()
     first = demo_flow(str(work / "out"), disturbance=disturbance)
     first_s = time.perf_counter() - t0
