@@ -138,5 +138,9 @@ def _checks(plan: BTPlan, pipeline: PipelineSpec) -> dict[str, Any]:
 
 def _plan_artifacts(plan: BTPlan, pipeline: PipelineSpec) -> dict[str, ArtifactValue]:
     from bt.btcpp import to_btcpp_xml
+    from flows.bt_image import bt_png
 
-    return {"bt_plan": plan, "checks": _checks(plan, pipeline), "btcpp_xml": to_btcpp_xml(plan).encode()}
+    images: dict[str, ArtifactValue] = {
+        f"bt_{i}_png": bt_png(tree, f"b_{i}: {plan.task.subtasks[i]}") for i, tree in enumerate(plan.subtrees)
+    }
+    return {"bt_plan": plan, "checks": _checks(plan, pipeline), "btcpp_xml": to_btcpp_xml(plan).encode(), **images}

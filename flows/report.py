@@ -110,7 +110,12 @@ def _tree(arts: dict[tuple[str, str], ArtifactRecord]) -> list[str]:
     if checks is not None:
         out.append(f"<p>Checks: <code>{html.escape(json.dumps(checks.json()))}</code></p>")
     for i, sub in enumerate(plan.subtrees):
-        out.append(f"<h3>b_{i}: {html.escape(str(plan.task.subtasks[i]))}</h3><ul class='bt'>{_node_html(sub)}</ul>")
+        out.append(f"<h3>b_{i}: {html.escape(str(plan.task.subtasks[i]))}</h3>")
+        picture = arts.get(("synthesize", f"bt_{i}_png"))
+        if picture is not None and picture.blob:
+            src = "data:image/png;base64," + base64.b64encode(picture.blob).decode()
+            out.append(f"<img alt='b_{i}' style='max-width:100%' src='{src}'>")
+        out.append(f"<ul class='bt'>{_node_html(sub)}</ul>")
     return out
 
 

@@ -7,6 +7,7 @@ rerun can show which stages really ran.
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -44,12 +45,18 @@ def run_stage(
     artifacts: Callable[[R], Mapping[str, ArtifactValue]] | None = None,
     **kwargs: Any,
 ) -> R:
-    """Run ``task`` for ``stage``; store ``artifacts(result)`` and the stage's state; re-raise its error."""
+    """Run ``task`` for ``stage``; store ``artifacts(result)`` and the stage's state; re-raise its error.
+
+    One progress line per stage goes to stderr (long stages add their own, e.g. transcription).
+    """
     start = time.perf_counter()
+    print(f"video2bt: {stage} …", file=sys.stderr, flush=True)
     state = task(*args, return_state=True, **kwargs)
     result: R = state.result()  # raises the task's own exception when it failed
     ctx.stage_seconds[stage] = time.perf_counter() - start
     ctx.stage_states[stage] = state.name or "Completed"
+    how = "cached" if ctx.stage_states[stage] == "Cached" else "done"
+    print(f"video2bt: {stage} {how} in {ctx.stage_seconds[stage]:.1f} s", file=sys.stderr, flush=True)
     stored: dict[str, ArtifactValue] = dict(artifacts(result)) if artifacts else {}
     stored["stage_state"] = {"state": ctx.stage_states[stage], "flow_run_id": ctx.flow_run_id}
     ctx.record(stage, stored)

@@ -33,8 +33,14 @@ def bt_plan_markdown(plan: BTPlan, checks: Mapping[str, Any] | None = None) -> s
     lines = ["## Behaviour tree", ""]
     if checks is not None:
         lines += [f"Checks: SVR {checks.get('SVR')}, LCR {checks.get('LCR')}", ""]
+    import base64
+
+    from flows.bt_image import bt_png
+
     for i, tree in enumerate(plan.subtrees):
-        lines += [f"### b_{i}: {plan.task.subtasks[i]}", "", "```", to_ascii(tree), "```", ""]
+        image = base64.b64encode(bt_png(tree)).decode()
+        lines += [f"### b_{i}: {plan.task.subtasks[i]}", "", f"![b_{i}](data:image/png;base64,{image})", ""]
+        lines += ["```", to_ascii(tree), "```", ""]
     return "\n".join(lines)
 
 

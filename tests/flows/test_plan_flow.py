@@ -53,6 +53,8 @@ def test_plan_flow_plans_the_demonstrated_steps_and_stores_every_artifact(planne
         assert any(stage == "keyframes" and name.startswith("frame_") for stage, name in names)
         checks = store.artifact(run.id, "synthesize", "checks").json()
         assert checks["SVR"] == 1.0 and checks["LCR"] == 1.0 and checks["ok"]
+        for i in range(2):  # the tree as a picture for the reviewer and the report
+            assert (store.artifact(run.id, "synthesize", f"bt_{i}_png").blob or b"")[:4] == b"\x89PNG"
         xml = store.artifact(run.id, "synthesize", "btcpp_xml").blob or b""
         assert b'BTCPP_format="4"' in xml
         assert [(n, r.stage, r.approved, r.reviewer) for n, r in store.reviews(run.id)] == [
@@ -78,6 +80,7 @@ def test_report_page_shows_every_section(planned: dict[str, Any], tmp_path: Path
     for section in ("Key frames", "Transcript", "Subtasks", "Behaviour tree", "Review history"):
         assert f"<h2>{section}" in page
     assert "data:image/png;base64," in page and "insert" in page and "gear1" in page
+    assert "alt='b_0'" in page and "alt='b_1'" in page
 
 
 def test_review_timeout_fails_the_run_and_a_rerun_resumes_after_the_cached_stages(
