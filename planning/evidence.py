@@ -29,6 +29,10 @@ class VisualEvidence(Frozen):
     movements: tuple[Movement, ...] = ()
     source: str = ""
 
+    def moved_parts(self) -> frozenset[str]:
+        """Every part seen moving at least once."""
+        return frozenset(m.part for m in self.movements)
+
     def near(self, start_s: float, end_s: float, slack_s: float = 2.0) -> tuple[Movement, ...]:
         """Movements that overlap ``[start_s - slack, end_s + slack]``, closest first."""
         lo, hi = start_s - slack_s, end_s + slack_s
@@ -38,4 +42,7 @@ class VisualEvidence(Frozen):
 
 
 PART_WEIGHT = 2.5
+NOT_SEEN = 6.0
+"""Penalty for a part the video shows never moving: a bare fragment plus a verb ("…wheel, now it's in")
+should not become a step for a part that stayed where it was; a clearly named step still outweighs it."""
 TARGET_WEIGHT = 1.5

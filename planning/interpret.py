@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from planning.errors import PlanningError
 from planning.events import events
-from planning.evidence import PART_WEIGHT, TARGET_WEIGHT, VisualEvidence
+from planning.evidence import NOT_SEEN, PART_WEIGHT, TARGET_WEIGHT, VisualEvidence
 from planning.grounding import Grounding, build, score
 from planning.parse import Sentence, StepDraft, drafts
 from planning.text import Token, tokenize
@@ -71,6 +71,7 @@ def candidates(
     """All subtasks a draft could mean, best first (the top ``limit``)."""
     seen = evidence.near(draft.start_s, draft.end_s) if evidence is not None else ()
     moved = seen[0] if seen else None
+    moved_ever = evidence.moved_parts() if evidence is not None else frozenset()
     out: list[Choice] = []
     best_ps = max((score(draft.part, p) for p in grounding.parts()), default=0.0)
     for skill in grounding.skills:
@@ -79,6 +80,8 @@ def candidates(
             ps += PART_GAP * (score(draft.part, part) - best_ps)
             if moved is not None and moved.part == part.id:
                 ps += PART_WEIGHT * moved.confidence
+            if moved_ever and part.id not in moved_ever:
+                ps -= NOT_SEEN
             for target in grounding.targets(skill):
                 if target.id == part.id:
                     continue

@@ -7,7 +7,7 @@ from schemas import KeyFrame, TaskPlan, Transcript
 from tasks.conventions import stage_task
 
 
-@stage_task("interpret")
+@stage_task("interpret", code=("schemas", "specs", "planning", "bt"))
 def interpret_stage(
     transcript: Transcript,
     keyframes: tuple[KeyFrame, ...] = (),
@@ -29,7 +29,7 @@ def interpret_stage(
     return ModelBackend(backend).interpret(transcript, scn, dom, keyframes, evidence)
 
 
-@stage_task("refine")
+@stage_task("refine", code=("schemas", "specs", "planning", "bt"))
 def refine_stage(
     plan: TaskPlan,
     feedback: str,

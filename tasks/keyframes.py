@@ -7,7 +7,7 @@ from schemas import KeyFrame, Transcript
 from tasks.conventions import stage_task
 
 
-@stage_task("keyframes")
+@stage_task("keyframes", code=("schemas", "perception"))
 def keyframes_stage(
     video: str, video_sha256: str, transcript: Transcript | None = None, at: tuple[float, ...] = ()
 ) -> tuple[KeyFrame, ...]:
@@ -23,7 +23,7 @@ def keyframes_stage(
     return tuple(frames)
 
 
-@stage_task("evidence")
+@stage_task("evidence", code=("schemas", "specs", "perception", "sim", "planning"))
 def evidence_stage(
     video: str, video_sha256: str, scene: str = "gearset", keyframes: tuple[KeyFrame, ...] = ()
 ) -> VisualEvidence:

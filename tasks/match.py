@@ -10,7 +10,7 @@ from schemas import MatchOutcome
 from tasks.conventions import stage_task
 
 
-@stage_task("match")
+@stage_task("match", code=("schemas", "specs", "sim", "perception"))
 def match_stage(
     scene: str = "gearset",
     matcher: str = "learned",

@@ -9,7 +9,7 @@ from sim.demo_types import DemoTruth
 from tasks.conventions import stage_task
 
 
-@stage_task("render")
+@stage_task("render", code=("schemas", "specs", "sim"))
 def render_stage(out: str, steps: tuple[Subtask, ...], sentences: tuple[str, ...], fps: int = 24) -> DemoTruth:
     """Synthesize the narration offline and render the demonstration to ``out`` (MP4 + ground-truth sidecar)."""
     from sim.demo_audio import synthesize_narration
@@ -21,7 +21,7 @@ def render_stage(out: str, steps: tuple[Subtask, ...], sentences: tuple[str, ...
     return render_demo(narration, Path(out), scene=scene, source="piper", options=DemoOptions(fps=fps))
 
 
-@stage_task("render-item")
+@stage_task("render-item", code=("schemas", "specs", "sim"))
 def render_item(truth_yaml: str, content_sha256: str, fps: int = 12) -> str:
     """Render a WAV-only narration into a narrated demonstration video (cached by content)."""
     from sim.demo_audio import load_narration

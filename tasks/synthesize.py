@@ -6,7 +6,7 @@ from schemas import BTPlan, TaskPlan
 from tasks.conventions import stage_task
 
 
-@stage_task("synthesize")
+@stage_task("synthesize", code=("schemas", "specs", "bt", "planning"))
 def synthesize_stage(
     task: TaskPlan, domain: str = "gearset", scene: str = "gearset", backend: str = "offline"
 ) -> BTPlan:

@@ -8,7 +8,7 @@ from schemas import Transcript
 from tasks.conventions import stage_task
 
 
-@stage_task("transcribe")
+@stage_task("transcribe", code=("schemas", "specs", "perception"))
 def transcribe_stage(
     media: str, media_sha256: str, scene: str = "gearset", language: str | None = None, model_dir: str | None = None
 ) -> Transcript:
