@@ -7,26 +7,14 @@ machine does (including training the learned matcher); the second finds every st
 from __future__ import annotations
 
 import json
-import os
 import sys
-import tempfile
 import time
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from _setup import fresh_environment
 
 
 def main() -> None:
-    work = Path(tempfile.mkdtemp(prefix="video2bt-bench-pipeline-"))
-    os.environ.setdefault("VIDEO2BT_HOME", str(work / "home"))
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    shared = ROOT.parent / "shared" / "menagerie"
-    if shared.is_dir():
-        os.environ.setdefault("MENAGERIE_ROOT", str(shared))
-    from flows.prefect_env import configure
-
-    configure()
+    work = fresh_environment("video2bt-bench-pipeline-")
     from flows.pipelines import demo_flow
     from storage import Store
 

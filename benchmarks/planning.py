@@ -7,15 +7,9 @@ runs every stage, the second finds them all in Prefect's cache.
 from __future__ import annotations
 
 import json
-import os
-import sys
-import tempfile
 import time
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
+from _setup import fresh_environment
 
 SAY = (  # about 30 s of speech for the five steps
     "First I take the large gear from the table and slide it all the way down onto the left shaft.",
@@ -27,15 +21,7 @@ SAY = (  # about 30 s of speech for the five steps
 
 
 def main() -> None:
-    work = Path(tempfile.mkdtemp(prefix="video2bt-bench-planning-"))
-    os.environ.setdefault("VIDEO2BT_HOME", str(work / "home"))
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    shared = ROOT.parent / "shared" / "menagerie"
-    if shared.is_dir():
-        os.environ.setdefault("MENAGERIE_ROOT", str(shared))
-    from flows.prefect_env import configure
-
-    configure()
+    work = fresh_environment("video2bt-bench-planning-")
     from flows.pipelines import plan_flow
     from sim.demo_audio import synthesize_narration
     from sim.demo_render import render_demo

@@ -31,6 +31,16 @@ def _video(video: str) -> tuple[str, str]:
     return str(path.resolve()), file_sha256(path)
 
 
+def _plan_inputs(
+    path: str, sha: str, pipeline: str, review: str | None, model: str | None, language: str | None
+) -> dict[str, Any]:
+    """The inputs every planning flow records (``rerun`` calls the flow again with exactly these)."""
+    return {
+        "video": path, "video_sha256": sha, "pipeline": pipeline, "review": review, "model": model,
+        "language": language,
+    }  # fmt: skip
+
+
 @flow(name="plan", log_prints=False)
 def plan_flow(
     video: str,
@@ -45,10 +55,7 @@ def plan_flow(
     """Plan one video: transcript, key frames, subtasks (reviewed), BT plan (reviewed), all stored."""
     spec = load_pipeline(pipeline)
     path, sha = _video(video)
-    inputs = {
-        "video": path, "video_sha256": sha, "pipeline": pipeline, "review": review, "model": model,
-        "language": language, "keyframes_at": list(keyframes_at or []),
-    }  # fmt: skip
+    inputs = _plan_inputs(path, sha, pipeline, review, model, language) | {"keyframes_at": list(keyframes_at or [])}
     opts = PlanOptions(
         review=review,  # type: ignore[arg-type]
         model=model,
@@ -89,9 +96,8 @@ def assemble_flow(
 
     spec = load_pipeline(pipeline)
     path, sha = _video(video)
-    inputs = {
-        "video": path, "video_sha256": sha, "pipeline": pipeline, "review": review, "model": model,
-        "language": language, "disturbance": disturbance, "seed": seed, "execution_video": execution_video,
+    inputs = _plan_inputs(path, sha, pipeline, review, model, language) | {
+        "disturbance": disturbance, "seed": seed, "execution_video": execution_video,
     }  # fmt: skip
     plan_opts = PlanOptions(review=review, model=model, language=language, poll_interval_s=poll_interval_s)  # type: ignore[arg-type]
     exec_opts = ExecuteOptions(disturbance=disturbance, seed=seed, video=execution_video)
