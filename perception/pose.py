@@ -4,8 +4,11 @@ The masked depth pixels are back-projected with the camera's pinhole model (intr
 MjModel camera's ``fovy`` and the render size, extrinsics from the camera pose) into world
 points. The part's *top surface* (the points within ``top_band`` of the highest ones) gives the
 position: its xy centroid is the part's axis, its height minus the part's CAD height (scene spec)
-is the bottom face. Plates get their yaw from a 2-D PCA of the top surface (modulo π, a plate is
-symmetric); gears are rotationally symmetric, so their yaw is reported as 0.
+is the bottom face. Occlusion biases that centroid, so a gear's centre comes from a circle of known
+radius fitted to its visible rim, and a plate's centre and yaw (modulo π: a plate is symmetric) from
+a rectangle of known size fitted to its visible outline (:mod:`perception.plate_fit`); edges next to
+something closer (a finger, the arm) are the occluder's and are left out. Gears are rotationally
+symmetric, so their yaw is reported as 0.
 
 The error is realistic because the depth is: :class:`DepthNoise` adds D435-like noise growing
 with the square of the distance (default σ = 2.5 mm · z², i.e. ≈1.6 mm per pixel at 0.8 m) plus
@@ -24,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from perception.masks import InstanceMask, PerceptionError
+from perception.plate_fit import fit_rectangle
 from schemas.scene import GearGeometry, PlateGeometry, Pose, Scene, SceneObject
 from sim.parts import height
 
@@ -128,9 +132,10 @@ class PoseEstimate:
     """Visible top-surface pixels / pixels the CAD top face covers at this pose (≈1 fully seen)."""
     top_z: float
     fit: str = "centroid"
-    """How the position was found: "circle" (a gear's rim, known radius) or "centroid" (of the top)."""
+    """How the position was found: "circle" (a gear's rim, known radius), "rect" (a plate's outline, known
+    size, sides seen enough to fix it) or "centroid" (of the top)."""
     arc: float = 0.0
-    """For a circle fit, the fraction of the rim (0…1) that was seen unoccluded."""
+    """For a circle fit, the fraction of the rim (0…1) seen unoccluded; for a rectangle fit, of the outline."""
     gear: bool = False
     """True for a gear (its trust rests on the rim fit), False for a plate."""
 
@@ -213,6 +218,11 @@ class PoseEstimator:
             if best is not None:
                 center[:2], arc, below_top, layer_radius = best
                 fit = "circle"
+        elif isinstance(g, PlateGeometry):
+            rim = self._rim_points(mask, depth, us[ok][band], vs[ok][band])
+            rect = fit_rectangle(rim[:, :2], (0.5 * g.size[0], 0.5 * g.size[1]), center[:2], yaw, top[:, :2])
+            if rect is not None and rect.determined:
+                center[:2], yaw, arc, fit = rect.center, wrap_half_turn(rect.yaw), rect.coverage, "rect"
         bottom = top_z - below_top
         expected = self._expected_pixels(obj, center, yaw, top_z, layer_radius)
         completeness = len(top) / max(1.0, expected * _valid_fraction(ok))
@@ -252,8 +262,8 @@ class PoseEstimator:
         """World points of the top surface's outline where it is a true edge, not an occluder's.
 
         An outline pixel next to something closer to the camera that is not this part (the fingers,
-        the arm, a shaft) is the occluder's edge and is left out; next to the part's own side wall,
-        the table or the background it is the part's rim.
+        the arm, a shaft) is the occluder's edge and is left out, as is one on the image's border;
+        next to the part's own side wall, the table or the background it is the part's rim.
         """
         cfg = self.config
         u0, v0, u1, v1 = mask.bbox
@@ -264,12 +274,20 @@ class PoseEstimator:
         top[vs - v0, us - u0] = 1
         k3 = np.ones((3, 3), np.uint8)
         top = cv2.morphologyEx(top, cv2.MORPH_CLOSE, k3)  # fill the depth holes
+        # the outer outline only: a bore's or a plate hole's edge is no part of the rim
+        contours, _ = cv2.findContours(top, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+        top = cv2.drawContours(np.zeros_like(top), contours, -1, 1, thickness=cv2.FILLED)
         edge = top.astype(bool) & ~cv2.erode(top, k3).astype(bool)
         crop = depth[v0:v1, u0:u1]
-        ref = float(np.median(depth[vs, us]))
-        closer = (crop > 0) & (crop < ref - cfg.occluder_gap) & ~mask.pixels[v0:v1, u0:u1]
-        near = cv2.dilate(closer.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
-        ev, eu = np.nonzero(edge & ~near & (crop > 0))
+        # the nearest depth of anything else around each pixel (a 5×5 min filter): compared with the
+        # edge pixel's own depth, not the part's median, because a large plate spans centimetres of depth
+        other = np.where((crop > 0) & ~mask.pixels[v0:v1, u0:u1], crop, np.inf).astype(np.float32)
+        nearest = cv2.erode(other, np.ones((5, 5), np.uint8))
+        ev, eu = np.nonzero(edge & (crop > 0))
+        keep = nearest[ev, eu] >= crop[ev, eu] - cfg.occluder_gap
+        # the image's border cuts a part off the view: an outline there is the frame's, not the part's
+        keep &= (eu + u0 > 0) & (eu + u0 < w - 1) & (ev + v0 > 0) & (ev + v0 < h - 1)
+        ev, eu = ev[keep], eu[keep]
         if ev.size == 0:
             return np.zeros((0, 3))
         return self.camera.back_project(eu + u0, ev + v0, crop[ev, eu].astype(np.float64))

@@ -45,14 +45,17 @@ class UpdateRules:
 
     move_threshold: float = 0.02
     """Rule 1: displacement since the anchor that counts as moved."""
-    min_completeness: float = 0.6
-    """A trusted estimate sees at least this fraction of the CAD top face …"""
+    min_completeness: float = 0.85
+    """A trusted estimate without a model fit sees at least this fraction of the CAD top face …"""
     max_completeness: float = 1.6
     """… and at most this much (more: the mask is merged with a neighbour)."""
     min_arc: float = 0.45
     """A gear is trusted when its circle fit saw at least this fraction of its rim …"""
     min_completeness_rim: float = 0.2
-    """… and this much of its top face (plates: ``min_completeness``)."""
+    """… and this much of its top face."""
+    min_completeness_outline: float = 0.4
+    """A plate is trusted when its visible sides fix the outline fit and this much of its top face is seen
+    (less: the mask is likely another object's); without an outline fit it needs ``min_completeness``."""
     insert_xy_tol: float = 0.004
     """Rule 2, adding ``is_inserted_to``: axis offset from the shaft."""
     insert_keep_xy_tol: float = 0.009
@@ -113,6 +116,8 @@ def trusted(est: PoseEstimate | None, rules: UpdateRules) -> bool:
         return False
     if est.gear:  # a gear seen well always shows enough rim for the circle fit
         return est.fit == "circle" and est.arc >= rules.min_arc and est.completeness >= rules.min_completeness_rim
+    if est.fit == "rect":  # a plate whose visible sides fix its outline
+        return est.completeness >= rules.min_completeness_outline
     return est.completeness >= rules.min_completeness
 
 

@@ -93,10 +93,10 @@ def test_m2_error_statistics_against_ground_truth(world: SimWorld, rt: Perceptio
             float(np.abs(err[:, 3]).max()),
         )
     world.reset()
-    for part, (mean_xy, max_xy, max_z, max_yaw) in stats.items():
-        gear = part != "cover_plate"  # gears: a rim fit; the plate: its top's centroid (biased by the side wall)
-        assert mean_xy < (0.002 if gear else 0.004), stats  # ~1 mm, like FoundationPose on a good view
-        assert max_xy < (0.004 if gear else 0.008), stats
+    for _part, (mean_xy, max_xy, max_z, max_yaw) in stats.items():
+        # gears: a circle fit to the rim; the plate: a rectangle fit to its outline
+        assert mean_xy < 0.003, stats  # ~1–2 mm, like FoundationPose on a good view
+        assert max_xy < 0.005, stats
         assert max_z < 0.003, stats
         assert max_yaw < math.radians(3), stats
     assert max(s[0] for s in stats.values()) > 0.0003, stats  # the error is real, not zero
@@ -133,6 +133,25 @@ def test_half_hidden_gear_is_found_from_its_rim(world: SimWorld, rt: PerceptionR
     assert np.linalg.norm(np.asarray(part.pose.position[:2]) - true_xy) < 0.003  # the rim fit is not fooled
     assert np.linalg.norm(np.asarray(centroid_only.pose.position[:2]) - true_xy) > 0.01  # the centroid is
     assert trusted(part, UpdateRules()) and not trusted(centroid_only, UpdateRules())
+
+
+def test_half_hidden_plate_is_found_from_its_outline(world: SimWorld, rt: PerceptionRuntime) -> None:
+    world.reset()
+    frame, truth = rt.frame(errors=False)
+    mask = next(m for m in frame.masks if truth.names[m.number] == ("cover_plate",))
+    cut = int(mask.centroid[0]) + 5
+    part = mask.pixels.copy()
+    part[:, :cut] = False  # more than half of the plate hidden …
+    depth = frame.depth.copy()
+    depth[:, :cut][mask.pixels[:, :cut]] -= 0.08  # … by something 8 cm closer (the arm over it)
+    hidden = InstanceMask(1, part, int(part.sum()), mask.centroid, mask.depth, mask.bbox)
+    true_pos, true_quat = world.body_pose("cover_plate")
+    true_yaw = 2 * math.atan2(float(true_quat[3]), float(true_quat[0]))
+    est = rt.estimator.estimate("cover_plate", hidden, depth, 0.0)
+    assert est is not None and est.fit == "rect" and est.completeness < 0.6
+    assert np.linalg.norm(np.asarray(est.pose.position[:2]) - true_pos[:2]) < 0.004
+    assert abs(wrap_half_turn(est.pose.yaw - true_yaw)) < math.radians(2)
+    assert trusted(est, UpdateRules())
 
 
 def test_fit_circle_on_a_partial_noisy_arc() -> None:
