@@ -2,7 +2,8 @@
 
 :class:`PerceptionRuntime` renders only what perception needs — segmentation and depth from the
 RGB-D camera, in *one* render pass at 320×240 (the id colours and the depth buffer of the same
-draw) — adds depth noise, segments, tracks and estimates poses. It is also a ``PoseSource`` for
+draw), with the Panda drawn by its collision hulls (:func:`coarse_robot`) — adds depth noise,
+segments, tracks and estimates poses. It is also a ``PoseSource`` for
 the skills (:meth:`PerceptionRuntime.pose`) and serves ``retrieve_pose``.
 
 When no matching stage ran, :func:`spec_prior_match` seeds the tracker by assigning the first
@@ -11,6 +12,7 @@ frame's masks to the scene spec's initial part poses (nearest, Hungarian): the "
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 from collections.abc import Collection
@@ -51,6 +53,9 @@ class PerceptionConfig:
     pose: PoseConfig = field(default_factory=PoseConfig)
     depth_noise: DepthNoise = field(default_factory=DepthNoise)
     rules: UpdateRules = field(default_factory=UpdateRules)
+    coarse_robot: bool = True
+    """Draw the Panda by its collision hulls (3 k triangles, not 135 k): the render is what costs here,
+    and the arm only occludes (its hulls are a little larger than its visual meshes: occlusion errs safe)."""
     pose_scope: Literal["all", "action"] = "all"
     """M2 for every tracked object each frame ("all", cheap here) or only the current action's parts."""
 
@@ -63,6 +68,24 @@ class PerceptionConfig:
 
 def _replace(cfg: PerceptionConfig, **kw: object) -> PerceptionConfig:
     return replace(cfg, **kw)  # type: ignore[arg-type]
+
+
+VISUAL_GROUP, COLLISION_GROUP, HIDDEN_GROUP = 2, 3, 5
+"""Menagerie's geom groups: visual meshes (drawn by default), collision geoms (hidden); 5 is drawn by no one."""
+
+
+def coarse_robot(model: mujoco.MjModel) -> mujoco.MjModel:
+    """A copy of ``model`` for perception renders, in which the robot's collision geoms are drawn instead
+    of its visual meshes. It renders the same ``MjData`` (only the geom groups differ)."""
+    out = copy.deepcopy(model)
+    names = [out.body(i).name for i in range(out.nbody)]
+    roots = {int(out.body_rootid[i]) for i, n in enumerate(names) if n in ("link0", "hand")}
+    for g in range(out.ngeom):
+        if int(out.body_rootid[int(out.geom_bodyid[g])]) in roots:
+            group = int(out.geom_group[g])
+            swap = {VISUAL_GROUP: HIDDEN_GROUP, COLLISION_GROUP: VISUAL_GROUP}
+            out.geom_group[g] = swap.get(group, group)
+    return out
 
 
 class DepthSegRenderer:
@@ -161,7 +184,8 @@ class PerceptionRuntime:
         self.scene = scene or world.scene
         self.config = config or PerceptionConfig()
         cfg = self.config
-        self.renderer = DepthSegRenderer(world.model, cfg.camera, cfg.width, cfg.height)
+        model = coarse_robot(world.model) if cfg.coarse_robot else world.model
+        self.renderer = DepthSegRenderer(model, cfg.camera, cfg.width, cfg.height)
         self._rng = np.random.default_rng(cfg.seed)
         layout = layout_from_model(world.model, self.scene, cfg.masks.kinds)
         self._masks = MaskGenerator(layout, cfg.masks, seed=cfg.seed + 1)
