@@ -77,5 +77,6 @@ def proprioception(facts: set[Fact], robot: Robot, scene: Scene) -> None:
             facts.discard(f)
     if robot.held is None:
         facts.add(Fact(predicate="is_empty", args=(tool,)))
-    else:
+    else:  # the fingers are closed on the part it grasped (a failed lift still has it in the hand)
         facts.discard(Fact(predicate="is_empty", args=(tool,)))
+        facts.add(Fact(predicate="hold", args=(tool, robot.held)))

@@ -12,6 +12,8 @@ from sim.skills.motion import hold_still, move, reachable, set_fingers
 RETARGET_M = 0.004
 """Re-plan the grasp when the part's estimated pose moved more than this during the approach."""
 MAX_RETARGETS = 4
+LIFT_TOL = 0.01
+"""Position tolerance of the lift (m)."""
 
 
 class PickUp(Skill):
@@ -66,7 +68,8 @@ class PickUp(Skill):
         robot.grasp_offset = robot.tool_tcp().inverse() @ (se3(*seen) if seen else se3(*pose))
         yield from hold_still(robot, 0.05)
         self.phase = "lift"
-        if not (yield from move(robot, lifted(target, 0.1), speed=0.25)):
+        # the lift only has to clear the neighbours: a centimetre short of the exact pose is as good
+        if not (yield from move(robot, lifted(target, 0.1), speed=0.25, tol=LIFT_TOL)):
             return failure("unreachable", f"could not lift {part!r}")
         if robot.gripper_width() < 0.8 * spec.width:
             robot.detach_part()
