@@ -1,11 +1,13 @@
 """The execution-study flow: every trial of :func:`execution.study.grid` as a Prefect task, in parallel.
 
 Trials run in a process pool (``workers`` processes: MuJoCo, IK and rendering are CPU-bound and hold
-the GIL), each on a fresh simulated cell; results come back to the flow process, which stores them.
+the GIL), each on a fresh simulated cell; results come back to the flow process, which stores them
+and prints one progress line per finished trial to stderr.
 """
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Sequence
 
@@ -24,6 +26,7 @@ def run_study(
 ) -> tuple[list[tuple[TrialSpec, ExecutionReport]], float]:
     """Run the grid; returns (spec, report) per trial in grid order and the wall time in seconds."""
     from prefect import flow
+    from prefect.futures import as_completed
 
     from bt.synthesize import synthesize_plan
     from flows.runners import task_runner
@@ -38,6 +41,12 @@ def run_study(
     @flow(name="eval-execution", task_runner=task_runner("processes", workers=workers))
     def study() -> list[ExecutionReport]:
         futures = [trial.submit(plans[s.subtasks], s.disturbance, s.seed, s.recovery, perception) for s in specs]
+        index = {id(f): k for k, f in enumerate(futures)}
+        for done, future in enumerate(as_completed(futures), 1):
+            spec, report = specs[index[id(future)]], future.result()
+            outcome = "success" if report.success else f"failed: {report.reason}"
+            elapsed = time.perf_counter() - start
+            print(f"[{done}/{len(specs)} {elapsed:.0f} s] {spec.name}: {outcome}", file=sys.stderr, flush=True)
         return [f.result() for f in futures]
 
     start = time.perf_counter()
