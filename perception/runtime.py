@@ -26,7 +26,17 @@ from scipy.optimize import linear_sum_assignment
 from perception.masks import InstanceFrame, MaskConfig, MaskGenerator, MaskTruth, PerceptionError, layout_from_model
 from perception.pose import CameraModel, DepthNoise, PoseConfig, PoseEstimate, PoseEstimates, PoseEstimator
 from perception.tracker import MaskObservation, Tracker, TrackerConfig
-from perception.update_state import RuleMemory, UpdateRules, action_parts, confirm, trusted, update_memory, update_state
+from perception.update_state import (
+    RuleMemory,
+    UpdateRules,
+    action_parts,
+    confirm,
+    held_parts,
+    trusted,
+    update_memory,
+    update_state,
+)
+from perception.vacancy import vacated
 from schemas.bt import Action
 from schemas.match import MaskMatch, MatchResult
 from schemas.scene import Pose, Scene
@@ -249,11 +259,23 @@ class PerceptionRuntime:
         self._moving = frozenset(moving)
         for name in moving:
             self._moved_at[name] = m1.t
+        gone = self._vacated(state, action, m1)
+        rules = self.config.rules
         new = update_state(
-            state, action, m1, m2, scene=self.scene, memory=self.memory, rules=self.config.rules, moving=moving
+            state, action, m1, m2, scene=self.scene, memory=self.memory, rules=rules, moving=moving, vacated=gone
         )
-        self.memory = update_memory(self.memory, state, new, action, m2, self.scene, self.config.rules, moving=moving)
+        self.memory = update_memory(self.memory, state, new, action, m2, self.scene, rules, moving=moving, vacated=gone)
         return new
+
+    def _vacated(self, state: WorldState, action: Action | None, m1: MaskObservation) -> frozenset[str]:
+        """Parts whose last trusted sighting (made after the robot last moved them) the depth now looks through."""
+        skip = action_parts(action, self.scene) | self._moving | held_parts(state)
+        seen = {
+            name: est
+            for name, est in self.memory.previous.items()
+            if est.t >= self._moved_at.get(name, -math.inf) and name not in skip
+        }
+        return vacated(seen, m1.frame.depth, self.camera, self.scene)
 
     # ------------------------------------------------------------------ poses
     def estimate(self, name: str) -> PoseEstimate | None:

@@ -138,14 +138,23 @@ def _confirmed(memory: RuleMemory, key: str, rules: UpdateRules) -> bool:
 
 
 def moved_objects(
-    estimates: PoseEstimates, memory: RuleMemory, rules: UpdateRules, involved: Collection[str]
+    estimates: PoseEstimates,
+    memory: RuleMemory,
+    rules: UpdateRules,
+    involved: Collection[str],
+    vacated: Collection[str] = (),
 ) -> dict[str, str]:
-    """Rule 1's evidence in this frame: evidence key → object not involved that is away from its anchor."""
+    """Rule 1's evidence in this frame: evidence key → object not involved that is away from its anchor,
+    or not seen well anywhere while the camera looks through the place it was (``vacated``,
+    :mod:`perception.vacancy`)."""
     out = {}
     for name, est in estimates.items():
         if name in involved or est is None or not trusted(est, rules):
             continue
         if _moved(est, memory.anchors.get(name), rules.move_threshold):
+            out[f"moved:{name}"] = name
+    for name in vacated:
+        if name not in involved and not trusted(estimates.get(name), rules):
             out[f"moved:{name}"] = name
     return out
 
@@ -157,10 +166,11 @@ def position_invariance(
     rules: UpdateRules,
     *,
     involved: Collection[str] = (),
+    vacated: Collection[str] = (),
 ) -> WorldState:
     """Rule 1: objects not involved in the action that moved lose their position facts."""
     drop: list[Fact] = []
-    for key, name in moved_objects(estimates, memory, rules, involved).items():
+    for key, name in moved_objects(estimates, memory, rules, involved, vacated).items():
         if _confirmed(memory, key, rules):
             drop.extend(position_facts(state, name))
     return state.apply(delete=drop) if drop else state
@@ -280,12 +290,14 @@ def update_state(
     memory: RuleMemory,
     rules: UpdateRules | None = None,
     moving: Collection[str] = (),
+    vacated: Collection[str] = (),
 ) -> WorldState:
-    """ω^t from ω^{t−1}: rule 1, then rule 2, then rule 3 (each a pure function of its inputs)."""
+    """ω^t from ω^{t−1}: rule 1, then rule 2, then rule 3 (each a pure function of its inputs).
+    ``vacated``: objects whose last seen place the camera now looks through (rule 1's negative evidence)."""
     rules = rules or UpdateRules()
     involved = action_parts(current_action, scene)
     carried = involved | set(moving) | held_parts(state)
-    state = position_invariance(state, m2, memory, rules, involved=carried)
+    state = position_invariance(state, m2, memory, rules, involved=carried, vacated=vacated)
     state = relation_validity(state, m2, memory, scene, rules, involved=carried)
     return pose_consistency(state, m1, m2, memory, rules, involved=involved, moving=moving)
 
@@ -300,13 +312,14 @@ def update_memory(
     rules: UpdateRules,
     *,
     moving: Collection[str] = (),
+    vacated: Collection[str] = (),
 ) -> RuleMemory:
     """Memory after a frame: the strikes of rules 1 and 2 (frames in a row with the same evidence,
     judged on ω ``before`` the update); anchors follow the parts the robot moves, start at an
     object's first trusted sighting and move on once a move is confirmed; ``previous`` keeps each
     object's last trusted estimate."""
     involved = action_parts(current_action, scene) | set(moving) | held_parts(before)
-    moved = moved_objects(m2, memory, rules, involved)
+    moved = moved_objects(m2, memory, rules, involved, vacated)
     contradicted, observed = relation_evidence(before, m2, memory, scene, rules, involved)
     strikes = {k: memory.strikes.get(k, 0) + 1 for k in (*moved, *contradicted, *observed)}
     confirmed_moves = {name for k, name in moved.items() if _confirmed(memory, k, rules)}
