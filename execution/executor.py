@@ -38,6 +38,9 @@ from execution.plant import Disturbance, Moment, Plant, Profile
 from execution.trace import Trace
 from schemas import Action, BTNode, BTPlan, Domain, ExecutionReport, Fact, Scene, Subtask, WorldState
 
+CLEAR_VIEW_S = 5.0
+"""Simulated seconds the arm may take to move out of the camera's view before the final check."""
+
 Synthesizer = Callable[[Subtask, WorldState, Domain, Scene], BTNode]
 """Replans one subtree b_i for τ_i from ω^t (default: :func:`bt.synthesize.synthesize_subtree`)."""
 
@@ -205,10 +208,16 @@ def _stages(run: _Run, scene: Scene, synthesizer: Synthesizer) -> str:
 
 
 def _verify(run: _Run) -> tuple[str, str]:
-    """After the last stage: let the scene settle while perception watches, then tick Sequence(r_0 … r_{N-1})."""
+    """After the last stage: move the arm out of the camera's view and let the scene settle while perception
+    watches, then tick Sequence(r_0 … r_{N-1})."""
     plant, n = run.plant, len(run.subtasks)
     run.failed_stage = None
     dt = 1.0 / run.config.tick_hz
+    limit = plant.now() + CLEAR_VIEW_S
+    while plant.clear_view() and plant.now() < limit:  # the arm out of the camera's way first
+        run.disturb("verify")
+        plant.perceive(run.moment("verify"))
+        plant.advance(dt)
     for _ in range(max(1, round(run.config.settle_s / dt))):
         run.disturb("verify")
         plant.perceive(run.moment("verify"))

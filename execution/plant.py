@@ -78,6 +78,11 @@ class Plant(Protocol):
         """Let ``dt`` seconds pass: physics steps with the running skill's control loop inside."""
         ...
 
+    def clear_view(self) -> bool:
+        """Between actions: move the robot out of the camera's view, a step per ``advance``; True while
+        it is still on its way (the final check looks at the assembly with nothing in front of it)."""
+        ...
+
     def disturb(self, moment: Moment) -> tuple[Disturbance, ...]:
         """The external disturber's turn; returns the disturbances it applied now (usually none)."""
         ...

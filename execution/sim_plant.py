@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 
 from bt.model import ground, label, static_predicates
 from bt.world import ActionStatus
@@ -27,6 +27,7 @@ from schemas import Action, Domain, Fact, Scene, WorldState
 from sim.poses import se3
 from sim.robot import Robot
 from sim.skills import SKILLS, Skill, SkillState, SkillStatus
+from sim.skills.retrieve_pose import clear_view, in_view
 from sim.world import SimWorld
 
 FREE_PHASES = frozenset({"idle", "approach", "observe"})
@@ -50,6 +51,8 @@ class SimBTWorld:
         self.active: tuple[Action, Skill] | None = None
         self.last: SkillStatus | None = None
         """the active skill's status after its latest control period"""
+        self.starts = 0
+        """skills started so far"""
         self._static = static_predicates(plant.domain)
         self._constraints = frozenset(plant.scene.constraints)
 
@@ -72,6 +75,7 @@ class SimBTWorld:
         source = perception.retrieve if action.action == "retrieve_pose" else perception.poses
         skill = cls(self.plant.robot, source, *action.args)
         skill.start()
+        self.starts += 1
         self.active = (action, skill)
         self.last = None
         self.plant.failures.pop(action, None)
@@ -136,6 +140,8 @@ class SimPlant:
         self.failures: dict[Action, str] = {}
         self.bt_world = SimBTWorld(self)
         self._t0 = self.sim.time
+        self._clearing: Generator[None, None, bool] | None = None
+        self._cleared_after = -1
 
     # -- Plant protocol ---------------------------------------------------------------------
     @property
@@ -172,6 +178,9 @@ class SimPlant:
             bw = self.bt_world
             if bw.active is not None and (bw.last is None or bw.last.state is SkillState.RUNNING):
                 bw.last = bw.active[1].step()
+            elif self._clearing is not None:
+                if next(self._clearing, True) is True:  # the motion returned (reached or gave up)
+                    self._clearing = None
             else:
                 self.robot.control_step(None)
             if self.recorder is not None:
@@ -179,6 +188,15 @@ class SimPlant:
                 self.recorder(self.sim)
                 self.profile.add("video", time.perf_counter() - t1)
         self.profile.add("control", time.perf_counter() - t0)
+
+    def clear_view(self) -> bool:
+        """Start (once after each action) or continue moving the tool to ``retrieve_pose``'s observation pose."""
+        if self.bt_world.active is not None:
+            return False
+        if self._clearing is None and self._cleared_after != self.bt_world.starts and in_view(self.robot):
+            self._clearing = clear_view(self.robot)
+        self._cleared_after = self.bt_world.starts  # once per pause between skills: a failed move is not retried
+        return self._clearing is not None
 
     def disturb(self, moment: Moment) -> tuple[Disturbance, ...]:
         """The external disturber's turn."""

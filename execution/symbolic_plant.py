@@ -54,6 +54,10 @@ class SymbolicPlant:
         """Time passes; symbolic actions progress per step, not per second."""
         self._time += dt
 
+    def clear_view(self) -> bool:
+        """Nothing hides a symbolic world."""
+        return False
+
     def disturb(self, moment: Moment) -> tuple[Disturbance, ...]:
         """Ask the configured disturber, if any."""
         return self._disturber(moment, self.symbolic) if self._disturber is not None else ()

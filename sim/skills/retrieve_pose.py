@@ -3,11 +3,25 @@
 from __future__ import annotations
 
 from sim.poses import top_down
+from sim.robot import Robot
 from sim.skills.base import SUCCESS, Program, Skill, failure
-from sim.skills.motion import hold_still, move
+from sim.skills.motion import Motion, hold_still, move
 
 OBSERVE_TCP = (0.30, 0.0, 0.45)
 """Where the tool waits while the camera looks (out of the way of the workspace)."""
+
+
+def in_view(robot: Robot) -> bool:
+    """True when the tool is over the workspace or low, where it may hide parts from the camera."""
+    pos = robot.tool_tcp().translation()
+    return bool(pos[0] > 0.4 or pos[2] < 0.3)
+
+
+def clear_view(robot: Robot) -> Motion:
+    """Move the tool to the observation pose if it may be in the camera's way; returns whether it got there."""
+    if not in_view(robot):
+        return True
+    return (yield from move(robot, top_down(OBSERVE_TCP, robot.home_yaw()), speed=0.4, settle_s=0.2))
 
 
 class RetrievePose(Skill):
@@ -19,9 +33,7 @@ class RetrievePose(Skill):
         (obj,) = self.args
         robot = self.robot
         self.phase = "observe"
-        pos = robot.tool_tcp().translation()
-        if pos[0] > 0.4 or pos[2] < 0.3:
-            yield from move(robot, top_down(OBSERVE_TCP, robot.home_yaw()), speed=0.4, settle_s=0.2)
+        yield from clear_view(robot)
         yield from hold_still(robot, 0.1)
         self.result = self.poses.pose(obj)
         if self.result is None:

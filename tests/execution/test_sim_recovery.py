@@ -102,3 +102,18 @@ def test_part_pushed_out_of_reach_ends_the_run_with_a_reason(domain: Domain, sce
     assert failures and all("unreachable" in d for d in failures)
     assert report.events[-1].kind == "failure" and report.sim_time_s < 60
     assert not plant.holds(Fact(predicate="is_inserted_to", args=("gear3", "shaft3")))
+
+
+def test_part_pulled_after_the_last_stage_is_caught_by_the_final_check(domain: Domain, scene: Scene) -> None:
+    """The final check first moves the arm out of the camera's view: right after the last insertion the
+    tool hides the shaft, and the pulled gear lies behind the arm (rendered-frame perception)."""
+    from execution.trial import run_trial
+
+    plan = _plan(domain, scene, ("insert", "gear1", "shaft1"))
+    report = run_trial(plan, disturbance="III", seed=0)
+    assert report.success, report.reason
+    assert (report.disturbances, report.recovered) == (1, 1)
+    kinds = [e.kind for e in report.events]
+    assert kinds.index("disturbance") < kinds.index("rollback") < kinds.index("replan")
+    done = [e.detail for e in report.events if e.kind == "stage" and e.detail.startswith(("done", "verified"))]
+    assert done == ["done 0: insert gear1 shaft1", "done 0: insert gear1 shaft1", "verified: every goal holds"]
