@@ -146,3 +146,19 @@ def finger_bodies(tool: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
     if tool == "parallel_gripper":
         return ("left_finger",), ("right_finger",)
     return (f"{tool}_left_finger",), (f"{tool}_right_finger",)
+
+
+def centred_between_fingers(robot: Robot, tool: str, position: np.ndarray) -> np.ndarray:
+    """``position`` moved onto the mid-plane of the closed fingers (the robot knows where its fingers are).
+
+    Closing fingers push a round part into their middle: measured in the simulator, a grasped gear's
+    centre lies within 0.3 mm of the fingers' midpoint along the closing axis, while the estimate from
+    before the grasp can be 5 mm off there (the fingers moved the part).
+    """
+    (left,), (right,) = finger_bodies(tool)
+    data = robot.world.data
+    a, b = data.body(left).xpos[:2], data.body(right).xpos[:2]
+    axis = (a - b) / max(float(np.linalg.norm(a - b)), 1e-9)
+    out = np.array(position, dtype=float, copy=True)
+    out[:2] -= float((out[:2] - 0.5 * (a + b)) @ axis) * axis
+    return out

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from schemas.scene import GearGeometry
 from sim.poses import se3
 from sim.skills.base import SUCCESS, Program, Skill, failure
-from sim.skills.common import finger_bodies, grasp_target, lifted, touching
+from sim.skills.common import centred_between_fingers, finger_bodies, grasp_target, lifted, touching
 from sim.skills.motion import hold_still, move, reachable, set_fingers
 
 RETARGET_M = 0.004
@@ -64,8 +65,10 @@ class PickUp(Skill):
             yield from move(robot, lifted(target), speed=0.3)
             return failure("grasp_missed", f"fingers closed to {width:.3f} m without {part!r} between them")
         robot.attach_part(part)
-        seen = self.poses.pose(part)
-        robot.grasp_offset = robot.tool_tcp().inverse() @ (se3(*seen) if seen else se3(*pose))
+        seen_pos, seen_quat = self.poses.pose(part) or pose
+        if isinstance(obj.geometry, GearGeometry):  # round: the fingers centred it (a plate is held where it lay)
+            seen_pos = centred_between_fingers(robot, tool, seen_pos)
+        robot.grasp_offset = robot.tool_tcp().inverse() @ se3(seen_pos, seen_quat)
         yield from hold_still(robot, 0.05)
         self.phase = "lift"
         # the lift only has to clear the neighbours: a centimetre short of the exact pose is as good

@@ -141,17 +141,20 @@ def test_the_five_step_assembly_ends_with_every_relation_true(trace: list[After]
 
 
 class Shifted:
-    """A pose source that is wrong about one object by a fixed offset (a bad estimate)."""
+    """A pose source that is wrong about one object by a fixed offset (a bad estimate), from its
+    ``after``-th answer about it on."""
 
-    def __init__(self, world: SimWorld, name: str, offset: tuple[float, float, float]) -> None:
+    def __init__(self, world: SimWorld, name: str, offset: tuple[float, float, float], after: int = 0) -> None:
         self.truth = GroundTruthPoses(world)
         self.name, self.offset = name, np.array(offset)
+        self.calls, self.after = 0, after
 
     def pose(self, name: str) -> PoseTuple | None:
         p = self.truth.pose(name)
         if p is None or name != self.name:
             return p
-        return p[0] + self.offset, p[1]
+        self.calls += 1
+        return p if self.calls <= self.after else (p[0] + self.offset, p[1])
 
 
 @pytest.fixture(scope="module")
@@ -228,3 +231,25 @@ def test_a_part_beside_the_base_plate_is_grasped_with_the_hand_turned_clear(
     assert fact("hold", "parallel_gripper", "gear3") in relations(world.model, world.data, SCENE)
     status = SKILLS["insert"](robot, poses, "parallel_gripper", "gear3", "shaft3").run()
     assert status.state is SkillState.SUCCESS, status
+
+
+def test_a_gear_grasped_off_centre_is_known_where_the_fingers_put_it(
+    bench: tuple[SimWorld, Robot, GroundTruthPoses],
+) -> None:
+    """The fingers push a round part into their middle: the grasp is measured from where they closed,
+    not from an estimate that is off along the closing axis (here: the one seen as the fingers close)."""
+    world, robot, poses = bench
+    if robot.held is not None:
+        assert SKILLS["put_down"](robot, poses, robot.mounted, robot.held).run().state is SkillState.SUCCESS
+    world.set_body_pose("gear2", SCENE.object("gear2").pose.position)
+    world.step_physics(50)
+    yaw = robot.home_yaw()
+    closing = np.array([np.sin(yaw), -np.cos(yaw), 0.0])
+    off = Shifted(world, "gear2", tuple(0.003 * closing), after=2)  # right for the approach, then 3 mm off
+    status = SKILLS["pick_up"](robot, off, "panda", "parallel_gripper", "gear2").run()
+    assert status.state is SkillState.SUCCESS, status
+    assert robot.grasp_offset is not None
+    believed = (robot.tool_tcp() @ robot.grasp_offset).translation()
+    true = world.body_pose("gear2")[0]
+    assert np.linalg.norm(believed[:2] - true[:2]) < 0.0015
+    assert SKILLS["put_down"](robot, poses, "parallel_gripper", "gear2").run().state is SkillState.SUCCESS
