@@ -24,8 +24,9 @@ from sim.world import SimWorld
 
 WORKSPACE_X = (0.25, 0.62)
 WORKSPACE_Y = (-0.40, 0.40)
-REACH_XY = 0.68
-"""Disturbed parts land where the robot can still reach them (m from its base axis)."""
+REACH_XY = (0.32, 0.68)
+"""Disturbed parts land where the robot can still reach them top-down (m from its base axis): closer than
+about 0.3 m the folded arm cannot hover a tool over a part (a part dropped at 0.25 m was unreachable)."""
 KEEP_OUT = ((0.15, 0.45, 0.14),)
 """(x, y, radius) discs a part must not land in: the tool rack."""
 GAP = 0.012
@@ -152,7 +153,7 @@ class Disturber:
         r = _radius(obj)
         if not (WORKSPACE_X[0] <= x <= WORKSPACE_X[1] and WORKSPACE_Y[0] <= y <= WORKSPACE_Y[1]):
             return False
-        if math.hypot(x, y) > REACH_XY:
+        if not REACH_XY[0] <= math.hypot(x, y) <= REACH_XY[1]:
             return False
         if any(math.hypot(x - kx, y - ky) < kr + r for kx, ky, kr in KEEP_OUT):
             return False

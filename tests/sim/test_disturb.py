@@ -83,3 +83,17 @@ def test_type_III_pulls_an_inserted_part_off_its_shaft(world: SimWorld) -> None:
     facts = relations(world.model, world.data, SCENE)
     assert fact("is_inserted_to", "gear3", "shaft3") not in facts
     assert world.body_pose("gear3")[0][2] < 0.005  # on the table
+
+
+def test_parts_land_where_the_robot_can_reach_them_top_down(world: SimWorld) -> None:
+    from sim.disturb import REACH_XY
+
+    spec = load_disturbance("II").model_copy(update={"stage": 0, "displacement_m": (0.04, 0.30)})
+    landed = []
+    for seed in range(40):
+        world.reset()
+        event = Disturber(spec, seed).maybe_apply(world, 0, None, "stage_start")
+        assert event is not None
+        landed.append(float(np.hypot(event.after[0], event.after[1])))
+    assert REACH_XY[0] <= min(landed) and max(landed) <= REACH_XY[1]
+    assert min(landed) < REACH_XY[0] + 0.1  # the spots reach close to the inner bound: the bound acts
