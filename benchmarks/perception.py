@@ -15,7 +15,7 @@ from typing import Any
 
 
 def _frame_breakdown(frames: int) -> dict[str, Any]:
-    from perception.runtime import PerceptionRuntime
+    from perception.runtime import DepthSegRenderer, PerceptionRuntime
     from perception.update_state import update_memory, update_state
     from schemas.bt import Action
     from schemas.world import WorldState
@@ -48,6 +48,12 @@ def _frame_breakdown(frames: int) -> dict[str, Any]:
         world.render("realsense", segmentation=True, width=320, height=240)
         world.render("realsense", depth=True, width=320, height=240)
     two_pass = (time.perf_counter() - t0) / frames
+    full = DepthSegRenderer(world.model, "realsense", 320, 240)  # the Panda by its visual meshes
+    t0 = time.perf_counter()
+    for _ in range(frames):
+        full.render(world.data)
+    full_robot = (time.perf_counter() - t0) / frames
+    full.close()
     rt.close()
     world.close()
     ms = {k: round(1e3 * v / frames, 2) for k, v in parts.items()}
@@ -55,6 +61,8 @@ def _frame_breakdown(frames: int) -> dict[str, Any]:
         "frame_ms": round(sum(ms.values()), 2),
         "breakdown_ms": ms,
         "world_render_seg_plus_depth_ms": round(1e3 * two_pass, 2),
+        "render_with_visual_robot_meshes_ms": round(1e3 * full_robot, 2),
+        "render_ratio_hulls_over_visual_meshes": round(ms["render"] / max(1e-6, 1e3 * full_robot), 3),
     }
 
 
