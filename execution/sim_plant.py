@@ -158,16 +158,16 @@ class SimPlant:
         return WorldState(facts=tuple(self.facts))
 
     def perceive(self, moment: Moment) -> None:
-        """Thread B: one observation through the update rules (off in the ablation: ω^t then changes only
-        by the effects of succeeded actions); between actions the gripper's facts follow proprioception."""
-        if not self.update_state:
-            return
+        """Thread B: one observation through the update rules; between actions the gripper's facts follow
+        proprioception. In the ablation the camera still tracks the parts (the skills need their poses),
+        but ω^t is not revised: it changes only by the effects of succeeded actions."""
         t0 = time.perf_counter()
         moving = self._moving()
         state = self.perception.update(self.belief(), moment.running, moving)
-        self.facts = set(state.facts)
-        if moment.running is None:
-            proprioception(self.facts, self.robot, self.scene)
+        if self.update_state:
+            self.facts = set(state.facts)
+            if moment.running is None:
+                proprioception(self.facts, self.robot, self.scene)
         self.profile.add("perception", time.perf_counter() - t0)
 
     def advance(self, dt: float) -> None:
