@@ -67,7 +67,7 @@ def _frame_breakdown(frames: int) -> dict[str, Any]:
 
 
 def _pick_and_insert(with_perception: bool, hz: float = 10.0) -> dict[str, Any]:
-    from perception.runtime import PerceptionRuntime
+    from execution.perception_backends import RuntimePerception
     from schemas.bt import Action
     from schemas.world import Fact, WorldState
     from sim.poses import GroundTruthPoses
@@ -77,8 +77,9 @@ def _pick_and_insert(with_perception: bool, hz: float = 10.0) -> dict[str, Any]:
 
     world = SimWorld()
     robot = Robot(world)
-    rt = PerceptionRuntime(world) if with_perception else None
-    poses = rt if rt is not None else GroundTruthPoses(world)
+    # the executor's perception: M1 + M2 + rules on rendered frames, a held part from kinematics
+    rt = RuntimePerception(world, robot, world.scene) if with_perception else None
+    poses = rt.poses if rt is not None else GroundTruthPoses(world)
     state = WorldState(facts=(Fact.parse("pose_is_known(gear3)"),))
     steps = [
         ("pick_up", ("panda", "parallel_gripper", "gear3")),
@@ -91,21 +92,24 @@ def _pick_and_insert(with_perception: bool, hz: float = 10.0) -> dict[str, Any]:
     sim0 = world.time
     next_frame = world.time
     if rt is not None:
-        rt.retrieve_pose("gear3")
+        rt.runtime.retrieve_pose("gear3")
     for name, args in steps:
-        skill = SKILLS[name](robot, poses, *args)  # type: ignore[arg-type]
+        skill = SKILLS[name](robot, poses, *args)
         skill.start()
         status = skill.step()
         while not status.done:
             if rt is not None and world.time >= next_frame:
                 p0 = time.perf_counter()
                 moving = frozenset({robot.held}) if robot.held else frozenset()
-                state = rt.update_state(state, Action(action=name, args=args), moving=moving)
+                state = rt.update(state, Action(action=name, args=args), moving)
                 perception_s += time.perf_counter() - p0
                 frames += 1
                 next_frame += 1.0 / hz
             status = skill.step()
-        outcome.append(f"{name}: {status.state.value}{' (' + str(status.reason) + ')' if status.reason else ''}")
+        if rt is not None:
+            rt.action_ended()
+        why = f" ({status.reason}: {status.detail})" if status.reason else ""
+        outcome.append(f"{name}: {status.state.value}{why}")
     wall = time.perf_counter() - t_start
     sim = world.time - sim0
     if rt is not None:
