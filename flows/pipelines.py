@@ -113,8 +113,9 @@ def assemble_flow(
 
 
 @flow(name="demo", log_prints=False)
-def demo_flow(out_dir: str, disturbance: str = "I", seed: int = 0, run_id: str | None = None) -> dict[str, Any]:
-    """The main job: narrate and render a demonstration, then plan, match and execute it with one disturbance."""
+def demo_flow(out_dir: str, disturbance: str = "III", seed: int = 0, run_id: str | None = None) -> dict[str, Any]:
+    """The main job: narrate and render a demonstration, then plan, match and execute it with one disturbance
+    (default III: a part of a finished stage is pulled off; the executor rolls back and redoes that stage)."""
     from flows.assemble import ExecuteOptions, assemble_stages
     from flows.stages import run_stage
     from specs import load_assembly

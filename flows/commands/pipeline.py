@@ -24,7 +24,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     demo.add_argument(
         "--out", type=Path, default=Path("video2bt-demo"), help="output folder (default: ./video2bt-demo)"
     )
-    demo.add_argument("--disturbance", choices=("none", "I", "II", "III"), default="I", help="default: I")
+    demo.add_argument(
+        "--disturbance", choices=("none", "I", "II", "III"), default="III", help="default: III (a rollback)"
+    )
     demo.add_argument("--seed", type=int, default=0, help="disturbance seed (default 0)")
     demo.add_argument("--json", action="store_true", help="print the summary as JSON")
     demo.set_defaults(handler=_demo)
