@@ -117,3 +117,18 @@ def test_part_pulled_after_the_last_stage_is_caught_by_the_final_check(domain: D
     assert kinds.index("disturbance") < kinds.index("rollback") < kinds.index("replan")
     done = [e.detail for e in report.events if e.kind == "stage" and e.detail.startswith(("done", "verified"))]
     assert done == ["done 0: insert gear1 shaft1", "done 0: insert gear1 shaft1", "verified: every goal holds"]
+
+
+def test_the_ablation_still_sees_for_its_skills_and_assembles_undisturbed(domain: Domain, scene: Scene) -> None:
+    """Without recovery and world-state updates the camera still serves the skills: an undisturbed run
+    assembles (the engage needs the compound gear's pose after the robot itself moved it), while a
+    pulled gear (III) is never noticed and the run ends with the goal it undid."""
+    from execution.trial import run_trial
+    from specs import load_assembly
+
+    plan = synthesize_plan(load_assembly("gearset_5").steps, domain, scene)
+    calm = run_trial(plan, disturbance="none", seed=0, recovery=False)
+    assert calm.success and calm.completed == 5, calm.reason
+    pulled = run_trial(plan, disturbance="III", seed=0, recovery=False)
+    assert not pulled.success and pulled.disturbances == 1 and pulled.recovered == 0
+    assert not any(e.kind in ("rollback", "replan") for e in pulled.events)
