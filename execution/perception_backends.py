@@ -92,7 +92,7 @@ class _RuntimePoses:
 
     def __init__(self, owner: RuntimePerception) -> None:
         self.owner = owner
-        self.released: dict[str, tuple[PoseTuple, float]] = {}
+        self.released: dict[str, PoseTuple] = {}
         self.last: dict[str, PoseTuple] = {}
 
     def pose(self, name: str) -> PoseTuple | None:
@@ -103,10 +103,10 @@ class _RuntimePoses:
         if name == o.robot.held:
             pose = held_pose(o.robot)
             if pose is not None:
-                self.released[name] = (pose, o.world.time)
+                self.released[name] = pose
                 return pose
         if name in self.released:  # until the releasing skill has retreated: the fingers and palm hide it
-            return self.released[name][0]
+            return self.released[name]
         if o.phase(name) in OCCLUDED_PHASES and name in self.last:
             return self.last[name]  # the tool is over the part now: keep the estimate from before the descent
         result: PoseTuple | None = o.runtime.pose(name)

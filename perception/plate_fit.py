@@ -43,8 +43,6 @@ class RectangleFit:
     """Short sides (0–2) with enough inliers: they fix the position along the long axis."""
     coverage: float
     """Fraction of the perimeter with inliers (0–1)."""
-    inliers: float
-    """Fraction of the edge points that lie on the fitted outline."""
 
     @property
     def determined(self) -> bool:
@@ -112,7 +110,6 @@ def fit_rectangle(
         long_sides=seen["long"],
         short_sides=seen["short"],
         coverage=coverage,
-        inliers=float(np.count_nonzero(on)) / len(xy),
     )
 
 

@@ -31,7 +31,6 @@ from perception.update_state import (
     UpdateRules,
     action_parts,
     confirm,
-    held_parts,
     trusted,
     update_memory,
     update_state,
@@ -90,10 +89,10 @@ def coarse_robot(model: mujoco.MjModel) -> mujoco.MjModel:
     out = copy.deepcopy(model)
     names = [out.body(i).name for i in range(out.nbody)]
     roots = {int(out.body_rootid[i]) for i, n in enumerate(names) if n in ("link0", "hand")}
+    swap = {VISUAL_GROUP: HIDDEN_GROUP, COLLISION_GROUP: VISUAL_GROUP}
     for g in range(out.ngeom):
         if int(out.body_rootid[int(out.geom_bodyid[g])]) in roots:
             group = int(out.geom_group[g])
-            swap = {VISUAL_GROUP: HIDDEN_GROUP, COLLISION_GROUP: VISUAL_GROUP}
             out.geom_group[g] = swap.get(group, group)
     return out
 
@@ -259,7 +258,7 @@ class PerceptionRuntime:
         self._moving = frozenset(moving)
         for name in moving:
             self._moved_at[name] = m1.t
-        gone = self._vacated(state, action, m1)
+        gone = self._vacated(m1)
         rules = self.config.rules
         new = update_state(
             state, action, m1, m2, scene=self.scene, memory=self.memory, rules=rules, moving=moving, vacated=gone
@@ -267,14 +266,10 @@ class PerceptionRuntime:
         self.memory = update_memory(self.memory, state, new, action, m2, self.scene, rules, moving=moving, vacated=gone)
         return new
 
-    def _vacated(self, state: WorldState, action: Action | None, m1: MaskObservation) -> frozenset[str]:
-        """Parts whose last trusted sighting (made after the robot last moved them) the depth now looks through."""
-        skip = action_parts(action, self.scene) | self._moving | held_parts(state)
-        seen = {
-            name: est
-            for name, est in self.memory.previous.items()
-            if est.t >= self._moved_at.get(name, -math.inf) and name not in skip
-        }
+    def _vacated(self, m1: MaskObservation) -> frozenset[str]:
+        """Parts whose last trusted sighting (made after the robot last moved them) the depth now looks through;
+        rule 1 leaves out the ones the robot handles."""
+        seen = {n: e for n, e in self.memory.previous.items() if e.t >= self._moved_at.get(n, -math.inf)}
         return vacated(seen, m1.frame.depth, self.camera, self.scene)
 
     # ------------------------------------------------------------------ poses

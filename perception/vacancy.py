@@ -11,7 +11,7 @@ seen top face the depth image now looks through.
 from __future__ import annotations
 
 import math
-from collections.abc import Collection, Mapping
+from collections.abc import Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -72,14 +72,10 @@ def vacated(
     depth: NDArray[np.float32],
     camera: CameraModel,
     scene: Scene,
-    *,
-    skip: Collection[str] = (),
 ) -> frozenset[str]:
-    """Parts (not in ``skip``: those the robot handles) whose last seen place the camera now looks through."""
+    """Parts whose last seen place (``previous``: name → last trusted estimate) the camera now looks through."""
     out = set()
     for name, est in previous.items():
-        if name in skip:
-            continue
         obj = scene.object(name)
         if obj.kind == "part" and looks_through(obj, est, depth, camera):
             out.add(name)
