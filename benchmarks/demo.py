@@ -29,8 +29,8 @@ def main() -> None:
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
 
-    from sim.demo_audio import default_sentences, load_narration, parse_steps, synthesize_narration
-    from sim.demo_render import DemoOptions, build_demo_world, render_demo
+    from demo.audio import default_sentences, load_narration, parse_steps, synthesize_narration
+    from demo.render import DemoOptions, build_demo_world, render_demo
     from specs import load_scene
 
     scene = load_scene()

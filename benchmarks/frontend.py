@@ -109,12 +109,12 @@ def main() -> int:
     parser.add_argument("--keep", type=Path, help="write the clip into this folder and keep it")
     args = parser.parse_args()
 
-    from perception.keyframes import select_keyframes
-    from perception.media import decode_audio, iter_frames
-    from perception.media_writer import write_video
-    from perception.text_metrics import error_rate
-    from perception.transcribe import TranscribeOptions, transcribe_audio
-    from perception.whisper_model import load_model
+    from frontend.keyframes import select_keyframes
+    from frontend.media import decode_audio, iter_frames
+    from frontend.media_writer import write_video
+    from frontend.text_metrics import error_rate
+    from frontend.transcribe import TranscribeOptions, transcribe_audio
+    from frontend.whisper_model import load_model
 
     folder = args.keep or Path(tempfile.mkdtemp(prefix="v2b-bench-"))
     folder.mkdir(parents=True, exist_ok=True)

@@ -29,9 +29,9 @@ def main() -> None:
     os.environ.setdefault("MUJOCO_GL", "egl")
     os.environ.setdefault("MENAGERIE_ROOT", "/work/shared/menagerie")
 
-    from perception.matching.descriptor import DescriptorMatcher
-    from perception.matching.learned import LearnedMatcher, TrainConfig, load_or_train
-    from perception.matching.study import format_table, run_study
+    from matching.descriptor import DescriptorMatcher
+    from matching.learned import LearnedMatcher, TrainConfig, load_or_train
+    from matching.study import format_table, run_study
     from specs import load_scene
 
     scene = load_scene()

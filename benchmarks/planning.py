@@ -22,9 +22,9 @@ SAY = (  # about 30 s of speech for the five steps
 
 def main() -> None:
     work = fresh_environment("video2bt-bench-planning-")
+    from demo.audio import synthesize_narration
+    from demo.render import render_demo
     from flows.pipelines import plan_flow
-    from sim.demo_audio import synthesize_narration
-    from sim.demo_render import render_demo
     from specs import load_assembly, load_scene
     from storage import Store
 

@@ -33,9 +33,9 @@ def evaluate(folder: Path, prime: bool, beam_size: int = 5) -> dict[str, Any]:
     """Transcribe every narration in ``folder`` and score it against its YAML ground truth."""
     import yaml
 
-    from perception.media import decode_audio
-    from perception.text_metrics import error_rate
-    from perception.transcribe import TranscribeOptions, transcribe_audio
+    from frontend.media import decode_audio
+    from frontend.text_metrics import error_rate
+    from frontend.transcribe import TranscribeOptions, transcribe_audio
 
     per_language: dict[str, list[float]] = {}
     language_ok = starts_ok = sentences = 0

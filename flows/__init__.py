@@ -1,1 +1,1 @@
-"""Prefect flows, the ``video2bt`` command line, deployments."""
+"""Prefect flows: the pipelines, their review points, reruns and the scheduled inbox."""

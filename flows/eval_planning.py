@@ -18,8 +18,8 @@ from prefect import flow
 
 from flows.recorded import recorded_run
 from flows.runners import task_runner
-from planning.evidence import VisualEvidence
 from schemas import Subtask, TaskPlan
+from schemas.evidence import VisualEvidence
 from tasks.interpret import interpret_stage, refine_stage
 from tasks.keyframes import evidence_stage, keyframes_stage
 from tasks.render import render_item

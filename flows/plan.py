@@ -11,8 +11,8 @@ from typing import Any
 
 from flows.stages import RunContext, review_point, run_stage
 from flows.summaries import bt_plan_markdown, task_plan_markdown
-from planning.evidence import VisualEvidence
 from schemas import BTPlan, KeyFrame, PipelineSpec, ReviewPolicy, TaskPlan, Transcript
+from schemas.evidence import VisualEvidence
 from storage.store import ArtifactValue
 from tasks.interpret import interpret_stage, refine_stage
 from tasks.keyframes import evidence_stage, keyframes_stage
@@ -111,7 +111,7 @@ def _evidence(
     ctx: RunContext, video: str, sha: str, pipeline: PipelineSpec, keyframes: tuple[KeyFrame, ...]
 ) -> VisualEvidence | None:
     """Visual evidence helps the interpreter but is never required: a video it cannot read gives none."""
-    from perception.evidence_errors import EvidenceError
+    from evidence.errors import EvidenceError
 
     try:
         found: VisualEvidence = run_stage(
@@ -138,7 +138,7 @@ def _checks(plan: BTPlan, pipeline: PipelineSpec) -> dict[str, Any]:
 
 def _plan_artifacts(plan: BTPlan, pipeline: PipelineSpec) -> dict[str, ArtifactValue]:
     from bt.btcpp import to_btcpp_xml
-    from flows.bt_image import bt_png
+    from bt.image import bt_png
 
     images: dict[str, ArtifactValue] = {
         f"bt_{i}_png": bt_png(tree, f"b_{i}: {plan.task.subtasks[i]}") for i, tree in enumerate(plan.subtrees)

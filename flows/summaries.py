@@ -35,7 +35,7 @@ def bt_plan_markdown(plan: BTPlan, checks: Mapping[str, Any] | None = None) -> s
         lines += [f"Checks: SVR {checks.get('SVR')}, LCR {checks.get('LCR')}", ""]
     import base64
 
-    from flows.bt_image import bt_png
+    from bt.image import bt_png
 
     for i, tree in enumerate(plan.subtrees):
         image = base64.b64encode(bt_png(tree)).decode()

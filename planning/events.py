@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
-from planning.grounding import Mention
+from planning.mention import Mention
 from planning.text import Token
 from schemas import Language
 

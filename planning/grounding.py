@@ -13,6 +13,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from planning.events import mentions_in
+from planning.mention import Mention
 from planning.text import tokenize
 from schemas import Domain, Scene, Subtask
 from schemas.scene import GearGeometry, PlateGeometry, ShaftGeometry
@@ -40,37 +42,6 @@ class Profile:
     @property
     def dims(self) -> frozenset[str]:
         return frozenset(f.split(":")[0] for f in self.feats)
-
-
-@dataclass(frozen=True)
-class Mention:
-    """A noun phrase of the narration: its head category, modifiers (each a set of alternatives)
-    and the words no entry knew."""
-
-    head: str | None = None
-    feats: tuple[frozenset[str], ...] = ()
-    words: tuple[str, ...] = ()
-    text: str = ""
-    side: bool = False
-    fuzzy: bool = False
-
-    @property
-    def empty(self) -> bool:
-        return self.head is None and not self.feats and not self.words
-
-    def with_head(self, head: str | None) -> Mention:
-        return Mention(head, self.feats, self.words, self.text, self.side, self.fuzzy)
-
-    def merged(self, other: Mention) -> Mention:
-        """This mention with another one's modifiers added ("the shaft" + "on the left side")."""
-        return Mention(
-            self.head or other.head,
-            self.feats + other.feats,
-            self.words + other.words,
-            f"{self.text} {other.text}".strip(),
-            self.side,
-            self.fuzzy or other.fuzzy,
-        )
 
 
 @dataclass(frozen=True)
@@ -146,8 +117,6 @@ def is_feasible(grounding: Grounding, subtask: Subtask) -> bool:
 
 def mention_of(text: str, language: str) -> Mention:
     """The mention a short noun phrase makes (used for aliases; the parser builds its own)."""
-    from planning.events import mentions_in
-
     found = mentions_in(tokenize(text, language), language)  # type: ignore[arg-type]
     out = Mention(text=text)
     for m in found:

@@ -14,11 +14,12 @@ from dataclasses import dataclass
 
 from planning.errors import PlanningError
 from planning.events import events
-from planning.evidence import NOT_SEEN, PART_WEIGHT, TARGET_WEIGHT, VisualEvidence
+from planning.evidence import NOT_SEEN, PART_WEIGHT, TARGET_WEIGHT
 from planning.grounding import Grounding, build, score
 from planning.parse import Sentence, StepDraft, drafts
 from planning.text import Token, tokenize
 from schemas import Constraint, Domain, KeyFrame, Language, Scene, Subtask, TaskPlan, Transcript
+from schemas.evidence import VisualEvidence
 from schemas.scene import GearGeometry, GripperGeometry, PlateGeometry, ShaftGeometry
 
 FEASIBLE = 4.0

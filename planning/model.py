@@ -18,11 +18,11 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 from planning.errors import PlanningError
-from planning.evidence import VisualEvidence
 from planning.grounding import build, is_feasible
 from planning.interpret import infer_constraints
 from planning.llm import Message, complete, parse_json, render, user_message
 from schemas import BTNode, BTPlan, Domain, KeyFrame, Language, Scene, Subtask, TaskPlan, Transcript, WorldState
+from schemas.evidence import VisualEvidence
 
 
 class SubtaskAnswer(BaseModel):

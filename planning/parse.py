@@ -12,7 +12,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from planning.events import Event
-from planning.grounding import Grounding, Mention, score
+from planning.grounding import Grounding, score
+from planning.mention import Mention
 
 PLACING = frozenset({"insert", "engage", "place", "put"})
 

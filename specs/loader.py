@@ -18,6 +18,7 @@ from pydantic import BaseModel, ValidationError
 
 from schemas import Assembly, DisturbanceSpec, Domain, PipelineSpec, Scene
 from schemas.errors import Video2BTError
+from specs import semantics
 
 SPECS_ROOT = Path(__file__).resolve().parent
 """Folder of the shipped specs (domains/, scenes/, assemblies/, disturbances/, pipelines/, prompts/)."""
@@ -79,9 +80,7 @@ def load(path: str | Path, model: type[M]) -> M:
             if valid:
                 message += f"; valid fields here: {valid}"
         raise SpecError(path, message, _line(root, loc), _dotted(loc)) from None
-    from specs.semantics import check
-
-    problems = check(value, path)
+    problems = _semantic_problems(value, path)
     if problems:
         loc, message = problems[0]
         raise SpecError(path, message, _line(root, loc), _dotted(loc))
@@ -111,6 +110,35 @@ def load_pipeline(name_or_path: str | Path = "default") -> PipelineSpec:
 def load_disturbance(name_or_path: str | Path) -> DisturbanceSpec:
     """A disturbance spec (``I``, ``II``, ``III`` are shipped)."""
     return load(resolve("disturbances", name_or_path), DisturbanceSpec)
+
+
+def _semantic_problems(value: BaseModel, path: Path) -> list[semantics.Problem]:
+    """The semantic checks of ``value``, with the specs it refers to loaded from beside ``path`` first."""
+    if isinstance(value, Domain):
+        return semantics.check_domain(value)
+    if isinstance(value, Scene):
+        return semantics.check_scene(value, _related("domains", value.domain, path, Domain))
+    if isinstance(value, Assembly):
+        scene = _related("scenes", value.scene, path, Scene)
+        return semantics.check_assembly(value, scene, _related("domains", scene.domain, path, Domain))
+    if isinstance(value, PipelineSpec):
+        problems = semantics.check_pipeline(value)
+        for field, kind, name, model in (
+            ("domain", "domains", value.domain, Domain),
+            ("scene", "scenes", value.scene, Scene),
+        ):
+            try:
+                load(resolve(kind, name), model)
+            except SpecError as exc:
+                problems.append(((field,), str(exc)))
+        return problems
+    return []
+
+
+def _related(kind: str, name: str, path: Path, model: type[M]) -> M:
+    """The spec ``name`` of ``kind`` a spec refers to: its sibling folder first, then the shipped one."""
+    sibling = path.resolve().parent.parent / kind / f"{name}.yaml"
+    return load(sibling if sibling.is_file() else resolve(kind, name), model)
 
 
 def kind_of(path: Path) -> str:

@@ -1,34 +1,17 @@
 """Semantic checks of loaded specs, beyond what the schemas can say.
 
 Each check returns ``(loc, message)`` pairs; the loader turns the first into a
-:class:`~specs.loader.SpecError` pointing at the YAML line of ``loc``.
+``SpecError`` pointing at the YAML line of ``loc``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from pathlib import Path
-
-from pydantic import BaseModel
 
 from schemas import Assembly, Domain, Fact, PipelineSpec, Scene
 from schemas.domain import Parameter
 
 Problem = tuple[tuple[str | int, ...], str]
-
-
-def check(value: BaseModel, path: Path) -> list[Problem]:
-    """Semantic problems of any loaded spec (empty when it is sound)."""
-    if isinstance(value, Domain):
-        return check_domain(value)
-    if isinstance(value, Scene):
-        return check_scene(value, _domain_for(value.domain, path))
-    if isinstance(value, Assembly):
-        scene = _scene_for(value.scene, path)
-        return check_assembly(value, scene, _domain_for(scene.domain, path))
-    if isinstance(value, PipelineSpec):
-        return check_pipeline(value, path)
-    return []
 
 
 def check_domain(domain: Domain) -> list[Problem]:
@@ -163,20 +146,13 @@ def check_assembly(assembly: Assembly, scene: Scene, domain: Domain) -> list[Pro
     return problems
 
 
-def check_pipeline(pipeline: PipelineSpec, path: Path) -> list[Problem]:
-    """The pipeline's domain and scene exist; no stage appears twice."""
+def check_pipeline(pipeline: PipelineSpec) -> list[Problem]:
+    """No stage appears twice (the loader checks that its domain and scene load)."""
     problems: list[Problem] = []
     stage_names = [s.name for s in pipeline.stages]
     for i, stage_name in enumerate(stage_names):
         if stage_names.index(stage_name) != i:
             problems.append((("stages", i, "name"), f"stage {stage_name!r} appears twice"))
-    from specs.loader import SpecError, load_domain, load_scene
-
-    for field, loader, name in (("domain", load_domain, pipeline.domain), ("scene", load_scene, pipeline.scene)):
-        try:
-            loader(name)
-        except SpecError as exc:
-            problems.append(((field,), str(exc)))
     return problems
 
 
@@ -211,17 +187,3 @@ def _arg_problems(
     if kinds[arg] not in slot.kinds:
         return [(loc, f"{fact}: {arg!r} is a {kinds[arg]}, {fact.predicate}.{slot.name} takes {list(slot.kinds)}")]
     return []
-
-
-def _domain_for(name: str, path: Path) -> Domain:
-    from specs.loader import load_domain
-
-    sibling = path.resolve().parent.parent / "domains" / f"{name}.yaml"
-    return load_domain(sibling if sibling.is_file() else name)
-
-
-def _scene_for(name: str, path: Path) -> Scene:
-    from specs.loader import load_scene
-
-    sibling = path.resolve().parent.parent / "scenes" / f"{name}.yaml"
-    return load_scene(sibling if sibling.is_file() else name)

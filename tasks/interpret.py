@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from planning.evidence import VisualEvidence
 from schemas import KeyFrame, TaskPlan, Transcript
+from schemas.evidence import VisualEvidence
 from tasks.conventions import stage_task
 
 
@@ -46,7 +46,7 @@ def refine_stage(
     from specs import load_domain, load_scene
 
     dom, scn = load_domain(domain), load_scene(scene)
-    from perception.transcribe import check_language
+    from frontend.transcribe import check_language
 
     lang = check_language(language or plan.language or "en")
     if backend == "offline":

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from planning.evidence import VisualEvidence
 from schemas import KeyFrame, Transcript
+from schemas.evidence import VisualEvidence
 from tasks.conventions import stage_task
 
 
@@ -12,8 +12,8 @@ def keyframes_stage(
     video: str, video_sha256: str, transcript: Transcript | None = None, at: tuple[float, ...] = ()
 ) -> tuple[KeyFrame, ...]:
     """Automatic + narration-aligned key frames, or the manual times (``at``, else a sidecar YAML next to the video)."""
-    from perception.keyframes import load_sidecar, select_keyframes, sidecar_path
-    from perception.transcribe import stderr_progress
+    from frontend.keyframes import load_sidecar, select_keyframes, sidecar_path
+    from frontend.transcribe import stderr_progress
 
     manual: list[float] | None = list(at) if at else None
     if manual is None:
@@ -28,7 +28,7 @@ def evidence_stage(
     video: str, video_sha256: str, scene: str = "gearset", keyframes: tuple[KeyFrame, ...] = ()
 ) -> VisualEvidence:
     """Which part moved where, seen from the demonstrator camera of the scene (empty when nothing can be told)."""
-    from perception.evidence import visual_evidence
+    from evidence.visual import visual_evidence
     from specs import load_scene
 
     return visual_evidence(video, load_scene(scene), keyframes=keyframes)

@@ -24,10 +24,10 @@ def match_stage(
     import numpy as np
 
     os.environ.setdefault("MUJOCO_GL", "egl")
-    from perception.detect import detect
-    from perception.matching.layouts import TrialWorld
-    from perception.matching.registry import make_matcher
-    from perception.matching.summary import annotated_png, match_summary_markdown
+    from matching.detect import detect
+    from matching.layouts import TrialWorld
+    from matching.registry import make_matcher
+    from matching.summary import annotated_png, match_summary_markdown
     from specs import load_scene
 
     scn = load_scene(scene)

@@ -4,16 +4,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from demo.values import DemoTruth
 from schemas import Subtask
-from sim.demo_types import DemoTruth
 from tasks.conventions import stage_task
 
 
 @stage_task("render", code=("schemas", "specs", "sim"))
 def render_stage(out: str, steps: tuple[Subtask, ...], sentences: tuple[str, ...], fps: int = 24) -> DemoTruth:
     """Synthesize the narration offline and render the demonstration to ``out`` (MP4 + ground-truth sidecar)."""
-    from sim.demo_audio import synthesize_narration
-    from sim.demo_render import DemoOptions, render_demo
+    from demo.audio import synthesize_narration
+    from demo.render import DemoOptions, render_demo
     from specs import load_scene
 
     scene = load_scene()
@@ -24,8 +24,8 @@ def render_stage(out: str, steps: tuple[Subtask, ...], sentences: tuple[str, ...
 @stage_task("render-item", code=("schemas", "specs", "sim"))
 def render_item(truth_yaml: str, content_sha256: str, fps: int = 12) -> str:
     """Render a WAV-only narration into a narrated demonstration video (cached by content)."""
-    from sim.demo_audio import load_narration
-    from sim.demo_render import DemoOptions, render_demo
+    from demo.audio import load_narration
+    from demo.render import DemoOptions, render_demo
     from specs import load_scene
     from storage.paths import cache_dir
 

@@ -13,8 +13,8 @@ def transcribe_stage(
     media: str, media_sha256: str, scene: str = "gearset", language: str | None = None, model_dir: str | None = None
 ) -> Transcript:
     """Transcribe ``media`` primed with the scene's vocabulary. ``media_sha256`` keys the cache on the content."""
-    from perception.transcribe import TranscribeOptions, stderr_progress, transcribe
-    from perception.transcribe import check_language as _check
+    from frontend.transcribe import TranscribeOptions, stderr_progress, transcribe
+    from frontend.transcribe import check_language as _check
     from specs import load_scene
 
     options = TranscribeOptions(

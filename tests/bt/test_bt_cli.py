@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from bt import from_btcpp_xml
-from flows.cli import main
+from cli.main import main
 from schemas import BTPlan
 from specs import SPECS_ROOT
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from flows.cli import main
+from cli.main import main
 from storage import Store
 
 pytestmark = pytest.mark.slow

@@ -18,7 +18,7 @@ def test_eval_execution_prints_cells_writes_the_figure_and_shows_progress(tmp_pa
     out = tmp_path / "study"
     args = ["eval", "execution", "--trials", "1", "--subtasks", "1", "--perception", "oracle", "--out", str(out)]
     proc = subprocess.run(
-        [sys.executable, "-m", "flows.cli", *args, "--json"], capture_output=True, text=True, timeout=600, env=env
+        [sys.executable, "-m", "cli.main", *args, "--json"], capture_output=True, text=True, timeout=600, env=env
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
     report = json.loads(proc.stdout)

@@ -14,8 +14,8 @@ from schemas import Subtask
 @pytest.fixture(scope="session")
 def demo_video(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A 2-step demonstration (piper narration, hand motion, H.264 + AAC), small and low frame rate."""
-    from sim.demo_audio import synthesize_narration
-    from sim.demo_render import DemoOptions, render_demo
+    from demo.audio import synthesize_narration
+    from demo.render import DemoOptions, render_demo
     from specs import load_scene
 
     scene = load_scene()

@@ -91,7 +91,7 @@ def test_sigkill_mid_execution_then_rerun_completes_from_cache(demo_video: Path,
     video.write_bytes(demo_video.read_bytes() + b"")  # same content: the plan stages are cache hits
     env = {**os.environ, "PREFECT_API_URL": api}
     proc = subprocess.Popen(
-        [sys.executable, "-m", "flows.cli", "run", str(video), "--pipeline", pipeline, "--out", str(tmp_path / "out"),
+        [sys.executable, "-m", "cli.main", "run", str(video), "--pipeline", pipeline, "--out", str(tmp_path / "out"),
          "--disturbance", "I", "--seed", "3"],
         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True,
     )  # fmt: skip

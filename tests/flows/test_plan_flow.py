@@ -12,8 +12,8 @@ from typing import Any
 import pytest
 import yaml
 
+from cli.report import write_report
 from flows.pipelines import PipelineError, plan_flow
-from flows.report import write_report
 from flows.rerun import rerun
 from flows.review import ReviewTimeout
 from schemas import BTPlan

@@ -20,8 +20,8 @@ pytestmark = pytest.mark.slow
 
 
 def _second_video(out: Path) -> Path:
-    from sim.demo_audio import synthesize_narration
-    from sim.demo_render import DemoOptions, render_demo
+    from demo.audio import synthesize_narration
+    from demo.render import DemoOptions, render_demo
     from specs import load_scene
 
     scene = load_scene()
@@ -55,7 +55,7 @@ def test_serve_plans_each_new_video_once(real_server: str, demo_video: Path, tmp
     db = tmp_path / "serve.duckdb"
     env = {**os.environ, "PREFECT_API_URL": real_server, "VIDEO2BT_DB": str(db), "PREFECT_RUNNER_POLL_FREQUENCY": "2"}
     serve = subprocess.Popen(
-        [sys.executable, "-m", "flows.cli", "serve", "--inbox", str(inbox), "--interval", "5"],
+        [sys.executable, "-m", "cli.main", "serve", "--inbox", str(inbox), "--interval", "5"],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
     )  # fmt: skip
     try:

@@ -97,7 +97,7 @@ def test_reviews_in_the_prefect_ui(real_server: str, demo_video: Path, tmp_path:
         "PREFECT_HOME": str(tmp_path / "prefect-client"),
     }  # fmt: skip
     flow = subprocess.Popen(
-        [sys.executable, "-m", "flows.cli", "plan", str(video), "--review", "ui", "--json"],
+        [sys.executable, "-m", "cli.main", "plan", str(video), "--review", "ui", "--json"],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
     base = real_server.removesuffix("/api")

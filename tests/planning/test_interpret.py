@@ -9,10 +9,10 @@ import yaml
 
 from planning.errors import PlanningError
 from planning.evaluate import simulated_feedback, tda
-from planning.evidence import Movement, VisualEvidence
 from planning.interpret import interpret_offline, transcript_of
 from planning.refine import refine_offline
 from schemas import Domain, Scene, Subtask
+from schemas.evidence import Movement, VisualEvidence
 from tests.planning.paraphrases import CASES
 
 NARRATIONS = Path(__file__).resolve().parents[2].parent / "shared" / "narrations"

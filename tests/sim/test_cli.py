@@ -8,7 +8,7 @@ from pathlib import Path
 import cv2
 import pytest
 
-from flows.cli import main
+from cli.main import main
 
 
 def test_sim_check_reports_a_clean_world(capsys: pytest.CaptureFixture[str]) -> None:

@@ -138,12 +138,12 @@ def test_cli_exit_code_and_one_line_message(spec_tree: Path) -> None:
     assert data["name"] == "gearset"
     _edit(domain, "category: unary, params: [{name: tool", "category: unary, params: [{name: Tool")
     proc = subprocess.run(
-        [sys.executable, "-m", "flows.cli", "specs", "check", str(domain)], capture_output=True, text=True, timeout=60
+        [sys.executable, "-m", "cli.main", "specs", "check", str(domain)], capture_output=True, text=True, timeout=60
     )
     assert proc.returncode == SpecError.exit_code
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert f"{domain}:{_line_of(domain, 'name: Tool')}" in proc.stderr
     ok = subprocess.run(
-        [sys.executable, "-m", "flows.cli", "specs", "check"], capture_output=True, text=True, timeout=60
+        [sys.executable, "-m", "cli.main", "specs", "check"], capture_output=True, text=True, timeout=60
     )
     assert ok.returncode == 0 and "gearset.yaml" in ok.stdout

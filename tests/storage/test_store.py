@@ -118,7 +118,7 @@ def test_second_process_retries_then_fails_clearly(tmp_path: Path) -> None:
         assert "--db" in str(err.value)
         env = {**os.environ, "VIDEO2BT_DB": str(db)}
         cli = subprocess.run(
-            [sys.executable, "-m", "flows.cli", "runs"], capture_output=True, text=True, env=env, timeout=90
+            [sys.executable, "-m", "cli.main", "runs"], capture_output=True, text=True, env=env, timeout=90
         )
         assert cli.returncode == StoreLockedError.exit_code and "Traceback" not in cli.stderr
     finally:

@@ -1,0 +1,111 @@
+"""``video2bt render-demo NARRATION.yaml --out demo.mp4`` / ``render-demo --steps "…" [--say "…"] --out demo.mp4``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``render-demo`` command."""
+    p = sub.add_parser(
+        "render-demo",
+        help="render a narrated human demonstration video (hand, no robot) with its ground-truth sidecar",
+        description=(
+            "Render a hand assembling the gearset from the demonstrator's camera, timed to the narration, "
+            "with the narration as the audio track (MP4: H.264 + AAC) and a ground-truth sidecar "
+            "(<out>.json: steps, sentence timings, step timings). Give a narration YAML (with its WAV beside it, "
+            "as in ../shared/narrations), or --steps with optional English --say text spoken offline by piper."
+        ),
+    )
+    p.add_argument("narration", nargs="?", type=Path, help="narration YAML (its .wav next to it)")
+    p.add_argument("--out", type=Path, required=True, help="output MP4; the sidecar goes to the same stem .json")
+    p.add_argument("--steps", help='steps to demonstrate, e.g. "insert gear1 shaft1; engage gear2 compound_gear"')
+    p.add_argument("--say", help="English narration, one sentence per step (default: a plain sentence per step)")
+    p.add_argument("--fps", type=int, default=24, help="frame rate (default 24)")
+    p.add_argument("--size", default="640x480", help="frame size WxH (default 640x480)")
+    p.add_argument("--camera", default="demo", help="camera of the gearset world (default: demo)")
+    p.add_argument("--sheet", type=Path, help="also write a contact sheet PNG (frames during and after each step)")
+    p.add_argument("--json", action="store_true", help="print the ground truth as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.set_defaults(handler=_render_demo)
+
+
+def _render_demo(args: argparse.Namespace) -> int:
+    from demo.audio import (
+        check_steps,
+        default_sentences,
+        load_narration,
+        parse_steps,
+        split_sentences,
+        synthesize_narration,
+    )
+    from demo.render import DemoOptions, render_demo, sidecar_path
+    from demo.values import DemoError
+    from specs import load_scene
+
+    if args.say is not None and args.steps is None:
+        raise DemoError("--say needs --steps (a narration YAML brings its own audio)")
+    if (args.narration is None) == (args.steps is None):
+        raise DemoError("give either a narration YAML or --steps (not both, not neither)")
+    width, height = _size(args.size)
+    options = DemoOptions(fps=args.fps, width=width, height=height, camera=args.camera)
+    scene = load_scene()
+    started = time.perf_counter()
+    if args.narration is not None:
+        narration = load_narration(args.narration, scene)
+        source = str(args.narration)
+    else:
+        steps = parse_steps(args.steps)
+        check_steps(steps, scene)
+        texts = split_sentences(args.say) if args.say else default_sentences(steps, scene)
+        if not args.quiet:
+            print(f"render-demo: synthesizing {len(texts)} sentence(s) with piper", file=sys.stderr)
+        narration = synthesize_narration(steps, texts, scene, narration_id=args.out.stem)
+        source = "piper"
+    truth = render_demo(
+        narration, args.out, scene=scene, source=source, options=options, progress=None if args.quiet else _Progress()
+    )
+    elapsed = time.perf_counter() - started
+    if args.sheet is not None:
+        from demo.sheet import contact_sheet, sheet_times
+
+        contact_sheet(args.out, sheet_times(truth), args.sheet)
+    if args.json:
+        print(truth.model_dump_json(indent=2))
+    else:
+        print(
+            f"wrote {args.out} ({truth.duration_s:.1f} s, {round(truth.duration_s * truth.fps)} frames, "
+            f"{len(truth.steps)} step(s), {elapsed:.1f} s to render) and {sidecar_path(args.out)}"
+            + (f"; contact sheet {args.sheet}" if args.sheet else "")
+        )
+    return 0
+
+
+def _size(text: str) -> tuple[int, int]:
+    from demo.values import DemoError
+
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise DemoError(f"--size {text!r} must look like 640x480") from None
+    return w, h
+
+
+class _Progress:
+    """Frame progress on stderr: in place on a terminal, every 10 % otherwise."""
+
+    def __init__(self) -> None:
+        self.tty = sys.stderr.isatty()
+        self.last = -1
+
+    def __call__(self, done: int, total: int) -> None:
+        tenth = 10 * done // max(total, 1)
+        if self.tty:
+            end = "\n" if done == total else ""
+            print(f"\rrender-demo: frame {done}/{total}", end=end, file=sys.stderr, flush=True)
+        elif tenth != self.last:
+            self.last = tenth
+            print(f"render-demo: frame {done}/{total} ({10 * tenth} %)", file=sys.stderr, flush=True)

@@ -1,0 +1,53 @@
+"""``video2bt eval planning|matching|execution``: the three studies (RQ1–RQ3) under one group."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from cli import execute as execute_commands
+from cli import match as match_commands
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``eval`` group and its studies."""
+    group = sub.add_parser("eval", help="quality studies: planning (RQ1), matching (RQ2), execution (RQ3)")
+    studies = group.add_subparsers(dest="eval_command", metavar="STUDY", required=True)
+    register_planning(studies)
+    match_commands.register_eval(studies)
+    execute_commands.register_eval(studies)
+
+
+def register_planning(studies: argparse._SubParsersAction) -> None:
+    """Add ``planning``."""
+    p = studies.add_parser("planning", help="plan every demonstration of a folder from its video; TDA/LCR/SVR")
+    p.add_argument("dir", type=Path, help="folder of <id>.yaml with <id>.mp4 or <id>.wav (as ../shared/narrations)")
+    p.add_argument("--model", help="litellm model (default: the offline planner)")
+    p.add_argument("--workers", type=int, default=2, help="parallel stage tasks (default: 2)")
+    p.add_argument("--dask", metavar="ADDRESS", help="run the stage tasks on this Dask scheduler")
+    p.add_argument("--json", action="store_true", help="print the full report as JSON")
+    p.set_defaults(handler=_planning)
+
+
+def _planning(args: argparse.Namespace) -> int:
+    from flows.eval_planning import run_eval_planning
+
+    report = run_eval_planning(args.dir, args.model, args.workers, args.dask)
+    if args.json:
+        print(json.dumps({k: v for k, v in report.items() if k != "run_id"}, indent=2, ensure_ascii=False))
+        return 0
+    out = sys.stdout
+    out.write(f"{'':10} {'initial TDA':>12} {'LCR':>6} {'SVR':>6}   {'refined TDA':>12} {'LCR':>6} {'SVR':>6}\n")
+    rows = [("overall", report["overall"]), *sorted(report["by_language"].items())]
+    for name, r in rows:
+        i, f = r["initial"], r["refined"]
+        before = f"{i['TDA']:12.0%} {i['LCR']:6.0%} {i['SVR']:6.0%}"
+        out.write(f"{name:10} {before}   {f['TDA']:12.0%} {f['LCR']:6.0%} {f['SVR']:6.0%}\n")
+    for item in report["items"]:
+        mark = "ok " if item["initial"]["TDA"] == 1.0 else "   "
+        tda = f"TDA {item['initial']['TDA']:.0%} → {item['refined']['TDA']:.0%}"
+        out.write(f"  {mark}{item['id']} ({item['language']}): {tda}\n")
+    out.write(f"run {report['run_id']}\n")
+    return 0

@@ -1,0 +1,171 @@
+"""``video2bt execute PLAN.json`` and ``video2bt eval execution`` (the execution study, RQ3).
+
+``register(sub)`` adds ``execute``; :func:`register_eval` adds ``execution`` to the ``eval`` group that
+:mod:`cli.evaluate` makes. Handlers import the heavy parts; the flow process is the only DuckDB writer.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+DISTURBANCES = ("none", "I", "II", "III")
+PERCEPTIONS = ("runtime", "oracle")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``execute``."""
+    ex = sub.add_parser("execute", help="run a BT plan on the simulated Panda with reactive recovery")
+    ex.add_argument("plan", type=Path, help="BT plan JSON (from `video2bt bt synthesize`), or an assembly name/YAML")
+    ex.add_argument("--disturbance", choices=DISTURBANCES, default="none", help="disturbance type (default: none)")
+    ex.add_argument("--seed", type=int, default=0, help="trial seed: perception noise and disturbance (default: 0)")
+    ex.add_argument("--video", type=Path, help="write the robot camera as MP4 here")
+    ex.add_argument("--no-recovery", action="store_true", help="the ablation: no rollback/replan, no state update")
+    ex.add_argument("--perception", choices=PERCEPTIONS, default="runtime", help="perception backend")
+    ex.add_argument("--tick-hz", type=float, default=10.0, help="BT tick rate f (default: 10)")
+    ex.add_argument("--json", action="store_true", help="print the report as JSON")
+    ex.set_defaults(handler=_execute)
+
+
+def register_eval(eval_sub: argparse._SubParsersAction) -> None:
+    """Add ``execution`` to an ``eval`` group's subparsers."""
+    p = eval_sub.add_parser("execution", help="execution study: 1/3/5 subtasks x disturbances x seeds + ablation")
+    p.add_argument("--trials", type=int, default=15, help="seeds per cell (default: 15)")
+    p.add_argument("--seed", type=int, default=0, help="first seed (default: 0)")
+    p.add_argument("--subtasks", default="1,3,5", help="assembly sizes, comma-separated (default: 1,3,5)")
+    p.add_argument("--workers", type=int, default=2, help="parallel trial processes (default: 2)")
+    p.add_argument("--perception", choices=PERCEPTIONS, default="runtime", help="perception backend")
+    p.add_argument("--out", type=Path, default=Path("execution_study"), help="folder for the JSON and the figure")
+    p.add_argument("--fresh", action="store_true", help="ignore cached trial results")
+    p.add_argument("--json", action="store_true", help='print {"cells": [...], "figure": "...png"}')
+    p.set_defaults(handler=_eval_execution)
+
+
+def _load_plan(arg: Path) -> Any:
+    from execution.errors import ExecutionError
+    from schemas import BTPlan
+
+    if arg.suffix == ".json":
+        if not arg.is_file():
+            raise ExecutionError(f"no plan file {arg}")
+        try:
+            return BTPlan.model_validate_json(arg.read_text())
+        except ValueError as exc:
+            raise ExecutionError(f"{arg} is not a BT plan: {str(exc).splitlines()[0]}") from None
+    from bt.synthesize import synthesize_plan
+    from specs import load_assembly, load_domain, load_scene
+
+    assembly = load_assembly(arg)
+    return synthesize_plan(assembly.steps, load_domain(), load_scene(assembly.scene))
+
+
+def _execute(args: argparse.Namespace) -> int:
+    from flows.prefect_env import configure
+
+    configure()
+    from prefect import flow
+
+    from schemas import ExecutionReport
+    from storage import Store
+    from tasks.execute import execute_stage
+
+    plan = _load_plan(args.plan)
+    inputs = {
+        "plan": str(args.plan),
+        "disturbance": args.disturbance,
+        "seed": args.seed,
+        "recovery": not args.no_recovery,
+        "perception": args.perception,
+    }
+
+    @flow(name="execute")
+    def run() -> ExecutionReport:
+        return execute_stage.with_options(refresh_cache=True)(
+            plan,
+            disturbance=args.disturbance,
+            seed=args.seed,
+            recovery=not args.no_recovery,
+            video=str(args.video) if args.video else None,
+            perception=args.perception,
+            tick_hz=args.tick_hz,
+        )
+
+    with Store() as store:
+        run_id = store.start_run("execute", inputs)
+        try:
+            report = run()
+        except BaseException as exc:
+            store.finish_run(run_id, "failed", str(exc))
+            raise
+        store.save_execution(run_id, f"{args.disturbance}-s{args.seed}", report)
+        store.finish_run(run_id, "completed" if report.success else "failed", report.reason or None)
+    if args.json:
+        print(report.model_dump_json(indent=2))
+        return 0 if report.success else 1
+    _print_report(report, run_id)
+    return 0 if report.success else 1
+
+
+def _print_report(report: Any, run_id: str) -> None:
+    drr = "-" if report.drr is None else f"{report.drr:.0%}"
+    print(f"{'SUCCESS' if report.success else 'FAILURE'}  TS {report.ts:.0f}  CR {report.cr:.0%}  DRR {drr}")
+    print(f"  {report.completed}/{report.subtasks} subtasks, {report.disturbances} disturbance(s), "
+          f"{report.recovered} recovered; {report.ticks} ticks, {report.sim_time_s:.1f} s simulated, "
+          f"{report.wall_time_s:.1f} s wall")  # fmt: skip
+    if report.reason:
+        print(f"  reason: {report.reason}")
+    for e in report.events:
+        if e.kind in ("stage", "disturbance", "recovery", "replan", "rollback", "failure"):
+            print(f"  {e.t:7.2f}s  {e.kind:<11} {e.detail}")
+    if report.video:
+        print(f"  video: {report.video}")
+    print(f"  stored as run {run_id}")
+
+
+def _eval_execution(args: argparse.Namespace) -> int:
+    from flows.prefect_env import configure
+
+    configure()
+    from execution.errors import ExecutionError
+    from execution.study import ASSEMBLIES
+
+    try:
+        sizes = tuple(int(x) for x in args.subtasks.split(",") if x.strip())
+    except ValueError:
+        raise ExecutionError(f"--subtasks must be numbers like 1,3,5, got {args.subtasks!r}") from None
+    bad = [n for n in sizes if n not in ASSEMBLIES]
+    if bad or args.trials < 1:
+        raise ExecutionError(f"--subtasks {bad} unknown (valid: {sorted(ASSEMBLIES)}) or --trials < 1")
+    from execution import study
+    from flows.execution_study import run_study
+    from storage import Store
+
+    inputs = {"trials": args.trials, "seed": args.seed, "subtasks": list(sizes), "perception": args.perception}
+    with Store() as store:
+        run_id = store.start_run("eval-execution", inputs)
+        try:
+            results, wall = run_study(
+                args.trials, first_seed=args.seed, subtasks=sizes, workers=args.workers,
+                perception=args.perception, fresh=args.fresh,
+            )  # fmt: skip
+        except BaseException as exc:
+            store.finish_run(run_id, "failed", str(exc))
+            raise
+        for spec, report in results:
+            store.save_execution(run_id, spec.name, report)
+        rows = study.cells(results)
+        out = args.out
+        json_path = study.write_json(out / "execution_study.json", rows, results)
+        png = study.figure(out / "execution_study.png", rows, results)
+        store.save_metrics(run_id, {"wall_time_s": (wall, "s"), "trials": (float(len(results)), "count")})
+        store.finish_run(run_id, "completed")
+    if args.json:
+        print(json.dumps({"cells": [c.model_dump() for c in rows], "figure": str(png)}))
+        return 0
+    print(study.table(rows))
+    print(f"\n{len(results)} trials in {wall / 60:.1f} min wall; every trial: {json_path}; figure: {png}")
+    print(f"stored as run {run_id}", file=sys.stderr)
+    return 0

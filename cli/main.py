@@ -1,0 +1,75 @@
+"""The ``video2bt`` command line: an explicit list of command groups, one error path.
+
+Every error raised on purpose derives from :class:`schemas.errors.Video2BTError`; it is printed as
+one line (``video2bt: error: …``) with the error's exit code, never as a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+
+from cli import bt as bt_commands
+from cli import demo as demo_commands
+from cli import evaluate as evaluate_commands
+from cli import execute as execute_commands
+from cli import match as match_commands
+from cli import media as media_commands
+from cli import pipeline as pipeline_commands
+from cli import runs as runs_commands
+from cli import sim as sim_commands
+from cli import specs as specs_commands
+from schemas.errors import Video2BTError
+
+COMMAND_GROUPS = (
+    pipeline_commands,
+    specs_commands,
+    runs_commands,
+    demo_commands,
+    bt_commands,
+    execute_commands,
+    sim_commands,
+    match_commands,
+    media_commands,
+    evaluate_commands,
+)
+"""Modules that add subcommands, in help order. Add a module here to add its commands."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full argument parser."""
+    parser = argparse.ArgumentParser(
+        prog="video2bt",
+        description="Narrated assembly demonstration -> verified reactive behaviour tree -> simulated Panda.",
+    )
+    parser.add_argument("--db", help="DuckDB artifact store (default: $VIDEO2BT_DB or the per-user data dir)")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for group in COMMAND_GROUPS:
+        group.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.db:
+        os.environ["VIDEO2BT_DB"] = args.db
+    from flows.prefect_env import configure
+
+    configure()  # before anything imports prefect or litellm
+    try:
+        code = args.handler(args)
+    except Video2BTError as exc:
+        print(f"video2bt: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("video2bt: interrupted", file=sys.stderr)
+        return 130
+    return int(code or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,108 @@
+"""``video2bt match`` (numbered masks → part names on a simulated camera view) and ``video2bt eval matching``.
+
+:func:`register` adds ``match``; :func:`register_eval` adds ``matching`` to the ``eval`` group that
+:mod:`cli.evaluate` makes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from matching.registry import MATCHERS
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``match``."""
+    match = sub.add_parser("match", help="match numbered part masks in a camera view to object names")
+    match.add_argument("--scene", default="gearset", help="scene spec name or path (default: gearset)")
+    match.add_argument("--seed", type=int, default=0, help="randomized view to render (layout, light, camera)")
+    match.add_argument("--matcher", choices=MATCHERS, default="learned", help="which matcher (default: learned)")
+    match.add_argument("--mapping", help="manual matcher: MASK=NAME,… or a JSON/YAML file")
+    match.add_argument("--constraints", default="", help="reviewer pairs kept fixed: MASK=NAME,…")
+    match.add_argument("--model", help="VLM model for litellm (default: $VIDEO2BT_VLM_MODEL or openai/gpt-4o)")
+    match.add_argument("--image", type=Path, help="write the annotated image (PNG) here")
+    match.add_argument("--json", action="store_true", help="print the result as JSON")
+    match.set_defaults(handler=_match)
+
+
+def register_eval(eval_sub: argparse._SubParsersAction) -> None:
+    """Add ``matching`` to an ``eval`` group's subparsers."""
+    p = eval_sub.add_parser("matching", help="matching study: matchers × review rounds × pairs per round")
+    p.add_argument("--trials", type=int, default=15, help="randomized views per cell (default: 15)")
+    p.add_argument("--scene", default="gearset", help="scene spec name or path (default: gearset)")
+    p.add_argument("--seed", type=int, default=0, help="first trial seed (default: 0)")
+    p.add_argument("--matchers", default="learned,descriptor", help="comma-separated (default: learned,descriptor)")
+    p.add_argument("--json", action="store_true", help='print {"cells": [...]} as JSON')
+    p.set_defaults(handler=_eval_matching)
+
+
+def _matcher(name: str, scene: Any, args: argparse.Namespace) -> Any:
+    from matching.registry import make_matcher
+
+    return make_matcher(name, scene, model=getattr(args, "model", None), mapping=getattr(args, "mapping", None))
+
+
+def _match(args: argparse.Namespace) -> int:
+    import time
+
+    from matching.detect import detect
+    from matching.layouts import TrialWorld, truth
+    from matching.manual import parse_mapping
+    from matching.summary import annotated_png, match_summary_markdown
+    from specs import load_scene
+
+    scene = load_scene(args.scene)
+    matcher = _matcher(args.matcher, scene, args)
+    tw = TrialWorld(scene)
+    try:
+        cap = tw.capture(args.seed)
+    finally:
+        tw.close()
+    det = detect(cap.rgb, cap.depth, cap.camera, scene)
+    gt = truth(tuple((m.number, m.pixels) for m in det.masks), cap)
+    t0 = time.perf_counter()
+    result = matcher.match(det, scene, parse_mapping(args.constraints))
+    seconds = time.perf_counter() - t0
+    if args.image:
+        args.image.write_bytes(annotated_png(result, det))
+    correct = sum(1 for p in result.pairs if gt.get(p.mask) == p.name)
+    if args.json:
+        out = {
+            "scene": scene.name,
+            "seed": args.seed,
+            "matcher": result.matcher,
+            "masks": list(det.numbers),
+            "pairs": [p.model_dump() for p in result.pairs],
+            "truth": {str(k): v for k, v in gt.items()},
+            "correct": correct,
+            "match_s": round(seconds, 4),
+        }
+        print(json.dumps(out))
+    else:
+        sys.stdout.write(match_summary_markdown(result, det))
+        print(f"\n{correct}/{len(gt)} masks correct against the simulator's ground truth ({seconds:.3f} s)")
+    return 0
+
+
+def _eval_matching(args: argparse.Namespace) -> int:
+    from matching.study import format_table, run_study
+    from specs import load_scene
+
+    scene = load_scene(args.scene)
+    names = [n.strip() for n in args.matchers.split(",") if n.strip()]
+    matchers = {n: _matcher(n, scene, args) for n in names}
+
+    def progress(line: str) -> None:
+        print(line, file=sys.stderr, flush=True)
+
+    result = run_study(scene, matchers, trials=args.trials, seed_base=args.seed, progress=progress)
+    if args.json:
+        print(json.dumps(result.to_json()))
+    else:
+        print(format_table(result))
+        print(f"\ndetection correct in {result.detection_ok}/{args.trials} views; timings: {result.timings}")
+    return 0

@@ -1,0 +1,1 @@
+"""Narrated demonstration synthesis: scene motion, speech, rendering, muxing, contact sheets."""

@@ -1,0 +1,214 @@
+"""Hypothesis renders for visual evidence: the gearset as it would look from the demonstrator's camera.
+
+The scene spec (part geometry, initial poses) and the camera calibration are prior knowledge a real
+deployment also has. :class:`StateRenderer` renders any arrangement of the parts (a :data:`State`) with
+MuJoCo from that camera, with the demo video's render settings (no shadows, no multisampling), so an
+observed still frame can be compared with "what it would look like if part p had gone to place L".
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import TracebackType
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from evidence.errors import EvidenceError
+from schemas.scene import GearGeometry, PlateGeometry, Scene
+
+if TYPE_CHECKING:
+    import mujoco
+
+
+@dataclass(frozen=True)
+class PartPose:
+    """Where a part rests: its bottom-centre position (m, world frame) and yaw (rad); ``quat`` (w, x, y, z), when
+    set, is the full orientation (a part resting tilted) and overrides ``yaw``."""
+
+    x: float
+    y: float
+    z: float
+    yaw: float = 0.0
+    quat: tuple[float, float, float, float] | None = None
+
+    def qpos(self) -> list[float]:
+        """The free joint's 7 coordinates."""
+        q = self.quat or (math.cos(self.yaw / 2), 0.0, 0.0, math.sin(self.yaw / 2))
+        return [self.x, self.y, self.z, *q]
+
+
+SETTLE_MAX_S = 0.6
+HIDDEN = PartPose(-2.5, -2.5, -0.74)
+"""Where a part goes to be out of the demo camera's view (on the floor behind it)."""
+DROP_CLEARANCE = 0.004
+
+State = Mapping[str, PartPose]
+"""Each movable part's pose."""
+
+
+def initial_state(scene: Scene) -> dict[str, PartPose]:
+    """The parts' poses in the scene spec (ω_0)."""
+    return {
+        o.id: PartPose(o.pose.position[0], o.pose.position[1], o.pose.position[2], o.pose.yaw)
+        for o in scene.objects
+        if o.kind == "part"
+    }
+
+
+def part_height(scene: Scene, part: str) -> float:
+    """A part's total height (all gear layers, or the plate thickness)."""
+    geo = scene.object(part).geometry
+    if isinstance(geo, GearGeometry):
+        return geo.thickness + sum(layer[1] for layer in geo.layers)
+    if isinstance(geo, PlateGeometry):
+        return geo.size[2]
+    return 0.0
+
+
+def part_reach(scene: Scene, part: str) -> float:
+    """Horizontal half-extent of a part (outer gear radius, or half the plate's diagonal), m."""
+    geo = scene.object(part).geometry
+    if isinstance(geo, GearGeometry):
+        return geo.radius * (1.0 + 2.0 / geo.teeth)
+    if isinstance(geo, PlateGeometry):
+        return 0.5 * math.hypot(geo.size[0], geo.size[1])
+    return 0.0
+
+
+def rest_height(scene: Scene, part: str, xy: tuple[float, float], state: State) -> float:
+    """Where ``part`` comes to rest when lowered at ``xy``: on the highest other part under it (gears on the same
+    axis, anything under a plate), else on the base plate if over it, else on the table (z = 0)."""
+    geo = scene.object(part).geometry
+    plate = isinstance(geo, PlateGeometry)
+    z = 0.0
+    for o in scene.objects:
+        if o.kind == "fixed" and isinstance(o.geometry, PlateGeometry):
+            hx, hy = o.geometry.size[0] / 2, o.geometry.size[1] / 2
+            if abs(xy[0] - o.pose.position[0]) <= hx and abs(xy[1] - o.pose.position[1]) <= hy:
+                z = max(z, o.pose.position[2] + o.geometry.size[2])
+    for other, pose in state.items():
+        if other == part:
+            continue
+        d = math.hypot(pose.x - xy[0], pose.y - xy[1])
+        under = d < (part_reach(scene, part) if plate else 0.01)
+        if under:
+            z = max(z, pose.z + part_height(scene, other))
+    return z
+
+
+class StateRenderer:
+    """Renders arrangements of the parts from one camera of the gearset world (parts-only model)."""
+
+    def __init__(self, scene: Scene, width: int, height: int, camera: str = "demo") -> None:
+        os.environ.setdefault("MUJOCO_GL", "egl")
+        import mujoco
+
+        from sim.model import build_model
+
+        self._mj = mujoco
+        self.model: mujoco.MjModel = build_model(scene, with_robot=False)
+        cams = [self.model.camera(i).name for i in range(self.model.ncam)]
+        if camera not in cams:
+            raise EvidenceError(f"unknown camera {camera!r}; valid: {cams}")
+        self.camera = camera
+        self.model.opt.enableflags &= ~int(mujoco.mjtEnableBit.mjENBL_SLEEP)  # settle() writes qpos every step
+        self.model.vis.global_.offwidth = max(width, self.model.vis.global_.offwidth)
+        self.model.vis.global_.offheight = max(height, self.model.vis.global_.offheight)
+        self.data = mujoco.MjData(self.model)
+        self.parts = tuple(o.id for o in scene.objects if o.kind == "part")
+        self._reach = {
+            p: part_reach(scene, p) if isinstance(scene.object(p).geometry, PlateGeometry) else 0.01 for p in self.parts
+        }
+        self._adr = {p: int(self.model.joint(f"{p}_free").qposadr[0]) for p in self.parts}
+        dof = {p: int(self.model.joint(f"{p}_free").dofadr[0]) for p in self.parts}
+        self._dof = {p: slice(d, d + 6) for p, d in dof.items()}
+        self.renderer = mujoco.Renderer(self.model, height, width)
+        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+
+    def render(self, state: State) -> NDArray[np.uint8]:
+        """RGB (H×W×3) of the parts at ``state``; parts missing from it keep their model poses."""
+        mj = self._mj
+        self.data.qpos[:] = self.model.qpos0
+        for part, pose in state.items():
+            a = self._adr[part]
+            self.data.qpos[a : a + 7] = [
+                pose.x,
+                pose.y,
+                pose.z,
+                math.cos(pose.yaw / 2),
+                0.0,
+                0.0,
+                math.sin(pose.yaw / 2),
+            ]
+        mj.mj_kinematics(self.model, self.data)
+        mj.mj_camlight(self.model, self.data)
+        self.renderer.update_scene(self.data, camera=self.camera)
+        return np.asarray(self.renderer.render())
+
+    def pixel_to_plane(self, u: float, v: float, z: float) -> tuple[float, float] | None:
+        """The world xy where the ray through pixel (u right, v down) of the camera meets the plane at height z."""
+        mj = self._mj
+        mj.mj_kinematics(self.model, self.data)
+        cam = self.model.camera(self.camera)
+        origin = np.asarray(self.data.cam_xpos[cam.id], float)
+        rot = np.asarray(self.data.cam_xmat[cam.id], float).reshape(3, 3)
+        h, w = self.renderer.height, self.renderer.width
+        f = 0.5 * h / math.tan(math.radians(float(self.model.cam_fovy[cam.id])) / 2)
+        ray = rot @ np.array([(u + 0.5 - w / 2) / f, -(v + 0.5 - h / 2) / f, -1.0])  # MuJoCo cameras look down -z
+        if abs(ray[2]) < 1e-9:
+            return None
+        t = (z - origin[2]) / ray[2]
+        if t <= 0:
+            return None
+        hit = origin + t * ray
+        return float(hit[0]), float(hit[1])
+
+    def settle(self, state: State, part: str, pose: PartPose, max_s: float = SETTLE_MAX_S) -> PartPose:
+        """Where ``part`` comes to rest when let go at ``pose``'s xy and yaw, just above every shaft or part top
+        under it, with the others held at ``state``, by physics (a plate laid on one gear tilts)."""
+        mj = self._mj
+        data = mj.MjData(self.model)
+        data.qpos[:] = self.model.qpos0
+        for other, p in state.items():
+            if other != part:
+                data.qpos[self._adr[other] : self._adr[other] + 7] = p.qpos()
+        a = self._adr[part]
+        data.qpos[a : a + 7] = PartPose(pose.x, pose.y, -1.0, pose.yaw, pose.quat).qpos()  # out of the way
+        mj.mj_kinematics(self.model, data)
+        reach = self._reach[part]
+        tops = [pose.z]
+        for sid in range(self.model.nsite):
+            name = self.model.site(sid).name
+            xyz = data.site_xpos[sid]
+            if name.endswith("_top") and name != f"{part}_top" and math.hypot(xyz[0] - pose.x, xyz[1] - pose.y) < reach:
+                tops.append(float(xyz[2]))
+        data.qpos[a : a + 7] = PartPose(pose.x, pose.y, max(tops) + DROP_CLEARANCE, pose.yaw, pose.quat).qpos()
+        held = {o: data.qpos[self._adr[o] : self._adr[o] + 7].copy() for o in state if o != part}
+        mj.mj_forward(self.model, data)
+        for k in range(int(max_s / self.model.opt.timestep)):
+            mj.mj_step(self.model, data)
+            for o, q in held.items():  # the others stay where the belief has them
+                data.qpos[self._adr[o] : self._adr[o] + 7] = q
+                data.qvel[self._dof[o]] = 0.0
+            if k > 50 and k % 25 == 0 and float(np.abs(data.qvel[self._dof[part]]).max()) < 2e-3:
+                break
+        q = data.qpos[a : a + 7]
+        quat = (float(q[3]), float(q[4]), float(q[5]), float(q[6]))
+        return PartPose(float(q[0]), float(q[1]), float(q[2]), pose.yaw, quat)
+
+    def close(self) -> None:
+        """Free the GL context."""
+        self.renderer.close()
+
+    def __enter__(self) -> StateRenderer:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()

@@ -1,0 +1,352 @@
+"""Class-agnostic part detection on an RGB-D image: numbered masks and an annotated image.
+
+The detector sees only the camera: colour, metric depth and the camera calibration (intrinsics and
+pose). It back-projects every pixel into the world frame, keeps the points that stand a little above
+the table plane inside the workspace — minus the footprints of objects whose poses are known a priori
+(the base plate with its shafts, the robot base, the tool rack) — cuts the mask at depth
+discontinuities (two parts seen one behind the other), takes connected components, splits touching
+blobs with a distance-transform watershed, and numbers the masks 1…N in reading order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from matching.errors import MatchError
+from schemas.scene import GripperGeometry, PlateGeometry, RobotGeometry, Scene
+
+
+class DetectionError(MatchError):
+    """The camera image could not be turned into part masks."""
+
+    exit_code = 5
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A calibrated pinhole camera: intrinsics in pixels and its pose (camera looks along its -z, y up)."""
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    position: tuple[float, float, float]
+    rotation: tuple[tuple[float, ...], ...]
+    """3×3 world-from-camera rotation, rows."""
+
+    def backproject(self, depth: NDArray[np.floating]) -> NDArray[np.float64]:
+        """World points (H, W, 3) of a depth image (metres along the view axis)."""
+        h, w = depth.shape
+        u = (np.arange(w) + 0.5 - self.cx) / self.fx
+        v = (np.arange(h) + 0.5 - self.cy) / self.fy
+        d = depth.astype(np.float64)
+        cam = np.stack([u[None, :] * d, -v[:, None] * d, -d], axis=-1)
+        rot = np.asarray(self.rotation, float)
+        return cam @ rot.T + np.asarray(self.position, float)
+
+    def project(self, points: NDArray[np.floating]) -> NDArray[np.float64]:
+        """Pixel coordinates (…, 2) of world points (…, 3)."""
+        rot = np.asarray(self.rotation, float)
+        cam = (np.asarray(points, float) - np.asarray(self.position, float)) @ rot
+        d = -cam[..., 2]
+        u = cam[..., 0] / d * self.fx + self.cx - 0.5
+        v = -cam[..., 1] / d * self.fy + self.cy - 0.5
+        return np.stack([u, v], axis=-1)
+
+
+@dataclass(frozen=True)
+class DetectConfig:
+    """Thresholds of the detector (metres unless noted)."""
+
+    min_height: float = 0.004
+    max_height: float = 0.045
+    workspace_x: tuple[float, float] = (0.08, 0.80)
+    workspace_y: tuple[float, float] = (-0.42, 0.42)
+    known_margin: float = 0.015
+    """Margin around the footprints of objects with known poses (fixed plates, robot base, tool rack)."""
+    disc_radius: float = 0.13
+    """Footprint radius assumed for the robot base and each resting tool."""
+    depth_jump: float = 0.006
+    """A neighbour farther by this much starts another surface: the mask is cut there."""
+    min_area_px: int = 250
+    split_solidity: float = 0.86
+    """Blobs less convex than this are tried for a watershed split."""
+    bridge_px: int = 12
+    occluder_gap: float = 0.03
+    """Fragments whose in-between pixels are this much nearer the camera are one occluded part…"""
+    occluded_share: float = 0.25
+    """…when at least this share of the in-between pixels is that near…"""
+    same_top: float = 0.003
+    """…and their median heights above the table agree within this."""
+
+
+@dataclass(frozen=True)
+class Mask:
+    """One numbered detection: its pixels and the world points behind them."""
+
+    number: int
+    pixels: NDArray[np.bool_]
+    points: NDArray[np.float64] = field(repr=False)
+    """World xyz (n, 3) of the mask's pixels, in row-major pixel order."""
+    gray: NDArray[np.float64] = field(repr=False)
+    """Intensity in [0, 1] of each of those pixels."""
+
+    @property
+    def area_px(self) -> int:
+        """Number of pixels."""
+        return int(self.pixels.sum())
+
+    @property
+    def centroid(self) -> tuple[float, float]:
+        """(x, y) pixel centroid."""
+        ys, xs = np.nonzero(self.pixels)
+        return float(xs.mean()), float(ys.mean())
+
+
+@dataclass(frozen=True)
+class Detection:
+    """Everything later stages need from one camera view."""
+
+    rgb: NDArray[np.uint8] = field(repr=False)
+    depth: NDArray[np.float32] = field(repr=False)
+    camera: Camera
+    masks: tuple[Mask, ...]
+
+    def mask(self, number: int) -> Mask:
+        """The mask with this number; DetectionError lists the valid ones."""
+        for m in self.masks:
+            if m.number == number:
+                return m
+        raise DetectionError(f"no mask {number}; masks: {[m.number for m in self.masks]}")
+
+    @property
+    def numbers(self) -> tuple[int, ...]:
+        """Mask numbers in order."""
+        return tuple(m.number for m in self.masks)
+
+
+def detect(
+    rgb: NDArray[np.uint8],
+    depth: NDArray[np.floating],
+    camera: Camera,
+    scene: Scene,
+    config: DetectConfig | None = None,
+) -> Detection:
+    """Numbered class-agnostic part masks from one RGB-D image of the scene."""
+    cfg = config or DetectConfig()
+    if rgb.shape[:2] != depth.shape or rgb.ndim != 3:
+        raise DetectionError(f"colour {rgb.shape} and depth {depth.shape} images do not align")
+    smooth: NDArray[np.float32] = np.asarray(cv2.medianBlur(depth.astype(np.float32), 3), np.float32)
+    depth = smooth
+    pts = camera.backproject(depth)
+    z = pts[..., 2]
+    cand = (z > cfg.min_height) & (z < cfg.max_height) & (depth > 0)
+    cand &= (pts[..., 0] > cfg.workspace_x[0]) & (pts[..., 0] < cfg.workspace_x[1])
+    cand &= (pts[..., 1] > cfg.workspace_y[0]) & (pts[..., 1] < cfg.workspace_y[1])
+    cand &= ~_known_footprints(pts, scene, cfg)
+    cand &= ~_depth_edges(depth, cfg.depth_jump)
+    cand = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)).astype(bool)
+    labels = _merge_occluded(_components(cand, cfg), depth, z, cfg)
+    gray = rgb.astype(np.float64).mean(axis=2) / 255.0
+    blobs = [labels == k for k in range(1, int(labels.max()) + 1)]
+    blobs = [b for b in blobs if b.sum() >= cfg.min_area_px]
+    blobs.sort(key=lambda b: _reading_key(b))
+    masks = tuple(Mask(number=i + 1, pixels=b, points=pts[b], gray=gray[b]) for i, b in enumerate(blobs))
+    return Detection(rgb=rgb, depth=depth, camera=camera, masks=masks)
+
+
+def _reading_key(blob: NDArray[np.bool_]) -> tuple[int, float]:
+    ys, xs = np.nonzero(blob)
+    return int(ys.mean() // 80), float(xs.mean())
+
+
+def _known_footprints(pts: NDArray[np.float64], scene: Scene, cfg: DetectConfig) -> NDArray[np.bool_]:
+    """Pixels whose world point lies over an object with an a-priori known pose (not a part)."""
+    out = np.zeros(pts.shape[:2], bool)
+    x, y = pts[..., 0], pts[..., 1]
+    for obj in scene.objects:
+        if obj.kind == "part" or obj.parent is not None:
+            continue
+        ox, oy, _ = obj.pose.position
+        geo = obj.geometry
+        if isinstance(geo, PlateGeometry):
+            c, s = np.cos(-obj.pose.yaw), np.sin(-obj.pose.yaw)
+            lx = c * (x - ox) - s * (y - oy)
+            ly = s * (x - ox) + c * (y - oy)
+            out |= (np.abs(lx) < 0.5 * geo.size[0] + cfg.known_margin) & (
+                np.abs(ly) < 0.5 * geo.size[1] + cfg.known_margin
+            )
+        elif isinstance(geo, RobotGeometry | GripperGeometry):
+            out |= (x - ox) ** 2 + (y - oy) ** 2 < cfg.disc_radius**2
+    return out
+
+
+def _depth_edges(depth: NDArray[np.float32], jump: float) -> NDArray[np.bool_]:
+    """Pixels with a 4-neighbour nearer by more than ``jump`` (the far side of an occluding edge)."""
+    edge = np.zeros(depth.shape, bool)
+    d = depth
+    edge[1:, :] |= d[1:, :] - d[:-1, :] > jump
+    edge[:-1, :] |= d[:-1, :] - d[1:, :] > jump
+    edge[:, 1:] |= d[:, 1:] - d[:, :-1] > jump
+    edge[:, :-1] |= d[:, :-1] - d[:, 1:] > jump
+    return edge
+
+
+def _components(cand: NDArray[np.bool_], cfg: DetectConfig) -> NDArray[np.int32]:
+    """Connected components; blobs that are clearly two convex parts are split by watershed."""
+    n, labels = cv2.connectedComponents(cand.astype(np.uint8), connectivity=4)
+    out = np.zeros(labels.shape, np.int32)
+    nxt = 1
+    for k in range(1, n):
+        blob = labels == k
+        if blob.sum() < cfg.min_area_px:
+            continue
+        for part in _split(blob, cfg):
+            out[part] = nxt
+            nxt += 1
+    return out
+
+
+def _merge_occluded(
+    labels: NDArray[np.int32], depth: NDArray[np.float32], height: NDArray[np.float64], cfg: DetectConfig
+) -> NDArray[np.int32]:
+    """Join fragments of one part cut apart by something in front of it (a finger across a plate).
+
+    Two blobs are one part when enough of the pixels bridging them (near both) are much nearer the
+    camera than either blob: an occluder, and both stand equally high (one part's top). Parts that
+    merely touch have no nearer bridge; two parts behind one hand differ in height (or stay apart).
+    """
+    n = int(labels.max())
+    if n < 2:
+        return labels
+    b = cfg.bridge_px
+    kernel = np.ones((2 * b + 1, 2 * b + 1), np.uint8)
+    h, w = labels.shape
+    boxes = []
+    for k in range(1, n + 1):
+        ys, xs = np.nonzero(labels == k)
+        boxes.append((max(0, ys.min() - b), min(h, ys.max() + b + 1), max(0, xs.min() - b), min(w, xs.max() + b + 1)))
+    med = [float(np.median(depth[labels == k])) for k in range(1, n + 1)]
+    tops = [float(np.median(height[labels == k])) for k in range(1, n + 1)]
+    parent = list(range(n))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            i = parent[i]
+        return i
+
+    for i in range(n):
+        for j in range(i + 1, n):
+            (a0, a1, a2, a3), (b0, b1, b2, b3) = boxes[i], boxes[j]
+            if abs(tops[i] - tops[j]) > cfg.same_top:
+                continue
+            if a1 <= b0 or b1 <= a0 or a3 <= b2 or b3 <= a2:
+                continue  # too far apart to be bridged
+            y0, y1, x0, x1 = min(a0, b0), max(a1, b1), min(a2, b2), max(a3, b3)
+            lab = labels[y0:y1, x0:x1]
+            gi = cv2.dilate((lab == i + 1).astype(np.uint8), kernel).astype(bool)
+            gj = cv2.dilate((lab == j + 1).astype(np.uint8), kernel).astype(bool)
+            bridge = gi & gj & (lab == 0)
+            if bridge.sum() < 10:
+                continue
+            nearer = depth[y0:y1, x0:x1][bridge] < min(med[i], med[j]) - cfg.occluder_gap
+            if nearer.mean() > cfg.occluded_share:
+                parent[root(j)] = root(i)
+    out = np.zeros_like(labels)
+    for k in range(1, n + 1):
+        out[labels == k] = root(k - 1) + 1
+    _, compact = np.unique(out, return_inverse=True)
+    return compact.reshape(labels.shape).astype(np.int32)
+
+
+def _fill_holes(blob: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    img = blob.astype(np.uint8)
+    contours, _ = cv2.findContours(img, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    filled = np.zeros_like(img)
+    cv2.drawContours(filled, contours, -1, 1, thickness=cv2.FILLED)
+    return filled.astype(bool)
+
+
+def _split(blob: NDArray[np.bool_], cfg: DetectConfig) -> list[NDArray[np.bool_]]:
+    filled = _fill_holes(blob)
+    contours, _ = cv2.findContours(filled.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    hull_area = cv2.contourArea(cv2.convexHull(np.vstack(contours)))
+    if hull_area <= 0 or filled.sum() / hull_area >= cfg.split_solidity:
+        return [blob]
+    dist = np.asarray(cv2.distanceTransform(filled.astype(np.uint8), cv2.DIST_L2, 5), np.float32)
+    peaks = _peaks(dist)
+    if len(peaks) < 2:
+        return [blob]
+    markers = np.zeros(blob.shape, np.int32)
+    for i, (py, px, r) in enumerate(peaks):
+        cv2.circle(markers, (px, py), max(1, int(0.3 * r)), i + 1, -1)
+    markers[~filled] = 0
+    bg = cv2.dilate(filled.astype(np.uint8), np.ones((5, 5), np.uint8)) == 0
+    markers[bg] = len(peaks) + 1
+    ws = cv2.watershed(np.dstack([filled.astype(np.uint8) * 255] * 3), markers.copy())
+    parts = [(ws == i + 1) & blob for i in range(len(peaks))]
+    parts = [p for p in parts if p.sum() >= cfg.min_area_px]
+    return parts or [blob]
+
+
+def _peaks(dist: NDArray[np.float32]) -> list[tuple[int, int, float]]:
+    """Centres of discs inscribed in the blob that belong to different parts (greedy, largest first)."""
+    local = (dist == cv2.dilate(dist, np.ones((9, 9), np.uint8))) & (dist >= 8)
+    ys, xs = np.nonzero(local)
+    order = np.argsort(-dist[ys, xs])
+    kept: list[tuple[int, int, float]] = []
+    for i in order:
+        y, x, r = int(ys[i]), int(xs[i]), float(dist[ys[i], xs[i]])
+        if all(np.hypot(y - ky, x - kx) > 0.9 * (r + kr) for ky, kx, kr in kept):
+            kept.append((y, x, r))
+    return kept
+
+
+PALETTE: tuple[tuple[int, int, int], ...] = (
+    (230, 25, 75),
+    (60, 180, 75),
+    (255, 225, 25),
+    (0, 130, 200),
+    (245, 130, 48),
+    (145, 30, 180),
+    (70, 240, 240),
+    (240, 50, 230),
+    (210, 245, 60),
+    (250, 190, 212),
+)
+
+
+def annotate(detection: Detection, labels: dict[int, str] | None = None) -> NDArray[np.uint8]:
+    """The colour image with each mask tinted, outlined and numbered (like Grounded SAM's output)."""
+    img = detection.rgb.astype(np.float64).copy()
+    for m in detection.masks:
+        tint = np.asarray(PALETTE[(m.number - 1) % len(PALETTE)], float)
+        img[m.pixels] = 0.55 * img[m.pixels] + 0.45 * tint
+    out = np.ascontiguousarray(np.clip(img, 0, 255).astype(np.uint8))
+    for m in detection.masks:
+        colour = PALETTE[(m.number - 1) % len(PALETTE)]
+        contours, _ = cv2.findContours(m.pixels.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+        cv2.drawContours(out, contours, -1, colour, 1)
+        cx, cy = m.centroid
+        text = str(m.number) if not labels or m.number not in labels else f"{m.number}:{labels[m.number]}"
+        font, scale = cv2.FONT_HERSHEY_SIMPLEX, 0.5
+        (tw, th), base = cv2.getTextSize(text, font, scale, 1)
+        x0 = int(min(max(cx - tw / 2, 0), out.shape[1] - tw - 4))
+        y0 = int(min(max(cy - th / 2 - 3, 0), out.shape[0] - th - base - 4))
+        cv2.rectangle(out, (x0, y0), (x0 + tw + 4, y0 + th + base + 4), tuple(int(0.5 * c) for c in colour), -1)
+        cv2.putText(out, text, (x0 + 2, y0 + th + 2), font, scale, (255, 255, 255), 1, cv2.LINE_AA)
+    return out
+
+
+def png_bytes(image: NDArray[np.uint8]) -> bytes:
+    """PNG encoding of an RGB image."""
+    ok, buf = cv2.imencode(".png", np.ascontiguousarray(image[:, :, ::-1]))
+    if not ok:
+        raise DetectionError("PNG encoding failed")
+    return bytes(buf.tobytes())

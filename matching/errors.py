@@ -1,0 +1,11 @@
+"""The error root of object matching (detection, matchers, review rounds)."""
+
+from __future__ import annotations
+
+from schemas.errors import Video2BTError
+
+
+class MatchError(Video2BTError):
+    """Masks could not be matched to object names (bad constraint, invalid answer, no model)."""
+
+    exit_code = 5

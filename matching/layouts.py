@@ -1,0 +1,289 @@
+"""Randomized gearset views in MuJoCo, for training the learned matcher and for the matching study.
+
+A trial places the parts at random positions and yaws on the free table area (with clearance),
+jitters the lights and the camera pose, sometimes poses the arm between the camera and a part
+(partial occlusion), renders RGB + depth with D435-like noise, and keeps the simulator's
+segmentation only as ground truth for scoring and for labelling training crops.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from matching.base import part_names
+from matching.detect import Camera
+from matching.errors import MatchError
+from schemas.scene import GearGeometry, PlateGeometry, Scene
+
+CAMERA = "realsense"
+WIDTH, HEIGHT = 640, 480
+
+
+@dataclass(frozen=True)
+class TrialConfig:
+    """How much a randomized view varies."""
+
+    region_x: tuple[float, float] = (0.16, 0.47)
+    region_y: tuple[float, float] = (-0.37, 0.37)
+    keep_out: tuple[tuple[float, float, float], ...] = ((0.0, 0.0, 0.14), (0.15, 0.45, 0.14))
+    """(x, y, radius) discs parts stay out of: the robot base and the tool rack."""
+    clearance: tuple[float, float] = (0.01, 0.04)
+    occlusion_probability: float = 0.4
+    min_visible: float = 0.4
+    """An occluded part keeps at least this fraction of its unoccluded pixels."""
+    light_scale: tuple[float, float] = (0.6, 1.4)
+    light_shift: float = 0.3
+    camera_shift: float = 0.015
+    camera_tilt_deg: float = 1.5
+    fovy_jitter_deg: float = 1.0
+    rgb_noise: float = 2.5
+    depth_noise: float = 0.0012
+    """Depth noise σ = depth_noise · z² (metres), then 1 mm quantisation, like a D435 at short range."""
+
+
+@dataclass(frozen=True)
+class Capture:
+    """One rendered RGB-D view with its ground truth."""
+
+    rgb: NDArray[np.uint8]
+    depth: NDArray[np.float32]
+    camera: Camera
+    labels: NDArray[np.int32]
+    """Per pixel: index into ``names`` of the part seen there, -1 elsewhere (ground truth only)."""
+    names: tuple[str, ...]
+    occluded: str | None
+
+
+def footprint_discs(scene: Scene, name: str) -> list[tuple[float, float, float]]:
+    """Discs (x, y, r) in the part frame covering its top-view footprint."""
+    geo = scene.object(name).geometry
+    if isinstance(geo, GearGeometry):
+        return [(0.0, 0.0, geo.radius + 2.0 * geo.radius / geo.teeth)]
+    if isinstance(geo, PlateGeometry):
+        sx, sy = geo.size[0], geo.size[1]
+        long_y = sy >= sx
+        length, short = (sy, sx) if long_y else (sx, sy)
+        n = max(2, math.ceil(length / short) + 1)
+        step = (length - short) / (n - 1)
+        r = math.hypot(0.5 * short, 0.5 * step + 1e-9) + 0.002
+        offs = [-0.5 * (length - short) + k * step for k in range(n)]
+        return [(0.0, o, r) if long_y else (o, 0.0, r) for o in offs]
+    raise MatchError(f"part {name!r} has shape {geo.shape!r}; layouts know: gear, plate")
+
+
+def sample_layout(scene: Scene, rng: np.random.Generator, cfg: TrialConfig) -> dict[str, tuple[float, float, float]]:
+    """Random (x, y, yaw) per part on the free table area, footprints apart by a random clearance."""
+    names = part_names(scene)
+    for _ in range(200):
+        placed: dict[str, tuple[float, float, float]] = {}
+        discs: list[tuple[float, float, float]] = []
+        clearance = float(rng.uniform(*cfg.clearance))
+        for name in sorted(names, key=lambda n: -sum(r for _, _, r in footprint_discs(scene, n))):
+            local = footprint_discs(scene, name)
+            for _ in range(300):
+                x, y = rng.uniform(*cfg.region_x), rng.uniform(*cfg.region_y)
+                yaw = float(rng.uniform(-math.pi, math.pi))
+                c, s = math.cos(yaw), math.sin(yaw)
+                world = [(x + c * dx - s * dy, y + s * dx + c * dy, r) for dx, dy, r in local]
+                if all(_inside(d, cfg) for d in world) and all(
+                    math.hypot(a[0] - b[0], a[1] - b[1]) > a[2] + b[2] + clearance for a in world for b in discs
+                ):
+                    placed[name] = (float(x), float(y), yaw)
+                    discs.extend(world)
+                    break
+            else:
+                break
+        if len(placed) == len(names):
+            return placed
+    raise MatchError("could not place the parts on the free table area; widen TrialConfig.region_*")
+
+
+def _inside(disc: tuple[float, float, float], cfg: TrialConfig) -> bool:
+    x, y, r = disc
+    if not (cfg.region_x[0] + r <= x <= cfg.region_x[1] - r and cfg.region_y[0] + r <= y <= cfg.region_y[1] - r):
+        return False
+    return all(math.hypot(x - kx, y - ky) > kr + r for kx, ky, kr in cfg.keep_out)
+
+
+class TrialWorld:
+    """A gearset SimWorld (with the Panda) restaged for each randomized view."""
+
+    def __init__(self, scene: Scene, cfg: TrialConfig | None = None) -> None:
+        from sim.world import SimWorld
+
+        self.scene = scene
+        self.cfg = cfg or TrialConfig()
+        self.world = SimWorld(scene, with_robot=True)
+        import mujoco
+
+        self._mj = mujoco
+        m = self.world.model
+        self._cam = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, CAMERA)
+        self._cam0 = (m.cam_pos[self._cam].copy(), m.cam_quat[self._cam].copy(), float(m.cam_fovy[self._cam]))
+        self._light0 = (m.light_pos.copy(), m.light_diffuse.copy())
+        self._names = part_names(scene)
+        body_of = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n): i for i, n in enumerate(self._names)}
+        self._geom_label = np.full(m.ngeom + 1, -1, np.int32)
+        for g in range(m.ngeom):
+            self._geom_label[g] = body_of.get(int(m.geom_bodyid[g]), -1)
+        self._home = self.world.data.qpos.copy()
+
+    def capture(self, seed: int) -> Capture:
+        """Stage and render the randomized view of ``seed`` (deterministic)."""
+        rng = np.random.default_rng(seed)
+        cfg = self.cfg
+        w = self.world
+        layout = sample_layout(self.scene, rng, cfg)
+        self._jitter(rng)
+        # the reset's full forward pass is what places the (static, world-mounted) camera: with sleeping
+        # enabled, a later mj_forward does not recompute a world camera after its model pose changed
+        w.reset()
+        for name, (x, y, yaw) in layout.items():
+            w.set_body_pose(name, (x, y, 0.0), (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)))
+        occluded = None
+        if rng.random() < cfg.occlusion_probability:
+            occluded = self._occlude(rng, layout)
+        return self.shoot(rng, occluded)
+
+    def shoot(self, rng: np.random.Generator, occluded: str | None = None) -> Capture:
+        """Render the current staging with camera noise (after :meth:`capture` or manual posing)."""
+        cfg = self.cfg
+        w = self.world
+        rgb = np.asarray(w.render(CAMERA, width=WIDTH, height=HEIGHT), np.float64)
+        depth = np.asarray(w.render(CAMERA, depth=True, width=WIDTH, height=HEIGHT), np.float64)
+        labels = self._labels()
+        rgb8 = np.clip(rgb + rng.normal(0, cfg.rgb_noise, rgb.shape), 0, 255).astype(np.uint8)
+        depth = depth + rng.normal(0, 1, depth.shape) * cfg.depth_noise * depth**2
+        depth32 = (np.round(depth / 0.001) * 0.001).astype(np.float32)
+        return Capture(rgb8, depth32, self.camera(), labels, self._names, occluded)
+
+    def camera(self) -> Camera:
+        """The calibrated camera of the current staging."""
+        m, d = self.world.model, self.world.data
+        fy = 0.5 * HEIGHT / math.tan(math.radians(float(m.cam_fovy[self._cam])) / 2)
+        rot = d.cam_xmat[self._cam].reshape(3, 3)
+        px, py, pz = (float(v) for v in d.cam_xpos[self._cam])
+        return Camera(
+            width=WIDTH,
+            height=HEIGHT,
+            fx=fy,
+            fy=fy,
+            cx=WIDTH / 2,
+            cy=HEIGHT / 2,
+            position=(px, py, pz),
+            rotation=tuple(tuple(float(v) for v in row) for row in rot),
+        )
+
+    def _labels(self) -> NDArray[np.int32]:
+        seg = np.asarray(self.world.render(CAMERA, segmentation=True, width=WIDTH, height=HEIGHT))
+        geom = int(self._mj.mjtObj.mjOBJ_GEOM)
+        ids = np.where(seg[..., 1] == geom, seg[..., 0], -1)
+        return np.where(ids >= 0, self._geom_label[ids], -1).astype(np.int32)
+
+    def _jitter(self, rng: np.random.Generator) -> None:
+        cfg = self.cfg
+        m = self.world.model
+        pos0, quat0, fovy0 = self._cam0
+        m.cam_pos[self._cam] = pos0 + rng.normal(0, cfg.camera_shift, 3)
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        angle = math.radians(rng.uniform(-cfg.camera_tilt_deg, cfg.camera_tilt_deg))
+        dq = np.array([math.cos(angle / 2), *(math.sin(angle / 2) * axis)])
+        q = np.zeros(4)
+        self._mj.mju_mulQuat(q, dq, quat0)
+        m.cam_quat[self._cam] = q
+        m.cam_fovy[self._cam] = fovy0 + rng.uniform(-cfg.fovy_jitter_deg, cfg.fovy_jitter_deg)
+        lp, ld = self._light0
+        m.light_pos[:] = lp + rng.uniform(-cfg.light_shift, cfg.light_shift, lp.shape)
+        m.light_diffuse[:] = ld * rng.uniform(*cfg.light_scale)
+
+    def _occlude(self, rng: np.random.Generator, layout: dict[str, tuple[float, float, float]]) -> str | None:
+        """Pose the hand between the camera and one part so that part is partly hidden."""
+        base = self._labels()
+        counts0 = np.bincount(base[base >= 0], minlength=len(self._names))
+        for _ in range(4):
+            name = self._names[int(rng.integers(len(self._names)))]
+            x, y, _ = layout[name]
+            cam = np.asarray(self.camera().position)
+            part = np.array([x, y, 0.01])
+            h = rng.uniform(0.09, 0.16)
+            t = (h - part[2]) / (cam[2] - part[2])
+            target = part + t * (cam - part)
+            ray = (cam - part)[:2] / np.linalg.norm((cam - part)[:2])
+            side = np.array([-ray[1], ray[0], 0.0]) * rng.uniform(-0.04, 0.04)
+            if not self._reach(target + side):
+                continue
+            seen = self._labels()
+            counts = np.bincount(seen[seen >= 0], minlength=len(self._names))
+            frac = counts / np.maximum(counts0, 1)
+            if frac.min() >= self.cfg.min_visible and not self._split_any(seen):
+                return name if frac[self._names.index(name)] < 0.98 else None
+        self.home_arm()
+        return None
+
+    def _split_any(self, labels: NDArray[np.int32]) -> bool:
+        """True when the arm cuts some part's visible region in two (partial occlusion means one region)."""
+        import cv2
+
+        kernel = np.ones((3, 3), np.uint8)
+        for k in range(len(self._names)):
+            region = cv2.morphologyEx((labels == k).astype(np.uint8), cv2.MORPH_OPEN, kernel)
+            _, _, stats, _ = cv2.connectedComponentsWithStats(region, connectivity=4)
+            if int((stats[1:, cv2.CC_STAT_AREA] >= 60).sum()) > 1:
+                return True
+        return False
+
+    def home_arm(self) -> None:
+        """Put the arm back at its home configuration (out of the camera's view of the table)."""
+        from sim.world import PANDA_JOINTS
+
+        for j in PANDA_JOINTS:
+            self.world.data.joint(j).qpos[0] = self._home[self.world.model.joint(j).qposadr[0]]
+        self.world.forward()
+
+    def _reach(self, target: NDArray[np.float64]) -> bool:
+        """Least-squares IK: put the ``tcp`` site at ``target`` pointing down. True when close."""
+        from scipy.optimize import least_squares
+
+        from sim.world import PANDA_JOINTS
+
+        mj, m, d = self._mj, self.world.model, self.world.data
+        adr = [int(m.joint(j).qposadr[0]) for j in PANDA_JOINTS]
+        lo = np.array([m.joint(j).range[0] for j in PANDA_JOINTS])
+        hi = np.array([m.joint(j).range[1] for j in PANDA_JOINTS])
+        site = mj.mj_name2id(m, mj.mjtObj.mjOBJ_SITE, "tcp")
+        q0 = np.clip(self._home[adr], lo + 1e-3, hi - 1e-3)
+        q0[0] = math.atan2(target[1], target[0])
+
+        def resid(q: NDArray[np.float64]) -> NDArray[np.float64]:
+            d.qpos[adr] = q
+            mj.mj_kinematics(m, d)
+            zaxis = d.site_xmat[site].reshape(3, 3)[:, 2]
+            return np.concatenate([d.site_xpos[site] - target, 0.05 * (zaxis - [0.0, 0.0, -1.0])])
+
+        sol = least_squares(resid, q0, bounds=(lo, hi), max_nfev=200)
+        resid(sol.x)
+        self.world.forward()
+        return bool(np.linalg.norm(d.site_xpos[site] - target) < 0.01)
+
+    def close(self) -> None:
+        """Free the renderer."""
+        self.world.close()
+
+
+def mask_truth(labels: NDArray[np.int32], names: tuple[str, ...], pixels: NDArray[np.bool_]) -> str | None:
+    """The part a mask shows: the majority ground-truth label of its pixels (None if mostly no part)."""
+    lab = labels[pixels]
+    lab = lab[lab >= 0]
+    if lab.size < 0.5 * pixels.sum():
+        return None
+    return names[int(np.bincount(lab).argmax())]
+
+
+def truth(detection_masks: tuple[tuple[int, NDArray[np.bool_]], ...], capture: Capture) -> dict[int, str | None]:
+    """Ground truth name per mask number."""
+    return {num: mask_truth(capture.labels, capture.names, px) for num, px in detection_masks}

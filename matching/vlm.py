@@ -1,0 +1,219 @@
+"""The VLM matcher: annotated image + reference renders → mask→name JSON through litellm.
+
+The answer is validated (JSON, names are scene parts, every mask named once, names one-to-one,
+reviewer pairs kept); an invalid answer is sent back with the diagnostics and retried. Recorded
+answers (``mock_responses``) go through the very same path via litellm's ``mock_response``.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import os
+import re
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
+
+from matching.base import assign, part_names
+from matching.detect import Detection, annotate, png_bytes
+from matching.errors import MatchError
+from schemas.match import MatchResult
+from schemas.scene import GearGeometry, PlateGeometry, Scene
+
+DEFAULT_MODEL = "openai/gpt-4o"
+
+
+class _Pair(BaseModel):
+    mask: int
+    name: str
+
+
+class VlmAnswer(BaseModel):
+    """The JSON the model must return."""
+
+    matches: list[_Pair]
+
+
+class AnswerInvalid(MatchError):
+    """One answer of the model broke the rules; ``problems`` lists why (sent back on retry)."""
+
+    def __init__(self, problems: list[str]) -> None:
+        super().__init__("; ".join(problems))
+        self.problems = problems
+
+
+def describe(scene: Scene, name: str) -> str:
+    """A one-line size/shape description of a part from its spec geometry."""
+    geo = scene.object(name).geometry
+    if isinstance(geo, GearGeometry):
+        text = f"spur gear, {2000 * geo.radius:.0f} mm pitch diameter, {geo.teeth} teeth"
+        text += f", {1000 * geo.thickness:.0f} mm thick"
+        for r, t, n in geo.layers:
+            text += f", with a second {2000 * r:.0f} mm gear ({n} teeth, {1000 * t:.0f} mm) stacked on top"
+        return text
+    if isinstance(geo, PlateGeometry):
+        sx, sy, sz = (1000 * v for v in geo.size)
+        return f"flat plate {max(sx, sy):.0f} × {min(sx, sy):.0f} × {sz:.0f} mm with {len(geo.holes)} holes"
+    return geo.shape
+
+
+def parse_answer(
+    text: str, masks: Sequence[int], names: Sequence[str], constraints: Mapping[int, str]
+) -> dict[int, str]:
+    """The mask→name mapping in a model's answer; :class:`AnswerInvalid` lists every rule it breaks."""
+    body = text.strip()
+    fence = re.search(r"```(?:json)?\s*(.*?)```", body, re.S)
+    if fence:
+        body = fence.group(1).strip()
+    try:
+        answer = VlmAnswer.model_validate(json.loads(body))
+    except (json.JSONDecodeError, ValidationError) as exc:
+        short = str(exc).splitlines()[0]
+        raise AnswerInvalid(
+            [f'the answer is not JSON of the form {{"matches": [{{"mask": 1, "name": "..."}}]}}: {short}']
+        ) from None
+    problems: list[str] = []
+    got: dict[int, str] = {}
+    for pair in answer.matches:
+        if pair.mask not in masks:
+            problems.append(f"mask {pair.mask} does not exist; masks: {list(masks)}")
+        elif pair.name not in names:
+            problems.append(f"{pair.name!r} (mask {pair.mask}) is not a part of the scene; parts: {list(names)}")
+        elif pair.mask in got:
+            problems.append(f"mask {pair.mask} is named twice ({got[pair.mask]!r} and {pair.name!r})")
+        else:
+            got[pair.mask] = pair.name
+    seen: dict[str, int] = {}
+    for mask, name in got.items():
+        if name in seen:
+            problems.append(f"{name!r} is given to two masks ({seen[name]} and {mask}); each part is one mask")
+        seen[name] = mask
+    missing = [m for m in masks if m not in got]
+    if missing and len(got) < len(names):
+        problems.append(f"masks {missing} have no name; name every mask")
+    for mask, name in constraints.items():
+        if mask in got and got[mask] != name:
+            problems.append(f"mask {mask} must be {name!r} (fixed by the reviewer), not {got[mask]!r}")
+    if problems:
+        raise AnswerInvalid(problems)
+    return got
+
+
+def _data_url(png: bytes) -> str:
+    return "data:image/png;base64," + base64.b64encode(png).decode()
+
+
+def _render(template: str, **values: Any) -> str:
+    import jinja2
+
+    from specs.loader import SPECS_ROOT
+
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(SPECS_ROOT / "prompts"), undefined=jinja2.StrictUndefined)
+    return env.get_template(template).render(**values)
+
+
+class VlmMatcher:
+    """Asks a vision-language model through litellm; validated and retried."""
+
+    name = "vlm"
+
+    def __init__(
+        self,
+        model: str | None = None,
+        *,
+        retries: int = 2,
+        views: int = 2,
+        mock_responses: Sequence[str] | None = None,
+        api_base: str | None = None,
+        timeout_s: float = 120.0,
+    ) -> None:
+        self.model = model or os.environ.get("VIDEO2BT_VLM_MODEL", DEFAULT_MODEL)
+        self.retries = retries
+        self.views = views
+        self.mock_responses = list(mock_responses) if mock_responses is not None else None
+        self.api_base = api_base
+        self.timeout_s = timeout_s
+        self.attempts: list[dict[str, Any]] = []
+        """Every exchange of the last match: the answer text and the problems found (for the record)."""
+        self.last_messages: list[dict[str, Any]] = []
+        """The conversation as last sent (the retry turns carry the diagnostics)."""
+        self._renders: dict[str, Any] = {}
+
+    def messages(self, detection: Detection, scene: Scene, constraints: Mapping[int, str]) -> list[dict[str, Any]]:
+        """The chat messages: instructions, the annotated image, then each part's renders."""
+        from matching.renders import reference_renders
+
+        names = part_names(scene)
+        text = _render(
+            "match.j2",
+            masks=list(detection.numbers),
+            parts=[{"name": n, "description": describe(scene, n)} for n in names],
+            constraints=dict(constraints),
+        )
+        content: list[dict[str, Any]] = [{"type": "text", "text": text}]
+        content.append({"type": "text", "text": "Camera image with numbered masks:"})
+        content.append({"type": "image_url", "image_url": {"url": _data_url(png_bytes(annotate(detection)))}})
+        key = scene.model_dump_json()
+        if key not in self._renders:
+            self._renders = {key: reference_renders(scene, size=192)}
+        renders = self._renders[key]
+        for n in names:
+            content.append({"type": "text", "text": f"Reference renders of `{n}`:"})
+            for img in renders[n][: self.views]:
+                content.append({"type": "image_url", "image_url": {"url": _data_url(png_bytes(img))}})
+        return [{"role": "user", "content": content}]
+
+    def _ask(self, messages: list[dict[str, Any]], attempt: int) -> str:
+        os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+        import litellm
+
+        kwargs: dict[str, Any] = {"model": self.model, "messages": messages, "timeout": self.timeout_s}
+        if self.api_base:
+            kwargs["api_base"] = self.api_base
+        if self.mock_responses is not None:
+            if attempt >= len(self.mock_responses):
+                raise MatchError(f"no recorded answer for attempt {attempt + 1}; {len(self.mock_responses)} recorded")
+            kwargs["mock_response"] = self.mock_responses[attempt]
+        try:
+            resp = litellm.completion(response_format=VlmAnswer, **kwargs)
+        except litellm.exceptions.BadRequestError:
+            resp = litellm.completion(response_format={"type": "json_object"}, **kwargs)
+        except Exception as exc:
+            raise MatchError(f"the VLM {self.model!r} could not be asked: {type(exc).__name__}: {exc}") from None
+        return str(resp.choices[0].message.content or "")
+
+    def match(self, detection: Detection, scene: Scene, constraints: Mapping[int, str]) -> MatchResult:
+        """Ask, validate, retry with the diagnostics; Hungarian over the validated pairs."""
+        if not detection.masks:
+            raise MatchError("no masks to match: the detector found no parts")
+        names = part_names(scene)
+        masks = detection.numbers
+        messages = self.messages(detection, scene, constraints)
+        self.attempts = []
+        for attempt in range(self.retries + 1):
+            self.last_messages = messages
+            text = self._ask(messages, attempt)
+            try:
+                got = parse_answer(text, masks, names, constraints)
+            except AnswerInvalid as bad:
+                self.attempts.append({"answer": text, "problems": bad.problems})
+                messages = [
+                    *messages,
+                    {"role": "assistant", "content": text},
+                    {
+                        "role": "user",
+                        "content": _render("match_retry.j2", problems=bad.problems, names=names, masks=masks),
+                    },
+                ]
+                continue
+            self.attempts.append({"answer": text, "problems": []})
+            import numpy as np
+
+            p = np.full((len(masks), len(names)), 1e-3)
+            for mask, name in got.items():
+                p[masks.index(mask), names.index(name)] = 1.0
+            return assign(p, masks, names, constraints, matcher=self.name)
+        last = self.attempts[-1]["problems"] if self.attempts else []
+        raise MatchError(f"the VLM {self.model!r} gave no valid match in {self.retries + 1} attempts; last: {last}")
