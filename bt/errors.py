@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from schemas.errors import Video2BTError
+from schemas.errors import ExitCode, Video2BTError
 
 
 class BTError(Video2BTError):
     """A behaviour tree, plan or XML document is invalid, or a plan cannot be synthesized."""
 
-    exit_code = 3
+    exit_code = ExitCode.BT

@@ -8,7 +8,7 @@ import numpy as np
 from pydantic import ConfigDict, Field, model_validator
 
 from schemas.base import Frozen, Language
-from schemas.errors import Video2BTError
+from schemas.errors import ExitCode, Video2BTError
 from schemas.task import Subtask
 
 DEMO_SKILLS: tuple[str, ...] = ("insert", "engage", "place")
@@ -18,7 +18,7 @@ DEMO_SKILLS: tuple[str, ...] = ("insert", "engage", "place")
 class DemoError(Video2BTError):
     """A demonstration cannot be rendered: bad narration, missing audio, unknown step or part."""
 
-    exit_code = 2
+    exit_code = ExitCode.DEMO
 
 
 class Sentence(Frozen):

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from schemas.errors import Video2BTError
+from schemas.errors import ExitCode, Video2BTError
 
 
 class EvidenceError(Video2BTError):
     """Visual evidence cannot be computed: unreadable video, unknown camera, bad settings."""
 
-    exit_code = 49
+    exit_code = ExitCode.EVIDENCE

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from schemas.errors import Video2BTError
+from schemas.errors import ExitCode, Video2BTError
 
 
 class ExecutionError(Video2BTError):
@@ -11,4 +11,4 @@ class ExecutionError(Video2BTError):
     A run that starts and then fails is *not* an error: it ends with a report whose ``reason`` says why.
     """
 
-    exit_code = 5
+    exit_code = ExitCode.EXECUTION

@@ -13,7 +13,7 @@ from typing import Any
 from flows.plan import PlanOptions, plan_stages
 from flows.stages import RunContext, review_point, run_stage
 from schemas import BTPlan, ExecutionReport, MatchOutcome, PipelineSpec, ReviewPolicy
-from schemas.errors import Video2BTError
+from schemas.errors import ExitCode, Video2BTError
 from tasks.execute import execute_stage
 from tasks.match import match_stage
 
@@ -84,7 +84,7 @@ def assemble_stages(
 class MatchFeedbackError(Video2BTError):
     """A match review's feedback names no MASK=NAME pair."""
 
-    exit_code = 6
+    exit_code = ExitCode.MATCH_FEEDBACK
 
 
 _PAIR = re.compile(r"(\d+)\s*(?:=|:|->|→|is|ist|是)\s*([a-z][a-z0-9_]*)", re.IGNORECASE)

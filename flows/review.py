@@ -17,7 +17,7 @@ from prefect.input import RunInput
 from pydantic import Field
 
 from schemas import Review, ReviewPolicy
-from schemas.errors import Video2BTError
+from schemas.errors import ExitCode, Video2BTError
 
 REVIEW_POLICIES: tuple[ReviewPolicy, ...] = ("auto", "ui", "none")
 
@@ -25,7 +25,7 @@ REVIEW_POLICIES: tuple[ReviewPolicy, ...] = ("auto", "ui", "none")
 class ReviewTimeout(Video2BTError):
     """Nobody answered a review in time."""
 
-    exit_code = 5
+    exit_code = ExitCode.REVIEW_TIMEOUT
 
 
 class ReviewInput(RunInput):

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from schemas.errors import Video2BTError
+from schemas.errors import ExitCode, Video2BTError
 
 RunnerKind = Literal["threads", "processes", "dask"]
 
@@ -15,7 +15,7 @@ RunnerKind = Literal["threads", "processes", "dask"]
 class RunnerError(Video2BTError):
     """A task runner cannot be made from the options given."""
 
-    exit_code = 8
+    exit_code = ExitCode.RUNNER
 
 
 def task_runner(kind: RunnerKind = "threads", *, workers: int = 2, dask_address: str | None = None) -> Any:

@@ -11,13 +11,13 @@ import urllib.request
 from dataclasses import dataclass
 from pathlib import Path
 
-from schemas.errors import Video2BTError
+from schemas.errors import ExitCode, Video2BTError
 
 
 class ServerError(Video2BTError):
     """The Prefect server could not be reached or started."""
 
-    exit_code = 7
+    exit_code = ExitCode.SERVER
 
 
 @dataclass

@@ -17,13 +17,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from matching.errors import MatchError
+from schemas.errors import ExitCode
 from schemas.scene import GripperGeometry, PlateGeometry, RobotGeometry, Scene
 
 
 class DetectionError(MatchError):
     """The camera image could not be turned into part masks."""
 
-    exit_code = 5
+    exit_code = ExitCode.DETECTION
 
 
 @dataclass(frozen=True)

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from schemas.errors import Video2BTError
+from schemas.errors import ExitCode, Video2BTError
 
 
 class MatchError(Video2BTError):
     """Masks could not be matched to object names (bad constraint, invalid answer, no model)."""
 
-    exit_code = 5
+    exit_code = ExitCode.MATCH

@@ -20,7 +20,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from schemas.errors import Video2BTError
+from schemas.errors import ExitCode, Video2BTError
 from schemas.scene import Scene
 
 if TYPE_CHECKING:
@@ -33,7 +33,7 @@ GEOM_TYPE = 5
 class PerceptionError(Video2BTError):
     """Perception (masks, tracking, pose, world-state update) was given something it cannot use."""
 
-    exit_code = 5
+    exit_code = ExitCode.PERCEPTION
 
 
 @dataclass(frozen=True)

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from schemas.errors import Video2BTError
+from schemas.errors import ExitCode, Video2BTError
 
 
 class PlanningError(Video2BTError):
     """Interpretation, refinement or synthesis could not produce a valid plan; the message says why."""
 
-    exit_code = 8
+    exit_code = ExitCode.PLANNING

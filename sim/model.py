@@ -2,7 +2,7 @@
 
 Names: every scene object is a body named by its id (``gear1``, ``shaft2``, ``wide_gripper``…);
 its rendered geom carries the same name, collision geoms are ``<id>_c<k>``. The Panda (Menagerie,
-resolved through ``mujoco_menagerie`` with ``MENAGERIE_ROOT``) keeps its own names (``link0``…
+found by :func:`sim.menagerie.resolve_panda`) keeps its own names (``link0``…
 ``hand``, ``actuator1``…``actuator8``); its hand has the ``tcp`` site, the wide gripper the
 ``wide_gripper_tcp`` site. Part frames sit at the centre of the bottom face, z along the bore.
 Grasps and tool mounts are inactive weld equalities (``grasp_<tool>_<part>``, ``mount_<tool>``)
@@ -15,19 +15,16 @@ import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # must precede the first mujoco import to render headless
 import mujoco
 
-from schemas.errors import Video2BTError
 from schemas.scene import GearGeometry, GripperGeometry, PlateGeometry, Scene, SceneObject, ShaftGeometry
 from sim import shapes
-
-DEFAULT_MENAGERIE_ROOT = str(Path(__file__).resolve().parents[2] / "shared" / "menagerie")
-"""``../shared/menagerie`` next to the repository: the offline copy, used when ``MENAGERIE_ROOT`` is unset."""
+from sim.errors import SimError
+from sim.menagerie import resolve_panda
 
 PANDA_HOME = (0.0, 0.0, 0.0, -1.57079, 0.0, 1.57079, -0.7853)
 """The Menagerie ``home`` arm configuration."""
@@ -63,12 +60,6 @@ WIDE_TCP_Z = -0.085
 RACK_HEIGHT = 0.08
 
 
-class SimError(Video2BTError):
-    """The simulation could not be built, stepped or driven as asked."""
-
-    exit_code = 4
-
-
 @dataclass(frozen=True)
 class CameraSpec:
     """A fixed camera looking from ``pos`` at ``target`` (world frame) with vertical field of view ``fovy``."""
@@ -88,22 +79,14 @@ DEMO = CameraSpec("demo", pos=(0.0, 0.0, 0.75), target=(0.42, 0.0, 0.0), fovy=50
 DEFAULT_CAMERAS: tuple[CameraSpec, ...] = (REALSENSE, DEMO)
 
 
-def menagerie_root() -> str:
-    """``MENAGERIE_ROOT``, defaulting to the offline copy of these machines (set at the point of use)."""
-    return os.environ.setdefault("MENAGERIE_ROOT", DEFAULT_MENAGERIE_ROOT)
-
-
 def panda_spec() -> mujoco.MjSpec:
     """The Menagerie Panda with gravity compensation on every body and a ``tcp`` site on the hand."""
-    menagerie_root()
-    import mujoco_menagerie
-
+    source = resolve_panda()
     try:
-        spec: mujoco.MjSpec = mujoco_menagerie.get("franka_emika_panda").spec("panda")
-    except Exception as exc:  # the package raises its own errors and OSError
-        raise SimError(
-            f"cannot load the Menagerie Panda (MENAGERIE_ROOT={os.environ.get('MENAGERIE_ROOT')}): {exc}"
-        ) from None
+        spec = mujoco.MjSpec.from_file(str(source.xml))
+    except ValueError as exc:  # MuJoCo's parse errors
+        reason = " ".join(str(exc).split())  # MuJoCo's parse errors span lines: the CLI prints one
+        raise SimError(f"cannot parse the Menagerie Panda {source.xml} ({source.kind}): {reason}") from None
     for body in spec.bodies:
         if body.name:
             body.gravcomp = 1.0

@@ -24,7 +24,7 @@ import duckdb
 from pydantic import BaseModel
 
 from schemas import ExecutionReport, Review
-from schemas.errors import Video2BTError
+from schemas.errors import ExitCode, Video2BTError
 from storage.migrations import LATEST, MIGRATIONS
 from storage.paths import db_path
 
@@ -37,13 +37,19 @@ RUN_STATUSES = ("running", "completed", "failed", "cancelled")
 class StoreError(Video2BTError):
     """The artifact store cannot do what was asked."""
 
-    exit_code = 3
+    exit_code = ExitCode.STORE
 
 
 class StoreLockedError(StoreError):
     """Another process holds the DuckDB file."""
 
-    exit_code = 4
+    exit_code = ExitCode.STORE_LOCKED
+
+
+class StoreVersionError(StoreError):
+    """The file has a newer schema version than this video2bt knows: it was written by a newer one."""
+
+    exit_code = ExitCode.STORE_VERSION
 
 
 @dataclass(frozen=True)
@@ -103,8 +109,13 @@ class Store:
         self.read_only = read_only
         self._local = threading.local()
         self._con = self._connect(lock_timeout_s)
-        if not read_only:
-            self.migrate()
+        try:
+            self.require_current()  # before anything could write to a file of a newer video2bt
+            if not read_only:
+                self.migrate()
+        except BaseException:
+            self._con.close()
+            raise
 
     # -- connection -------------------------------------------------------------------------------
 
@@ -183,10 +194,15 @@ class Store:
         return int(row[0]) if row else 0
 
     def require_current(self) -> None:
-        """Fail clearly when the file was written by a newer video2bt."""
+        """Fail clearly (:class:`StoreVersionError`) when the file was written by a newer video2bt;
+        every open calls it, read-only or not, before anything is written."""
         version = self.schema_version()
         if version > LATEST:
-            raise StoreError(f"{self.path} has schema version {version}; this video2bt knows up to {LATEST}")
+            raise StoreVersionError(
+                f"the artifact store {self.path} has schema version {version}, but this video2bt supports "
+                f"versions up to {LATEST}: a newer video2bt wrote it. Upgrade video2bt to use this store, or "
+                "pass --db PATH (or set VIDEO2BT_DB) to use another one; the file was not changed"
+            )
 
     # -- runs -------------------------------------------------------------------------------------
 
@@ -242,13 +258,6 @@ class Store:
             ids = [r["id"] for r in rows[:5]]
             raise StoreError(f"run prefix {run_id!r} is ambiguous: {ids}; give more characters")
         return self._run(rows[0])
-
-    def find_runs(self, flow: str, sha256: str) -> list[RunRecord]:
-        """Runs of a flow whose inputs hash to ``sha256`` (newest first)."""
-        rows = self._rows(
-            "SELECT * FROM runs WHERE flow = ? AND inputs_sha256 = ? ORDER BY started DESC", [flow, sha256]
-        )
-        return [self._run(r) for r in rows]
 
     def input_values(self, flow: str, key: str, status: str = "completed") -> set[str]:
         """Values of one input (e.g. ``video_sha256``) over the runs of a flow with this status."""

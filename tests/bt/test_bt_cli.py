@@ -10,6 +10,7 @@ import pytest
 from bt import from_btcpp_xml
 from cli.main import main
 from schemas import BTPlan
+from schemas.errors import ExitCode
 from specs import SPECS_ROOT
 
 
@@ -65,12 +66,12 @@ def test_export_formats(plan_file: Path, tmp_path: Path, fmt: str) -> None:
 
 
 def test_errors_are_one_line_with_exit_codes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["bt", "synthesize", "gearset_99"]) == 2  # a SpecError
+    assert main(["bt", "synthesize", "gearset_99"]) == ExitCode.SPEC
     assert "gearset_5" in capsys.readouterr().err
     junk = tmp_path / "junk.json"
     junk.write_text("{not json")
-    assert main(["bt", "check", str(junk)]) == 3
+    assert main(["bt", "check", str(junk)]) == ExitCode.BT
     assert capsys.readouterr().err.startswith("video2bt: error: ")
     junk.write_text('{"task": 1}')
-    assert main(["bt", "export", str(junk), "--format", "ascii"]) == 3
+    assert main(["bt", "export", str(junk), "--format", "ascii"]) == ExitCode.BT
     assert "is not a BT plan" in capsys.readouterr().err

@@ -23,6 +23,7 @@ from demo.audio import load_narration
 from demo.render import DemoOptions, build_demo_world, render_demo, sidecar_path
 from demo.sheet import contact_sheet, read_frames, sheet_times
 from demo.values import DemoError, DemoTruth
+from schemas.errors import ExitCode
 from specs import load_scene
 
 FPS = 8
@@ -246,7 +247,7 @@ def test_contact_sheet_tiles_the_step_moments(rendered, tmp_path: Path) -> None:
 )
 def test_cli_errors_are_one_line_and_write_nothing(argv, message, tmp_path: Path, capsys, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)
-    assert main(["render-demo", *argv, "--out", "x.mp4", "--quiet"]) == 2
+    assert main(["render-demo", *argv, "--out", "x.mp4", "--quiet"]) == ExitCode.DEMO
     err = capsys.readouterr().err
     assert err.startswith("video2bt: error: ") and message in err
     assert list(tmp_path.iterdir()) == []

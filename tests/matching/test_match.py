@@ -20,6 +20,7 @@ from matching.manual import ManualMatcher, load_mapping, parse_mapping
 from matching.refine import SimulatedReviewer, refine
 from matching.study import format_table, run_study
 from matching.summary import annotated_png, match_summary_markdown
+from schemas.errors import ExitCode
 from schemas.match import MatchResult
 from schemas.scene import Scene
 from specs import load_scene
@@ -170,7 +171,7 @@ def test_cli_match_and_eval(capsys: pytest.CaptureFixture[str], tmp_path: Path) 
     assert main(["eval", "matching", "--trials", "1", "--matchers", "descriptor", "--json"]) == 0
     cells = json.loads(capsys.readouterr().out)["cells"]
     assert len(cells) == 8 and {c["rounds"] for c in cells} == {0, 1, 3, 5}
-    assert main(["match", "--matcher", "manual", "--seed", "1"]) == 5
+    assert main(["match", "--matcher", "manual", "--seed", "1"]) == ExitCode.MATCH
     assert "--mapping" in capsys.readouterr().err
 
 

@@ -9,6 +9,7 @@ import cv2
 import pytest
 
 from cli.main import main
+from schemas.errors import ExitCode
 
 
 def test_sim_check_reports_a_clean_world(capsys: pytest.CaptureFixture[str]) -> None:
@@ -26,5 +27,5 @@ def test_sim_snapshot_writes_a_png_and_rejects_unknown_cameras(
     assert main(["sim", "snapshot", "--camera", "demo", "--no-robot", "--size", "320x240", "--out", str(out)]) == 0
     image = cv2.imread(str(out))
     assert image is not None and image.shape == (240, 320, 3) and image.std() > 5
-    assert main(["sim", "snapshot", "--camera", "side", "--out", str(tmp_path / "x.png")]) == 4
+    assert main(["sim", "snapshot", "--camera", "side", "--out", str(tmp_path / "x.png")]) == ExitCode.SIM
     assert "unknown camera 'side'" in capsys.readouterr().err

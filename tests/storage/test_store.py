@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import os
 import signal
 import subprocess
@@ -15,7 +16,7 @@ import duckdb
 import pytest
 
 from schemas import ExecutionReport, Review, Subtask, TaskPlan
-from storage import Store, StoreError, StoreLockedError
+from storage import Store, StoreError, StoreLockedError, StoreVersionError
 from storage.migrations import LATEST, MIGRATIONS
 
 
@@ -172,3 +173,54 @@ def test_reviews_executions_metrics(tmp_path: Path) -> None:
 def test_read_only_open_of_a_missing_file_is_a_clear_error(tmp_path: Path) -> None:
     with pytest.raises(StoreError, match="nothing has run yet"):
         Store(tmp_path / "none.duckdb", read_only=True)
+
+
+def _newer_store(path: Path) -> tuple[str, int]:
+    """A store of this version whose recorded schema version is then bumped past LATEST, as a newer
+    video2bt would leave it; returns (sha256 of the file, mtime) to prove later that it was not touched."""
+    with Store(path) as store:
+        store.start_run("plan", {"video": "abc"})
+    con = duckdb.connect(str(path))
+    con.execute("INSERT INTO schema_version VALUES (?, now())", [LATEST + 1])
+    con.close()
+    return hashlib.sha256(path.read_bytes()).hexdigest(), path.stat().st_mtime_ns
+
+
+@pytest.mark.parametrize("read_only", [False, True])
+def test_a_store_of_a_newer_schema_is_refused_and_left_unchanged(tmp_path: Path, read_only: bool) -> None:
+    db = tmp_path / "newer.duckdb"
+    before = _newer_store(db)
+    with pytest.raises(StoreVersionError) as err:
+        Store(db, read_only=read_only)
+    message = str(err.value)
+    assert str(db) in message and f"schema version {LATEST + 1}" in message and f"up to {LATEST}" in message
+    assert "Upgrade video2bt" in message and "--db" in message and "\n" not in message
+    assert err.value.exit_code == StoreVersionError.exit_code != StoreError.exit_code
+    assert (hashlib.sha256(db.read_bytes()).hexdigest(), db.stat().st_mtime_ns) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["newer.duckdb"]  # no WAL left behind
+    con = duckdb.connect(str(db), read_only=True)  # and the refused open released the file
+    assert con.execute("SELECT max(version) FROM schema_version").fetchone() == (LATEST + 1,)
+    assert con.execute("SELECT count(*) FROM runs").fetchone() == (1,)
+    con.close()
+
+
+def test_the_cli_reports_a_newer_store_in_one_line(tmp_path: Path) -> None:
+    db = tmp_path / "newer.duckdb"
+    before = _newer_store(db)
+    env = {**os.environ, "VIDEO2BT_DB": str(db)}
+    for command in (["runs"], ["show", "abc"]):
+        cli = subprocess.run(
+            [sys.executable, "-m", "cli.main", *command], capture_output=True, text=True, env=env, timeout=90
+        )
+        assert cli.returncode == StoreVersionError.exit_code, cli.stderr
+        assert cli.stderr.startswith("video2bt: error: the artifact store") and cli.stderr.count("\n") == 1
+    assert (hashlib.sha256(db.read_bytes()).hexdigest(), db.stat().st_mtime_ns) == before
+
+
+def test_a_store_of_the_current_schema_opens_both_ways(tmp_path: Path) -> None:
+    db = tmp_path / "current.duckdb"
+    with Store(db) as store:
+        store.start_run("plan", {"video": "abc"})
+    with Store(db, read_only=True) as store:
+        store.require_current()
+        assert store.schema_version() == LATEST and len(store.runs()) == 1
