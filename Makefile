@@ -3,13 +3,6 @@ PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-# The offline Panda model: ../shared/menagerie when it is there (CI, these machines); otherwise
-# mujoco_menagerie downloads it on first use.
-ifneq ($(wildcard ../shared/menagerie),)
-MENAGERIE_ROOT ?= $(abspath ../shared/menagerie)
-export MENAGERIE_ROOT
-endif
-
 .PHONY: setup demo test lint
 setup: $(VENV)/.installed
 
@@ -19,7 +12,10 @@ $(VENV)/.installed: pyproject.toml
 	$(BIN)/pip install -q -e ".[dev]"
 	touch $@
 
+# `video2bt setup` fetches what pip does not install (the Panda model, the joined Whisper model, the
+# matcher weights) and finds ../shared/menagerie by itself when it is there.
 demo: setup
+	$(BIN)/video2bt setup
 	$(BIN)/video2bt demo
 
 test: setup
@@ -30,3 +26,4 @@ lint: setup
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy
 	$(BIN)/lint-imports
+	$(BIN)/vulture cli flows tasks bt sim demo frontend evidence matching perception planning llm execution specs storage schemas .vulture_whitelist.py --min-confidence 80

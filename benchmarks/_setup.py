@@ -16,9 +16,6 @@ def fresh_environment(prefix: str) -> Path:
     work = Path(tempfile.mkdtemp(prefix=prefix))
     os.environ.setdefault("VIDEO2BT_HOME", str(work / "home"))
     os.environ.setdefault("MUJOCO_GL", "egl")
-    shared = ROOT.parent / "shared" / "menagerie"
-    if shared.is_dir():
-        os.environ.setdefault("MENAGERIE_ROOT", str(shared))
     from flows.prefect_env import configure
 
     configure()

@@ -27,7 +27,6 @@ def main() -> None:
     if not args.cached:
         os.environ["VIDEO2BT_HOME"] = tempfile.mkdtemp(prefix="video2bt-bench-")
     os.environ.setdefault("MUJOCO_GL", "egl")
-    os.environ.setdefault("MENAGERIE_ROOT", "/work/shared/menagerie")
 
     from matching.descriptor import DescriptorMatcher
     from matching.learned import LearnedMatcher, TrainConfig, load_or_train

@@ -1,7 +1,7 @@
 """Perception speed: time per frame (render, M1, M2, rules) and the real-time factor of a
 pick-and-insert with physics + IK alone and with perception at 10 Hz. Prints one JSON object.
 
-    MENAGERIE_ROOT=../shared/menagerie .venv/bin/python benchmarks/perception.py [--frames 60]
+    .venv/bin/python benchmarks/perception.py [--frames 60]
 """
 
 from __future__ import annotations
@@ -129,7 +129,6 @@ def _pick_and_insert(with_perception: bool, hz: float = 10.0) -> dict[str, Any]:
 def main() -> None:
     """Run the measurements and print one JSON object."""
     os.environ.setdefault("MUJOCO_GL", "egl")
-    os.environ.setdefault("MENAGERIE_ROOT", "/work/shared/menagerie")
     here = os.path.dirname(os.path.abspath(__file__))
     sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != here]  # this file would shadow the package
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

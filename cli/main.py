@@ -19,12 +19,14 @@ from cli import match as match_commands
 from cli import media as media_commands
 from cli import pipeline as pipeline_commands
 from cli import runs as runs_commands
+from cli import setup as setup_commands
 from cli import sim as sim_commands
 from cli import specs as specs_commands
 from schemas.errors import Video2BTError
 
 COMMAND_GROUPS = (
     pipeline_commands,
+    setup_commands,
     specs_commands,
     runs_commands,
     demo_commands,

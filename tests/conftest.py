@@ -22,8 +22,6 @@ os.environ["PREFECT_HOME"] = str(_home / "prefect")
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
-if (SHARED / "menagerie").is_dir():
-    os.environ.setdefault("MENAGERIE_ROOT", str(SHARED / "menagerie"))
 
 from flows.prefect_env import configure  # noqa: E402
 

@@ -189,7 +189,6 @@ SHARED = Path(__file__).resolve().parents[3] / "shared"
 def test_rendered_hand_demonstration_gives_one_key_frame_per_step(name: str, tmp_path: Path, monkeypatch):
     """The project's own demonstration renderer: each step's key frame falls after its part settled."""
     monkeypatch.setenv("MUJOCO_GL", "egl")
-    monkeypatch.setenv("MENAGERIE_ROOT", str(SHARED / "menagerie"))
     from demo.audio import load_narration
     from demo.render import DemoOptions, render_demo
     from specs import load_scene
