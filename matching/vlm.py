@@ -1,21 +1,23 @@
 """The VLM matcher: annotated image + reference renders → mask→name JSON through litellm.
 
-The answer is validated (JSON, names are scene parts, every mask named once, names one-to-one,
-reviewer pairs kept); an invalid answer is sent back with the diagnostics and retried. Recorded
-answers (``mock_responses``) go through the very same path via litellm's ``mock_response``.
+Every call goes through the shared client :func:`llm.complete` (retries with backoff on rate limits,
+timeouts and lost connections; the JSON-schema → ``json_object`` fallback; scrubbed one-line
+:class:`llm.LLMError` when the model cannot be asked). The answer is validated (JSON of
+:class:`VlmAnswer`, names are scene parts, every mask named once, names one-to-one, reviewer pairs
+kept); an invalid answer is sent back with the diagnostics and retried. Recorded answers
+(``mock_responses``, one per call) go through the very same path via litellm's ``mock_response``.
 """
 
 from __future__ import annotations
 
-import base64
-import json
 import os
-import re
-from collections.abc import Mapping, Sequence
+import time
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel
 
+from llm import Recorded, complete, image_part, parse_model, render
 from matching.base import assign, part_names
 from matching.detect import Detection, annotate, png_bytes
 from matching.errors import MatchError
@@ -63,14 +65,10 @@ def parse_answer(
     text: str, masks: Sequence[int], names: Sequence[str], constraints: Mapping[int, str]
 ) -> dict[int, str]:
     """The mask→name mapping in a model's answer; :class:`AnswerInvalid` lists every rule it breaks."""
-    body = text.strip()
-    fence = re.search(r"```(?:json)?\s*(.*?)```", body, re.S)
-    if fence:
-        body = fence.group(1).strip()
     try:
-        answer = VlmAnswer.model_validate(json.loads(body))
-    except (json.JSONDecodeError, ValidationError) as exc:
-        short = str(exc).splitlines()[0]
+        answer = parse_model(text, VlmAnswer)
+    except ValueError as exc:
+        short = str(exc)[:300]
         raise AnswerInvalid(
             [f'the answer is not JSON of the form {{"matches": [{{"mask": 1, "name": "..."}}]}}: {short}']
         ) from None
@@ -101,21 +99,12 @@ def parse_answer(
     return got
 
 
-def _data_url(png: bytes) -> str:
-    return "data:image/png;base64," + base64.b64encode(png).decode()
-
-
-def _render(template: str, **values: Any) -> str:
-    import jinja2
-
-    from specs.loader import SPECS_ROOT
-
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(SPECS_ROOT / "prompts"), undefined=jinja2.StrictUndefined)
-    return env.get_template(template).render(**values)
-
-
 class VlmMatcher:
-    """Asks a vision-language model through litellm; validated and retried."""
+    """Asks a vision-language model through the shared litellm client; validated and retried.
+
+    ``retries`` bounds the answers re-asked after a validation failure; ``call_retries`` and
+    ``backoff_s`` the client's retries of transient errors within one ask (``sleep`` waits between).
+    """
 
     name = "vlm"
 
@@ -125,9 +114,12 @@ class VlmMatcher:
         *,
         retries: int = 2,
         views: int = 2,
-        mock_responses: Sequence[str] | None = None,
+        mock_responses: Sequence[str | BaseException] | None = None,
         api_base: str | None = None,
         timeout_s: float = 120.0,
+        call_retries: int = 4,
+        backoff_s: float = 1.0,
+        sleep: Callable[[float], None] = time.sleep,
     ) -> None:
         self.model = model or os.environ.get("VIDEO2BT_VLM_MODEL", DEFAULT_MODEL)
         self.retries = retries
@@ -135,6 +127,9 @@ class VlmMatcher:
         self.mock_responses = list(mock_responses) if mock_responses is not None else None
         self.api_base = api_base
         self.timeout_s = timeout_s
+        self.call_retries = call_retries
+        self.backoff_s = backoff_s
+        self.sleep = sleep
         self.attempts: list[dict[str, Any]] = []
         """Every exchange of the last match: the answer text and the problems found (for the record)."""
         self.last_messages: list[dict[str, Any]] = []
@@ -146,7 +141,7 @@ class VlmMatcher:
         from matching.renders import reference_renders
 
         names = part_names(scene)
-        text = _render(
+        text = render(
             "match.j2",
             masks=list(detection.numbers),
             parts=[{"name": n, "description": describe(scene, n)} for n in names],
@@ -154,7 +149,7 @@ class VlmMatcher:
         )
         content: list[dict[str, Any]] = [{"type": "text", "text": text}]
         content.append({"type": "text", "text": "Camera image with numbered masks:"})
-        content.append({"type": "image_url", "image_url": {"url": _data_url(png_bytes(annotate(detection)))}})
+        content.append(image_part(png_bytes(annotate(detection))))
         key = scene.model_dump_json()
         if key not in self._renders:
             self._renders = {key: reference_renders(scene, size=192)}
@@ -162,27 +157,21 @@ class VlmMatcher:
         for n in names:
             content.append({"type": "text", "text": f"Reference renders of `{n}`:"})
             for img in renders[n][: self.views]:
-                content.append({"type": "image_url", "image_url": {"url": _data_url(png_bytes(img))}})
+                content.append(image_part(png_bytes(img)))
         return [{"role": "user", "content": content}]
 
-    def _ask(self, messages: list[dict[str, Any]], attempt: int) -> str:
-        os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
-        import litellm
-
-        kwargs: dict[str, Any] = {"model": self.model, "messages": messages, "timeout": self.timeout_s}
-        if self.api_base:
-            kwargs["api_base"] = self.api_base
-        if self.mock_responses is not None:
-            if attempt >= len(self.mock_responses):
-                raise MatchError(f"no recorded answer for attempt {attempt + 1}; {len(self.mock_responses)} recorded")
-            kwargs["mock_response"] = self.mock_responses[attempt]
-        try:
-            resp = litellm.completion(response_format=VlmAnswer, **kwargs)
-        except litellm.exceptions.BadRequestError:
-            resp = litellm.completion(response_format={"type": "json_object"}, **kwargs)
-        except Exception as exc:
-            raise MatchError(f"the VLM {self.model!r} could not be asked: {type(exc).__name__}: {exc}") from None
-        return str(resp.choices[0].message.content or "")
+    def _ask(self, messages: list[dict[str, Any]], recorded: Recorded | None) -> str:
+        return complete(
+            self.model,
+            messages,
+            VlmAnswer,
+            api_base=self.api_base,
+            timeout_s=self.timeout_s,
+            retries=self.call_retries,
+            backoff_s=self.backoff_s,
+            sleep=self.sleep,
+            completion=recorded,
+        )
 
     def match(self, detection: Detection, scene: Scene, constraints: Mapping[int, str]) -> MatchResult:
         """Ask, validate, retry with the diagnostics; Hungarian over the validated pairs."""
@@ -192,9 +181,10 @@ class VlmMatcher:
         masks = detection.numbers
         messages = self.messages(detection, scene, constraints)
         self.attempts = []
-        for attempt in range(self.retries + 1):
+        recorded = Recorded(self.mock_responses) if self.mock_responses is not None else None
+        for _ in range(self.retries + 1):
             self.last_messages = messages
-            text = self._ask(messages, attempt)
+            text = self._ask(messages, recorded)
             try:
                 got = parse_answer(text, masks, names, constraints)
             except AnswerInvalid as bad:
@@ -204,7 +194,7 @@ class VlmMatcher:
                     {"role": "assistant", "content": text},
                     {
                         "role": "user",
-                        "content": _render("match_retry.j2", problems=bad.problems, names=names, masks=masks),
+                        "content": render("match_retry.j2", problems=bad.problems, names=names, masks=masks),
                     },
                 ]
                 continue

@@ -15,12 +15,12 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel
 
+from llm import Message, complete, parse_model, render, user_message
 from planning.errors import PlanningError
 from planning.grounding import build, is_feasible
 from planning.interpret import infer_constraints
-from planning.llm import Message, complete, parse_json, render, user_message
 from schemas import BTNode, BTPlan, Domain, KeyFrame, Language, Scene, Subtask, TaskPlan, Transcript, WorldState
 from schemas.evidence import VisualEvidence
 
@@ -59,9 +59,9 @@ def validate_task(
 ) -> TaskPlan | list[str]:
     """The task plan an answer describes, or the diagnostics that reject it."""
     try:
-        answer = InterpretAnswer.model_validate(parse_json(text))
-    except (ValueError, ValidationError) as exc:
-        return [f"the answer is not valid JSON of the requested form: {str(exc)[:300]}"]
+        answer = parse_model(text, InterpretAnswer)
+    except ValueError as exc:
+        return [f"the answer is {str(exc)[:300]}"]
     problems: list[str] = []
     kinds = {o.id: o.kind for o in scene.objects}
     skills = {s.name: s for s in domain.skills}
@@ -114,7 +114,7 @@ class ModelBackend:
     """Interpretation, synthesis and refinement by one litellm model (``openai/gpt-4o``,
     ``ollama_chat/llama3.1``, ``openai/<name>`` with ``api_base`` …).
 
-    ``complete_fn`` is the call itself (:func:`planning.llm.complete` by default; a cached Prefect task
+    ``complete_fn`` is the call itself (:func:`llm.complete` by default; a cached Prefect task
     wrapping it fits); ``options`` go to every call (``mock_response`` in tests, ``max_tokens`` …).
     The last interpretation's conversation is kept so that :meth:`refine` continues it.
     """
@@ -248,8 +248,8 @@ class ModelBackend:
 
             def check(text: str, state: WorldState = state, root: str = f"b{i}", goal: Any = goal) -> Any:
                 try:
-                    tree = SubtreeAnswer.model_validate(parse_json(text)).tree
-                except (ValueError, ValidationError) as exc:
+                    tree = parse_model(text, SubtreeAnswer).tree
+                except ValueError as exc:
                     return [f"the answer is not a valid subtree: {str(exc)[:400]}"]
                 svr = check_svr(tree, domain, scene, root=root)
                 if svr:

@@ -1,18 +1,26 @@
-"""The VLM matcher through litellm with recorded answers (``mock_response``): the same code path as a
-real model — messages with base64 images, validation, retries with diagnostics."""
+"""The VLM matcher through the shared litellm client (:mod:`llm`) with recorded answers
+(``mock_response``): the same code path as a real model — messages with base64 images, validation,
+retries with diagnostics, retries of transient errors with backoff, scrubbed one-line failures."""
 
 from __future__ import annotations
 
 import json
+import logging
 
 import pytest
 
+from llm import LLMError, litellm_module
 from matching.detect import Detection, detect
 from matching.errors import MatchError
 from matching.layouts import TrialWorld, truth
 from matching.vlm import VlmMatcher, parse_answer
+from schemas.errors import ExitCode
 from schemas.scene import Scene
 from specs import load_scene
+
+MODEL = "openai/gpt-4o"
+FAKE_KEY = "Zq9xFAKEvideo2btTESTkey0042"
+"""A fake API key that matches no key-like pattern: only the environment-value scrub can hide it."""
 
 
 @pytest.fixture(scope="module")
@@ -68,6 +76,8 @@ def test_fenced_answer_is_accepted(vlm: VlmMatcher, view: tuple[Detection, dict[
         ("the masks are gears, mostly", "not JSON"),
         ("unknown_name", "not a part of the scene"),
         ("duplicate", "given to two masks"),
+        ('{"matches": [{"mask": "one"}]}', "not JSON of the form"),
+        ('{"masks": {"1": "gear1"}}', "matches: Field required"),
     ],
 )
 def test_invalid_answer_is_retried_with_diagnostics(
@@ -113,3 +123,69 @@ def test_parse_answer_lists_every_problem() -> None:
         parse_answer(text, (1, 2, 3), ("gear1", "gear2", "gear3"), {})
     msg = str(err.value)
     assert "mask 7 does not exist" in msg and "two masks" in msg and "[3]" in msg
+
+
+# -- faults on the matching path: VlmMatcher → llm.complete → litellm.completion(mock_response=…) --
+
+
+def test_transient_errors_are_retried_with_backoff_then_the_answer_is_used(
+    view: tuple[Detection, dict[int, str]], scene: Scene
+) -> None:
+    det, gt = view
+    litellm = litellm_module()
+    limit = litellm.RateLimitError(message="slow down", llm_provider="openai", model=MODEL)
+    timeout = litellm.Timeout(message="took too long", model=MODEL, llm_provider="openai")
+    waits: list[float] = []
+    vlm = VlmMatcher(MODEL, mock_responses=[limit, timeout, _answer(gt)], backoff_s=0.25, sleep=waits.append)
+    assert vlm.match(det, scene, {}).as_dict() == gt
+    assert waits == [0.25, 0.5] and len(vlm.attempts) == 1  # one validated answer, after two waits
+
+
+def test_a_server_refusing_json_schema_gets_json_object(view: tuple[Detection, dict[int, str]], scene: Scene) -> None:
+    det, gt = view
+    litellm = litellm_module()
+    refusal = litellm.BadRequestError(message="response_format json_schema is not supported", model=MODEL,
+                                      llm_provider="openai")  # fmt: skip
+    vlm = VlmMatcher(MODEL, mock_responses=[refusal, _answer(gt)], sleep=lambda s: None)
+    assert vlm.match(det, scene, {}).as_dict() == gt
+
+
+def test_permanent_failure_is_one_clear_line_without_the_key(
+    view: tuple[Detection, dict[int, str]],
+    scene: Scene,
+    monkeypatch: pytest.MonkeyPatch,
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    det, gt = view
+    monkeypatch.setenv("OPENAI_API_KEY", FAKE_KEY)
+    caplog.set_level(logging.DEBUG)
+    litellm = litellm_module()
+    refused = litellm.AuthenticationError(
+        message=f"Incorrect API key provided: {FAKE_KEY}.\nSee your account.", llm_provider="openai", model=MODEL
+    )
+    vlm = VlmMatcher(MODEL, mock_responses=[refused, _answer(gt)], sleep=lambda s: None)
+    with pytest.raises(LLMError) as info:
+        vlm.match(det, scene, {})
+    message = str(info.value)
+    assert message.startswith(f"{MODEL}: AuthenticationError") and "OPENAI_API_KEY" in message
+    assert "\n" not in message and FAKE_KEY not in message and "[redacted]" in message
+    assert info.value.exit_code == ExitCode.MODEL_CALL and vlm.attempts == []  # not retried, nothing validated
+    assert FAKE_KEY not in caplog.text
+
+
+def test_retries_that_run_out_raise_without_the_key(
+    view: tuple[Detection, dict[int, str]],
+    scene: Scene,
+    monkeypatch: pytest.MonkeyPatch,
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    det, _ = view
+    monkeypatch.setenv("OPENAI_API_KEY", FAKE_KEY)
+    caplog.set_level(logging.DEBUG)
+    litellm = litellm_module()
+    lost = litellm.APIConnectionError(message=f"reset while sending {FAKE_KEY}", llm_provider="openai", model=MODEL)
+    vlm = VlmMatcher(MODEL, mock_responses=[lost] * 3, call_retries=2, sleep=lambda s: None)
+    with pytest.raises(LLMError, match="APIConnectionError after 3 attempts") as info:
+        vlm.match(det, scene, {})
+    assert "retrying" in caplog.text
+    assert FAKE_KEY not in caplog.text and FAKE_KEY not in str(info.value)

@@ -1,36 +1,36 @@
-"""The litellm model backend through litellm's own code path with ``mock_response``."""
+"""The litellm model backend through the shared client (:mod:`llm`) and litellm's own code path with
+``mock_response``: retries, permanent failures, invalid answers, and keys that never leak."""
 
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
+import logging
 from typing import Any
 
 import pytest
 
+from llm import LLMError, Recorded, call_key, complete, image_part, litellm_module, render
 from planning.errors import PlanningError
 from planning.interpret import transcript_of
-from planning.llm import call_key, complete, image_part, litellm_module, render
 from planning.model import ModelBackend, answer_json
 from schemas import Domain, KeyFrame, Scene, Subtask, TaskPlan
+from schemas.errors import ExitCode
 from specs import load_assembly
+from specs.loader import SpecError
 
 STEPS = load_assembly("gearset_3").steps
 MODEL = "openai/gpt-4o"
 PNG = b"\x89PNG\r\n\x1a\n" + b"0" * 32
 
 
+FAKE_KEY = "Zq9xFAKEvideo2btTESTkey0042"
+"""A fake API key that matches no key-like pattern: only the environment-value scrub can hide it."""
+
+
 def _sequence(*answers: Any) -> tuple[Any, list[dict]]:
     """A ``completion`` that calls the real ``litellm.completion`` with the next mock answer each time."""
-    litellm = litellm_module()
-    queue: Iterator[Any] = iter(answers)
-    calls: list[dict] = []
-
-    def completion(**kw: Any) -> Any:
-        calls.append(kw)
-        return litellm.completion(**kw, mock_response=next(queue))
-
-    return completion, calls
+    recorded = Recorded(answers)
+    return recorded, recorded.calls
 
 
 def _backend(*answers: Any, **kw: Any) -> tuple[ModelBackend, list[dict]]:
@@ -124,7 +124,7 @@ def test_retries_are_bounded(scene: Scene, domain: Domain) -> None:
     litellm = litellm_module()
     limit = litellm.RateLimitError(message="slow down", llm_provider="openai", model=MODEL)
     completion, _calls = _sequence(limit, limit, limit)
-    with pytest.raises(PlanningError, match="RateLimitError after 3 attempts"):
+    with pytest.raises(LLMError, match="RateLimitError after 3 attempts"):
         complete(
             MODEL, [{"role": "user", "content": "hi"}], None, completion=completion, sleep=lambda s: None, retries=2
         )
@@ -190,7 +190,7 @@ def test_call_key_is_stable_and_hashes_images() -> None:
 def test_prompts_come_from_files_and_miss_nothing() -> None:
     with pytest.raises(Exception, match="undefined"):
         render("retry_user.j2")
-    with pytest.raises(PlanningError, match="shipped"):
+    with pytest.raises(SpecError, match="shipped"):
         render("nope.j2")
 
 
@@ -200,7 +200,7 @@ def test_api_keys_never_reach_an_error_message() -> None:
         message="bad key sk-abcdefghijklmnopqrstuvwx", llm_provider="openai", model=MODEL
     )
     completion, _ = _sequence(leak)
-    with pytest.raises(PlanningError) as info:
+    with pytest.raises(LLMError) as info:
         complete(MODEL, [{"role": "user", "content": "hi"}], None, completion=completion)
     assert "sk-abcdef" not in str(info.value)
 
@@ -216,3 +216,76 @@ def test_a_fresh_backend_rebuilds_the_conversation_from_the_transcript(scene: Sc
     roles = [m["role"] for m in calls[0]["messages"]]
     assert roles == ["system", "user", "assistant", "user"]
     assert "double gear onto the middle one" in calls[0]["messages"][1]["content"]
+
+
+# -- faults on the planning path: ModelBackend → llm.complete → litellm.completion(mock_response=…) --
+
+
+def test_backend_retries_transient_errors_with_backoff_then_succeeds(scene: Scene, domain: Domain) -> None:
+    litellm = litellm_module()
+    limit = litellm.RateLimitError(message="slow down", llm_provider="openai", model=MODEL)
+    lost = litellm.APIConnectionError(message="connection reset", llm_provider="openai", model=MODEL)
+    recorded = Recorded([limit, lost, answer_json(STEPS)])
+    waits: list[float] = []
+    backend = ModelBackend(MODEL, options={"completion": recorded, "sleep": waits.append, "backoff_s": 0.25})
+    assert backend.interpret(_transcript(), scene, domain).subtasks == STEPS
+    assert waits == [0.25, 0.5] and len(recorded.calls) == 3
+    assert recorded.calls[0]["messages"] == recorded.calls[2]["messages"]  # the same question, asked again
+
+
+def test_backend_permanent_failure_is_one_clear_line_without_the_key(
+    scene: Scene, domain: Domain, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    monkeypatch.setenv("OPENAI_API_KEY", FAKE_KEY)
+    caplog.set_level(logging.DEBUG)
+    litellm = litellm_module()
+    refused = litellm.AuthenticationError(
+        message=f"Incorrect API key provided: {FAKE_KEY}.\nSee your account.", llm_provider="openai", model=MODEL
+    )
+    recorded = Recorded([refused, answer_json(STEPS)])
+    backend = ModelBackend(MODEL, options={"completion": recorded, "sleep": lambda s: None})
+    with pytest.raises(LLMError) as info:
+        backend.interpret(_transcript(), scene, domain)
+    message = str(info.value)
+    assert len(recorded.calls) == 1  # not retried: asking again cannot help
+    assert message.startswith(f"{MODEL}: AuthenticationError") and "OPENAI_API_KEY" in message
+    assert "\n" not in message and FAKE_KEY not in message and "[redacted]" in message
+    assert info.value.exit_code == ExitCode.MODEL_CALL and info.value.__cause__ is None
+    assert FAKE_KEY not in caplog.text
+
+
+def test_retries_that_run_out_log_and_raise_without_the_key(
+    monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    monkeypatch.setenv("OPENAI_API_KEY", FAKE_KEY)
+    caplog.set_level(logging.DEBUG)
+    litellm = litellm_module()
+    limit = litellm.RateLimitError(message=f"key {FAKE_KEY} is over its quota", llm_provider="openai", model=MODEL)
+    with pytest.raises(LLMError, match="after 3 attempts") as info:
+        complete(MODEL, [{"role": "user", "content": "hi"}], completion=Recorded([limit] * 3), sleep=lambda s: None,
+                 retries=2)  # fmt: skip
+    assert "retrying" in caplog.text and "over its quota" in caplog.text  # the retries are logged …
+    assert FAKE_KEY not in caplog.text and FAKE_KEY not in str(info.value)  # … and scrubbed
+
+
+@pytest.mark.parametrize(
+    ("bad", "diagnostic"),
+    [
+        ("Sure! The steps are: insert gear1.", "not valid JSON"),
+        (json.dumps({"steps": [{"skill": "insert"}]}), "of the requested form: subtasks: Field required"),
+        (json.dumps({"subtasks": [{"skill": "insert", "part": "gear1"}]}), "subtasks.0.target: Field required"),
+    ],
+)
+def test_invalid_and_schema_invalid_answers_are_refused(
+    scene: Scene, domain: Domain, bad: str, diagnostic: str
+) -> None:
+    backend, calls = _backend(bad, bad, bad, attempts=3)
+    with pytest.raises(PlanningError, match="gave no valid answer in 3 attempts") as info:
+        backend.interpret(_transcript(), scene, domain)
+    assert diagnostic in str(info.value) and len(calls) == 3
+    assert diagnostic in calls[1]["messages"][-1]["content"]  # each retry carries the reason back
+
+
+def test_a_recording_that_runs_out_is_an_error() -> None:
+    with pytest.raises(LLMError, match="no recorded answer for call 1; 0 recorded"):
+        complete(MODEL, [{"role": "user", "content": "hi"}], completion=Recorded([]))
