@@ -12,30 +12,6 @@ from bt.world import Outcome
 from schemas import Subtask, WorldState
 from schemas.base import Frozen
 
-SVR_RULES = (
-    "schema",
-    "unknown_action",
-    "unknown_predicate",
-    "arity",
-    "unknown_object",
-    "object_kind",
-    "action_unit",
-    "unit_target",
-    "missing_precondition",
-    "unknown_skill",
-)
-"""Rules of syntactic validity."""
-
-LCR_RULES = (
-    "goal_not_reached",
-    "tick_bound",
-    "precondition_unmet",
-    "relation_missing",
-    "relation_destroyed",
-    "state_mismatch",
-)
-"""Rules of logical coherence (checked by the virtual tick)."""
-
 
 class Diagnostic(Frozen):
     """One problem: where (``b2/1/0``: stage, then child indices), which rule, and what is wrong."""

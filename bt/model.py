@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from bt.errors import BTError
-from schemas import Action, Domain, Fact, Scene, Subtask
+from schemas import Action, Domain, Fact, Subtask
 from schemas.domain import ActionDef
 
 
@@ -64,8 +64,3 @@ def label(item: Action | Fact) -> str:
     if isinstance(item, Action):
         return f"{item.action}({', '.join(item.args)})"
     return str(item)
-
-
-def constraint_set(scene: Scene) -> frozenset[Fact]:
-    """The scene's static constraints as a set."""
-    return frozenset(scene.constraints)

@@ -20,7 +20,6 @@ from schemas.scene import GearGeometry, PlateGeometry, Scene
 from schemas.task import Subtask
 
 PALM, FINGER_A, FINGER_B, FOREARM = "demo_palm", "demo_finger_a", "demo_finger_b", "demo_forearm"
-HAND_BODIES = (PALM, FINGER_A, FINGER_B, FOREARM)
 SKIN = (0.87, 0.68, 0.56, 1.0)
 SLEEVE = (0.18, 0.27, 0.45, 1.0)
 PALM_HALF = (0.04, 0.03, 0.011)

@@ -228,8 +228,3 @@ def iter_frames(
     """Every frame as RGB :class:`Frame` (optionally scaled to ``width``×``height`` by swscale)."""
     for index, t, frame in iter_video_frames(path, progress=progress):
         yield Frame(index, t, frame.to_ndarray(format="rgb24", width=width, height=height))
-
-
-def decode_video(path: Path | str) -> list[Frame]:
-    """All frames of a (short) video, in memory."""
-    return list(iter_frames(path))

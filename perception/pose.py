@@ -53,11 +53,6 @@ class CameraModel:
         """Focal length in pixels (square pixels, as MuJoCo renders)."""
         return 0.5 * self.height / math.tan(math.radians(self.fovy) / 2)
 
-    @property
-    def pixel_area_at_1m(self) -> float:
-        """Area (m²) one pixel covers on a fronto-parallel plane 1 m away."""
-        return 1.0 / self.focal**2
-
     def back_project(self, us: NDArray[np.integer], vs: NDArray[np.integer], depth: FloatArray) -> FloatArray:
         """World points (N, 3) of pixels (u, v) with depth along the optical axis (m)."""
         f = self.focal

@@ -205,10 +205,6 @@ class Robot:
         """Deactivate a weld."""
         self.world.data.eq_active[self.world.model.equality(eq_name).id] = 0
 
-    def weld_active(self, eq_name: str) -> bool:
-        """Whether a weld is on."""
-        return bool(self.world.data.eq_active[self.world.model.equality(eq_name).id])
-
     def attach_part(self, part: str) -> None:
         """Weld ``part`` to the mounted tool as it is now (after the fingers closed on it)."""
         self.weld(f"grasp_{self.mounted}_{part}", TOOL_HOLDER_BODY[self.mounted], part)
