@@ -20,8 +20,9 @@ from flows.recorded import recorded_run
 from flows.runners import task_runner
 from schemas import Subtask, TaskPlan
 from schemas.evidence import VisualEvidence
+from tasks.evidence import evidence_stage
 from tasks.interpret import interpret_stage, refine_stage
-from tasks.keyframes import evidence_stage, keyframes_stage
+from tasks.keyframes import keyframes_stage
 from tasks.render import render_item
 from tasks.transcribe import transcribe_stage
 

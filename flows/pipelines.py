@@ -14,14 +14,14 @@ from prefect import flow
 from flows.plan import PlanOptions, plan_stages
 from flows.provenance import file_sha256
 from flows.recorded import recorded_run
-from schemas.errors import Video2BTError
-from specs import load_pipeline
+from schemas.errors import ExitCode, Video2BTError
+from specs import load_pipeline, loader
 
 
 class PipelineError(Video2BTError):
     """A flow cannot start with the inputs it was given."""
 
-    exit_code = 6
+    exit_code = ExitCode.PIPELINE
 
 
 def _video(video: str) -> tuple[str, str]:
@@ -29,6 +29,14 @@ def _video(video: str) -> tuple[str, str]:
     if not path.is_file():
         raise PipelineError(f"no such video or audio file: {video}")
     return str(path.resolve()), file_sha256(path)
+
+
+def _pipeline(pipeline: str) -> str:
+    """The pipeline as any working directory finds it: a file becomes its absolute path (a relative
+    ``--pipeline`` recorded as given made ``rerun`` fail from another folder); a shipped name stays a name,
+    which resolves the same everywhere and keeps the record portable."""
+    path = loader.resolve("pipelines", pipeline)
+    return pipeline if path == loader.SPECS_ROOT / "pipelines" / f"{pipeline}.yaml" else str(path.resolve())
 
 
 def _plan_inputs(
@@ -53,6 +61,7 @@ def plan_flow(
     run_id: str | None = None,
 ) -> dict[str, Any]:
     """Plan one video: transcript, key frames, subtasks (reviewed), BT plan (reviewed), all stored."""
+    pipeline = _pipeline(pipeline)
     spec = load_pipeline(pipeline)
     path, sha = _video(video)
     inputs = _plan_inputs(path, sha, pipeline, review, model, language) | {"keyframes_at": list(keyframes_at or [])}
@@ -94,7 +103,10 @@ def assemble_flow(
     """plan → match → execute for one video, every stage cached and stored."""
     from flows.assemble import ExecuteOptions, assemble_stages
 
+    pipeline = _pipeline(pipeline)
     spec = load_pipeline(pipeline)
+    if execution_video is not None:  # recorded absolute, so a rerun from another folder writes the same file
+        execution_video = str(Path(execution_video).resolve())
     path, sha = _video(video)
     inputs = _plan_inputs(path, sha, pipeline, review, model, language) | {
         "disturbance": disturbance, "seed": seed, "execution_video": execution_video,

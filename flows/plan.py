@@ -14,8 +14,9 @@ from flows.summaries import bt_plan_markdown, task_plan_markdown
 from schemas import BTPlan, KeyFrame, PipelineSpec, ReviewPolicy, TaskPlan, Transcript
 from schemas.evidence import VisualEvidence
 from storage.store import ArtifactValue
+from tasks.evidence import evidence_stage
 from tasks.interpret import interpret_stage, refine_stage
-from tasks.keyframes import evidence_stage, keyframes_stage
+from tasks.keyframes import keyframes_stage
 from tasks.synthesize import synthesize_stage
 from tasks.transcribe import transcribe_stage
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from flows.pipelines import PipelineError
@@ -30,8 +31,21 @@ def rerun(run_id: str) -> dict[str, Any]:
             raise PipelineError(
                 f"run {record.id}: {video} changed since the run (sha256 differs); plan it as a new run"
             )
+    _check_pipeline(record.id, inputs.get("pipeline"))
     params = {k: v for k, v in inputs.items() if k != "video_sha256"}
     return flows[record.flow](**params, run_id=record.id)
+
+
+def _check_pipeline(run_id: str, pipeline: Any) -> None:
+    """Flows record a pipeline file by its absolute path; a run recorded before that kept a relative one,
+    which only the folder it ran in can find."""
+    if not isinstance(pipeline, str) or Path(pipeline).is_absolute():
+        return
+    if Path(pipeline).suffix in (".yaml", ".yml") and not Path(pipeline).is_file():
+        raise PipelineError(
+            f"run {run_id}: its pipeline was recorded as the relative path {pipeline!r}, which is not "
+            f"here ({Path.cwd()}); rerun it from the folder it ran in"
+        )
 
 
 def _flows() -> dict[str, Callable[..., dict[str, Any]]]:

@@ -17,7 +17,7 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from schemas import Assembly, DisturbanceSpec, Domain, PipelineSpec, Scene
-from schemas.errors import Video2BTError
+from schemas.errors import ExitCode, Video2BTError
 from specs import semantics
 
 SPECS_ROOT = Path(__file__).resolve().parent
@@ -39,7 +39,7 @@ Loc = tuple[str | int, ...]
 class SpecError(Video2BTError):
     """A spec file is unreadable, invalid against its schema, or semantically wrong."""
 
-    exit_code = 2
+    exit_code = ExitCode.SPEC
 
     def __init__(self, path: Path | str, message: str, line: int | None = None, field: str = "") -> None:
         self.path = str(path)
@@ -80,6 +80,8 @@ def load(path: str | Path, model: type[M]) -> M:
             if valid:
                 message += f"; valid fields here: {valid}"
         raise SpecError(path, message, _line(root, loc), _dotted(loc)) from None
+    if isinstance(value, PipelineSpec):
+        value = _anchored(value, path)  # type: ignore[assignment]
     problems = _semantic_problems(value, path)
     if problems:
         loc, message = problems[0]
@@ -133,6 +135,21 @@ def _semantic_problems(value: BaseModel, path: Path) -> list[semantics.Problem]:
                 problems.append(((field,), str(exc)))
         return problems
     return []
+
+
+def _anchored(pipeline: PipelineSpec, path: Path) -> PipelineSpec:
+    """The pipeline with a relative ``domain``/``scene`` file resolved against the pipeline's own folder.
+
+    A pipeline names its specs from where it lives, so a run (or a rerun) from any folder reads the same files.
+    """
+    update: dict[str, str] = {}
+    for field in ("domain", "scene"):
+        name = Path(getattr(pipeline, field))
+        if name.suffix in (".yaml", ".yml") and not name.is_absolute():
+            beside = path.resolve().parent / name
+            if beside.is_file():
+                update[field] = str(beside)
+    return pipeline.model_copy(update=update) if update else pipeline
 
 
 def _related(kind: str, name: str, path: Path, model: type[M]) -> M:

@@ -1,9 +1,11 @@
 """How every stage becomes a Prefect task.
 
 Rules (the reasons are in DESIGN.md):
-- cached on inputs + task source + the sources of the packages the stage calls (``code=``), with
-  persisted results, so a rerun of a finished stage is free and a change to a stage's code, or to the
-  library code behind it, invalidates only the stages that use it;
+- cached on inputs + task source + the sources of every project module the stage's module imports
+  (:mod:`tasks.code_sources`, computed, lazy imports included) + the contents of the files it reads
+  (:mod:`tasks.spec_contents`: specs, prompts, a video's key-frame sidecar), with persisted results, so a
+  rerun of a finished stage is free and an edit — to a stage's code, the library code behind it, or a spec
+  it reads — invalidates exactly the stages that use it;
 - arguments are schema values, paths, strings and numbers — never a DB connection or a simulator
   object (Prefect cannot hash those and caching silently stops);
 - tasks return schema values; the flow process alone writes them to DuckDB.
@@ -11,37 +13,47 @@ Rules (the reasons are in DESIGN.md):
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 from typing import Any, ParamSpec, TypeVar
 
 from prefect import Task, task
-from prefect.cache_policies import INPUTS, TASK_SOURCE
+from prefect.cache_policies import INPUTS, TASK_SOURCE, CachePolicy
+
+from tasks.code_sources import ModuleSources
+from tasks.spec_contents import Source, SpecContents, sources_for
 
 STAGE_CACHE = INPUTS + TASK_SOURCE
-"""The cache policy of every stage task."""
+"""The part of every stage's cache policy that Prefect provides (its arguments and its own lines)."""
 
 P = ParamSpec("P")
 R = TypeVar("R")
 
 
+def stage_cache(fn: Callable[..., Any], reads: tuple[Source, ...] = ()) -> CachePolicy:
+    """The cache policy of the stage ``fn``: :data:`STAGE_CACHE` + its module sources + what it reads."""
+    parameters = inspect.signature(fn).parameters
+    return STAGE_CACHE + ModuleSources() + SpecContents(sources=sources_for(parameters, reads))
+
+
 def stage_task(
     name: str,
     *,
-    code: tuple[str, ...] = ("schemas", "specs"),
+    reads: tuple[Source, ...] = (),
     retries: int = 0,
     retry_delay_seconds: float = 0,
     timeout_seconds: float | None = None,
 ) -> Callable[[Callable[P, R]], Task[P, R]]:
     """Decorator: a cached, persisted Prefect task for one pipeline stage.
 
-    ``code``: the packages whose sources the result depends on (their edits invalidate the cache).
+    ``reads``: the files the stage reads that its spec parameters (``scene``, ``domain`` … see
+    :data:`tasks.spec_contents.SPEC_PARAMETERS`) do not name; their contents key the cache.
     """
-    from tasks.code_version import CodeVersion
 
     def wrap(fn: Callable[P, R]) -> Task[P, R]:
         options: dict[str, Any] = {
             "name": name,
-            "cache_policy": STAGE_CACHE + CodeVersion(packages=code),
+            "cache_policy": stage_cache(fn, reads),
             "persist_result": True,
             "retries": retries,
             "retry_delay_seconds": retry_delay_seconds,

@@ -9,9 +9,10 @@ from __future__ import annotations
 
 from schemas import BTPlan, ExecutionReport
 from tasks.conventions import stage_task
+from tasks.spec_contents import PlanSpecs
 
 
-@stage_task("execute", code=("schemas", "specs", "bt", "sim", "perception", "execution"), timeout_seconds=1800)
+@stage_task("execute", reads=(PlanSpecs("plan"),), timeout_seconds=1800)
 def execute_stage(
     plan: BTPlan,
     disturbance: str = "none",
@@ -38,7 +39,7 @@ def execute_stage(
     )
 
 
-@stage_task("execution-trial", code=("schemas", "specs", "bt", "sim", "perception", "execution"), timeout_seconds=1800)
+@stage_task("execution-trial", reads=(PlanSpecs("plan"),), timeout_seconds=1800)
 def execution_trial(
     plan: BTPlan, disturbance: str, seed: int, recovery: bool, perception: str = "runtime"
 ) -> ExecutionReport:

@@ -5,9 +5,10 @@ from __future__ import annotations
 from schemas import KeyFrame, TaskPlan, Transcript
 from schemas.evidence import VisualEvidence
 from tasks.conventions import stage_task
+from tasks.spec_contents import Prompts
 
 
-@stage_task("interpret", code=("schemas", "specs", "planning", "bt"))
+@stage_task("interpret", reads=(Prompts("backend"),))
 def interpret_stage(
     transcript: Transcript,
     keyframes: tuple[KeyFrame, ...] = (),
@@ -29,7 +30,7 @@ def interpret_stage(
     return ModelBackend(backend).interpret(transcript, scn, dom, keyframes, evidence)
 
 
-@stage_task("refine", code=("schemas", "specs", "planning", "bt"))
+@stage_task("refine", reads=(Prompts("backend"),))
 def refine_stage(
     plan: TaskPlan,
     feedback: str,

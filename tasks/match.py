@@ -8,9 +8,10 @@ from __future__ import annotations
 
 from schemas import MatchOutcome
 from tasks.conventions import stage_task
+from tasks.spec_contents import Prompts
 
 
-@stage_task("match", code=("schemas", "specs", "sim", "perception"))
+@stage_task("match", reads=(Prompts("matcher", offline=("learned", "descriptor", "manual")),))
 def match_stage(
     scene: str = "gearset",
     matcher: str = "learned",

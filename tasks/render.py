@@ -7,9 +7,10 @@ from pathlib import Path
 from demo.values import DemoTruth
 from schemas import Subtask
 from tasks.conventions import stage_task
+from tasks.spec_contents import Shipped
 
 
-@stage_task("render", code=("schemas", "specs", "sim"))
+@stage_task("render", reads=(Shipped("scenes"),))
 def render_stage(out: str, steps: tuple[Subtask, ...], sentences: tuple[str, ...], fps: int = 24) -> DemoTruth:
     """Synthesize the narration offline and render the demonstration to ``out`` (MP4 + ground-truth sidecar)."""
     from demo.audio import synthesize_narration
@@ -21,7 +22,7 @@ def render_stage(out: str, steps: tuple[Subtask, ...], sentences: tuple[str, ...
     return render_demo(narration, Path(out), scene=scene, source="piper", options=DemoOptions(fps=fps))
 
 
-@stage_task("render-item", code=("schemas", "specs", "sim"))
+@stage_task("render-item", reads=(Shipped("scenes"),))
 def render_item(truth_yaml: str, content_sha256: str, fps: int = 12) -> str:
     """Render a WAV-only narration into a narrated demonstration video (cached by content)."""
     from demo.audio import load_narration

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from schemas import BTPlan, TaskPlan
 from tasks.conventions import stage_task
+from tasks.spec_contents import Prompts
 
 
-@stage_task("synthesize", code=("schemas", "specs", "bt", "planning"))
+@stage_task("synthesize", reads=(Prompts("backend"),))
 def synthesize_stage(
     task: TaskPlan, domain: str = "gearset", scene: str = "gearset", backend: str = "offline"
 ) -> BTPlan:

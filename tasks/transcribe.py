@@ -2,13 +2,27 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
-from schemas import Transcript
+from schemas import LANGUAGES, Transcript
 from tasks.conventions import stage_task
+from tasks.spec_contents import SpecArg
 
 
-@stage_task("transcribe", code=("schemas", "specs", "perception"))
+def scene_vocabulary(path: Path) -> bytes:
+    """What transcription reads of a scene: the names it primes Whisper with, in every language.
+
+    So an edit elsewhere in the scene (a pose, a tool's alias, a constraint) keeps the transcript cached.
+    """
+    from frontend.transcribe import vocabulary
+    from specs import load_scene
+
+    scene = load_scene(path)
+    return json.dumps({lang: vocabulary(scene, lang) for lang in LANGUAGES}, ensure_ascii=False).encode()
+
+
+@stage_task("transcribe", reads=(SpecArg("scene", "scenes", view=scene_vocabulary),))
 def transcribe_stage(
     media: str, media_sha256: str, scene: str = "gearset", language: str | None = None, model_dir: str | None = None
 ) -> Transcript:

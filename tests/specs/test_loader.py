@@ -147,3 +147,20 @@ def test_cli_exit_code_and_one_line_message(spec_tree: Path) -> None:
         [sys.executable, "-m", "cli.main", "specs", "check"], capture_output=True, text=True, timeout=60
     )
     assert ok.returncode == 0 and "gearset.yaml" in ok.stdout
+
+
+def test_a_pipeline_names_its_scene_file_from_its_own_folder(tmp_path: Path, monkeypatch) -> None:
+    """A relative ``scene: my_scene.yaml`` means the file beside the pipeline, whatever the current folder."""
+    from specs import load_pipeline
+    from specs.loader import SPECS_ROOT
+
+    specs = tmp_path / "specs"
+    specs.mkdir()
+    (specs / "my_scene.yaml").write_text((SPECS_ROOT / "scenes" / "gearset.yaml").read_text())
+    (specs / "p.yaml").write_text("name: p\nscene: my_scene.yaml\nstages:\n  - name: transcribe\n")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    pipeline = load_pipeline(specs / "p.yaml")
+    assert Path(pipeline.scene) == specs / "my_scene.yaml"
+    assert pipeline.domain == "gearset"  # a shipped name stays a name

@@ -1,0 +1,22 @@
+"""Stage ``evidence``: which part moved where in the demonstration.
+
+A module of its own (not beside ``keyframes``) because a stage's code key covers its whole module and
+what that imports: here the simulator and the planner, which key frames do not need.
+"""
+
+from __future__ import annotations
+
+from schemas import KeyFrame
+from schemas.evidence import VisualEvidence
+from tasks.conventions import stage_task
+
+
+@stage_task("evidence")
+def evidence_stage(
+    video: str, video_sha256: str, scene: str = "gearset", keyframes: tuple[KeyFrame, ...] = ()
+) -> VisualEvidence:
+    """Which part moved where, seen from the demonstrator camera of the scene (empty when nothing can be told)."""
+    from evidence.visual import visual_evidence
+    from specs import load_scene
+
+    return visual_evidence(video, load_scene(scene), keyframes=keyframes)
