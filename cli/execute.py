@@ -12,6 +12,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from cli.preflight import require_robot
+
 DISTURBANCES = ("none", "I", "II", "III")
 PERCEPTIONS = ("runtime", "oracle")
 
@@ -63,6 +65,7 @@ def _load_plan(arg: Path) -> Any:
 
 
 def _execute(args: argparse.Namespace) -> int:
+    require_robot()
     from flows.prefect_env import configure
 
     configure()
@@ -126,6 +129,7 @@ def _print_report(report: Any, run_id: str) -> None:
 
 
 def _eval_execution(args: argparse.Namespace) -> int:
+    require_robot()
     from flows.prefect_env import configure
 
     configure()

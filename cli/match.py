@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from cli.preflight import require_robot
 from matching.registry import MATCHERS
 
 
@@ -47,6 +48,7 @@ def _matcher(name: str, scene: Any, args: argparse.Namespace) -> Any:
 
 
 def _match(args: argparse.Namespace) -> int:
+    require_robot()
     import time
 
     from matching.detect import detect
@@ -89,6 +91,7 @@ def _match(args: argparse.Namespace) -> int:
 
 
 def _eval_matching(args: argparse.Namespace) -> int:
+    require_robot()
     from matching.study import format_table, run_study
     from specs import load_scene
 

@@ -8,6 +8,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from cli.preflight import require_robot
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``plan``, ``rerun`` and ``report``."""
@@ -114,6 +116,7 @@ def _print_plan(result: dict[str, Any], as_json: bool) -> None:
 
 
 def _demo(args: argparse.Namespace) -> int:
+    require_robot()
     from flows.pipelines import demo_flow
 
     result = demo_flow(str(args.out), disturbance=args.disturbance, seed=args.seed)
@@ -125,6 +128,7 @@ def _run(args: argparse.Namespace) -> int:
     from flows.pipelines import assemble_flow
 
     _require_file(args.video)
+    require_robot()
     args.out.mkdir(parents=True, exist_ok=True)
     result = assemble_flow(
         str(args.video), pipeline=args.pipeline, review=args.review, model=args.model, language=args.language,
