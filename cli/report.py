@@ -97,6 +97,16 @@ def _subtasks(arts: dict[tuple[str, str], ArtifactRecord]) -> list[str]:
             _table(("#", "skill", "part", "target"), rows),
             f"<p>Constraints: {html.escape(cons) or 'none'}</p>",
         ]
+        if plan.diagnostics:
+            changes = [
+                (d.step, str(d.subtask), d.kind, f"replaced by {d.replacement}" if d.replacement else d.action,
+                 d.position or "–", d.reason)
+                for d in plan.diagnostics
+            ]  # fmt: skip
+            out += [
+                "<h3>Feasibility: changes to the planner's draft</h3>",
+                _table(("draft step", "as drafted", "problem", "done", "now", "why"), changes),
+            ]
     return out
 
 

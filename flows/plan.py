@@ -6,11 +6,13 @@ review points, and stores every artifact (the flow process is the single DuckDB 
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from typing import Any
 
 from flows.stages import RunContext, review_point, run_stage
 from flows.summaries import bt_plan_markdown, task_plan_markdown
+from planning.errors import PlanningError
 from schemas import BTPlan, KeyFrame, PipelineSpec, ReviewPolicy, TaskPlan, Transcript
 from schemas.evidence import VisualEvidence
 from storage.store import ArtifactValue
@@ -53,29 +55,57 @@ def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: Pipeli
         ctx, "interpret", interpret_stage, transcript, keyframes, pipeline.domain, pipeline.scene,
         backend, evidence, artifacts=lambda p: {"task_plan": p},
     )  # fmt: skip
+    _announce("interpret", task)
     task = _review_and_refine(ctx, "interpret", task, transcript, keyframes, pipeline, opts, backend)
     synth_backend = opts.model or pipeline.stage("synthesize").backend
     plan: BTPlan = run_stage(
         ctx, "synthesize", synthesize_stage, task, pipeline.domain, pipeline.scene, synth_backend,
         artifacts=lambda p: _plan_artifacts(p, pipeline),
     )  # fmt: skip
-    summary = bt_plan_markdown(plan, _checks(plan, pipeline))
-    review = review_point(ctx, "synthesize", summary, pipeline, opts.review, 0, opts.poll_interval_s)
+    checks = _checks(plan, pipeline)
+    if not checks["ok"] and (opts.review or pipeline.stage("synthesize").review) != "ui":
+        raise _failing(plan, checks)  # nobody may approve a tree that fails its checks automatically
+    review = review_point(
+        ctx, "synthesize", bt_plan_markdown(plan, checks), pipeline, opts.review, 0, opts.poll_interval_s
+    )
     if not review.approved and review.feedback:
         # Feedback on the tree names what is wrong with the steps; the tree is re-derived from them.
         task = run_stage(
             ctx, "refine_synthesize", refine_stage, plan.task, review.feedback, transcript.language,
             pipeline.domain, pipeline.scene, backend, transcript, artifacts=lambda p: {"task_plan_refined": p},
         )  # fmt: skip
+        _announce("refine_synthesize", task, plan.task)
         plan = run_stage(
             ctx, "resynthesize", synthesize_stage, task, pipeline.domain, pipeline.scene, synth_backend,
             artifacts=lambda p: _plan_artifacts(p, pipeline),
         )  # fmt: skip
+        checks = _checks(plan, pipeline)
+        if not checks["ok"]:
+            raise _failing(plan, checks)
         review_point(
-            ctx, "synthesize", bt_plan_markdown(plan), pipeline, opts.review, 1, opts.poll_interval_s,
+            ctx, "synthesize", bt_plan_markdown(plan, checks), pipeline, opts.review, 1, opts.poll_interval_s,
             after_feedback=True,
         )  # fmt: skip
+    elif not checks["ok"]:
+        raise _failing(plan, checks)  # a reviewer approved it, or asked for nothing: it still fails
     return plan
+
+
+def _announce(stage: str, task: TaskPlan, before: TaskPlan | None = None) -> None:
+    """One stderr line per change the feasibility check made to the draft (they are stored with the plan);
+    ``before``: the plan that was refined, whose diagnostics were announced already."""
+    for d in (d for d in task.diagnostics if before is None or d not in before.diagnostics):
+        print(f"video2bt: {stage}: the draft was changed: {d}", file=sys.stderr, flush=True)
+
+
+def _failing(plan: BTPlan, checks: dict[str, Any]) -> PlanningError:
+    """The error of a BT plan whose checks fail: no valid plan, with the check diagnostics."""
+    found = "; ".join(f"{d['path']}: [{d['rule']}] {d['message']}" for d in checks["diagnostics"])
+    steps = ", ".join(str(s) for s in plan.task.subtasks)
+    return PlanningError(
+        f"the behaviour tree for [{steps}] fails its checks (SVR {checks['SVR']:.2f}, LCR {checks['LCR']:.2f}): "
+        f"{found[:1200] or 'no diagnostics'}"
+    )
 
 
 def _review_and_refine(
@@ -91,6 +121,7 @@ def _review_and_refine(
         ctx, "refine_interpret", refine_stage, task, review.feedback, transcript.language, pipeline.domain,
         pipeline.scene, backend, transcript, artifacts=lambda p: {"task_plan_round1": p},
     )  # fmt: skip
+    _announce("refine_interpret", refined, task)
     review_point(
         ctx, stage, task_plan_markdown(refined, transcript), pipeline, opts.review, 1, opts.poll_interval_s,
         after_feedback=True,

@@ -14,6 +14,7 @@ def task_plan_markdown(
     """Subtask table, constraints, the transcript and key-frame thumbnails, for the interpret review."""
     lines = ["## Subtasks", "", "| # | skill | part | target |", "|---|---|---|---|"]
     lines += [f"| {i + 1} | {s.skill} | {s.part} | {s.target} |" for i, s in enumerate(plan.subtasks)]
+    lines += diagnostics_markdown(plan)
     lines += ["", "## Constraints", ""]
     lines += [f"- `{c}`" for c in plan.constraints] or ["- none"]
     if transcript is not None:
@@ -26,6 +27,27 @@ def task_plan_markdown(
     return "\n".join(lines)
 
 
+def diagnostics_markdown(plan: TaskPlan) -> list[str]:
+    """What the feasibility check changed in the planner's draft (none: no lines), as a markdown table."""
+    if not plan.diagnostics:
+        return []
+    lines = [
+        "",
+        f"## Feasibility: {len(plan.diagnostics)} change(s) to the draft",
+        "",
+        "The planner's draft asked for steps the scene or the domain does not allow; numbers are the draft's.",
+        "",
+        "| draft step | as drafted | problem | done | now | why |",
+        "|---|---|---|---|---|---|",
+    ]
+    for d in plan.diagnostics:
+        done = f"replaced by `{d.replacement}`" if d.replacement is not None else d.action
+        now = str(d.position) if d.position is not None else "–"
+        why = d.reason.replace("|", "\\|")
+        lines.append(f"| {d.step} | `{d.subtask}` | {d.kind} | {done} | {now} | {why} |")
+    return lines
+
+
 def bt_plan_markdown(plan: BTPlan, checks: Mapping[str, Any] | None = None) -> str:
     """Each subtree as text plus the check results, for the synthesize review."""
     from bt.render import to_ascii
@@ -33,6 +55,12 @@ def bt_plan_markdown(plan: BTPlan, checks: Mapping[str, Any] | None = None) -> s
     lines = ["## Behaviour tree", ""]
     if checks is not None:
         lines += [f"Checks: SVR {checks.get('SVR')}, LCR {checks.get('LCR')}", ""]
+        if not checks.get("ok", True):
+            lines += ["**The checks FAIL**: this tree cannot be approved as it is.", ""]
+            lines += [
+                f"- `{d.get('path')}` [{d.get('rule')}] {d.get('message')}" for d in checks.get("diagnostics", [])
+            ]
+            lines += [""]
     import base64
 
     from bt.image import bt_png

@@ -5,7 +5,9 @@ an unknown skill, part, target, predicate or action, a part used twice, a subtas
 constraints forbid, a subtree that fails the BT syntax checks or whose virtual tick from ω_i does not
 reach the subtask's relation — each becomes a diagnostic sent back to the model for another try
 (at most ``attempts`` answers per call). So text in a narration or a feedback that asks for anything
-outside the domain cannot produce a plan or tree that passes.
+outside the domain cannot produce a plan or tree that passes. With ``accept_draft`` (the interpret and
+refine stages) a plan answer that still fails after the last attempt becomes a draft, which
+:func:`planning.feasible.make_feasible` repairs (dropping or replacing what the validation refused).
 """
 
 from __future__ import annotations
@@ -109,6 +111,23 @@ def validate_task(
     )
 
 
+def draft_task(text: str, scene: Scene, domain: Domain, language: Language | None, source: str) -> TaskPlan | None:
+    """The subtasks an answer names, unchecked (for :func:`planning.feasible.make_feasible` to repair), or None
+    when it is no answer of the requested form or names no subtask."""
+    try:
+        answer = parse_model(text, InterpretAnswer)
+    except ValueError:
+        return None
+    if not answer.subtasks:
+        return None
+    subtasks = tuple(Subtask(skill=s.skill, part=s.part, target=s.target) for s in answer.subtasks)
+    grounding = build(scene, domain)
+    known = [s for s in subtasks if is_feasible(grounding, s)]
+    return TaskPlan(
+        subtasks=subtasks, constraints=infer_constraints(known, scene, domain), language=language, source=source
+    )
+
+
 @dataclass
 class ModelBackend:
     """Interpretation, synthesis and refinement by one litellm model (``openai/gpt-4o``,
@@ -117,6 +136,11 @@ class ModelBackend:
     ``complete_fn`` is the call itself (:func:`llm.complete` by default; a cached Prefect task
     wrapping it fits); ``options`` go to every call (``mock_response`` in tests, ``max_tokens`` …).
     The last interpretation's conversation is kept so that :meth:`refine` continues it.
+
+    ``accept_draft``: when every attempt at a plan fails validation, return the last answer that names
+    subtasks as a draft (:func:`draft_task`) instead of raising; the caller must pass it through
+    :func:`planning.feasible.make_feasible`, which drops or replaces what the validation refused (the
+    interpret and refine stages do).
     """
 
     model: str
@@ -127,10 +151,20 @@ class ModelBackend:
     complete_fn: Callable[..., str] = complete
     options: dict[str, Any] = field(default_factory=dict)
     conversation: list[Message] = field(default_factory=list)
+    accept_draft: bool = False
 
-    def _ask(self, messages: list[Message], response_format: type[BaseModel], check: Callable[[str], Any]) -> Any:
-        """Ask, validate, and re-ask with the diagnostics until an answer passes (at most ``attempts``)."""
+    def _ask(
+        self,
+        messages: list[Message],
+        response_format: type[BaseModel],
+        check: Callable[[str], Any],
+        draft: Callable[[str], Any] | None = None,
+    ) -> Any:
+        """Ask, validate, and re-ask with the diagnostics until an answer passes (at most ``attempts``).
+
+        ``draft``: what to make of the last answer when none passed (None: raise after all)."""
         problems: list[str] = []
+        text = ""
         for _ in range(self.attempts):
             text = self.complete_fn(
                 self.model,
@@ -147,6 +181,9 @@ class ModelBackend:
                 return result
             problems = result
             messages.append(user_message(render("retry_user.j2", diagnostics=problems)))
+        fallback = draft(text) if draft is not None else None
+        if fallback is not None:
+            return fallback
         raise PlanningError(
             f"{self.model} gave no valid answer in {self.attempts} attempts; last problems: {'; '.join(problems)[:600]}"
         )
@@ -175,7 +212,10 @@ class ModelBackend:
             ),
         ]
         plan = self._ask(
-            messages, InterpretAnswer, lambda t: validate_task(t, scene, domain, transcript.language, self.model)
+            messages,
+            InterpretAnswer,
+            lambda t: validate_task(t, scene, domain, transcript.language, self.model),
+            self._drafting(scene, domain, transcript.language, self.model),
         )
         self.conversation = messages
         return plan
@@ -212,11 +252,22 @@ class ModelBackend:
         messages.append(
             user_message(render("refine_user.j2", subtasks=plan.subtasks, feedback=feedback, language=language))
         )
+        source = f"{self.model}+refined"
         refined = self._ask(
-            messages, InterpretAnswer, lambda t: validate_task(t, scene, domain, language, f"{self.model}+refined")
+            messages,
+            InterpretAnswer,
+            lambda t: validate_task(t, scene, domain, language, source),
+            self._drafting(scene, domain, language, source),
         )
         self.conversation = messages
         return refined
+
+    def _drafting(
+        self, scene: Scene, domain: Domain, language: Language | None, source: str
+    ) -> Callable[[str], TaskPlan | None] | None:
+        if not self.accept_draft:
+            return None
+        return lambda text: draft_task(text, scene, domain, language, source)
 
     def synthesize(
         self, task: TaskPlan, scene: Scene, domain: Domain, initial_state: WorldState | None = None

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import Field
 
 from schemas.base import Frozen, Language
@@ -29,13 +31,48 @@ class Constraint(Frozen):
         return f"{self.predicate}({self.o1}, {self.o2})"
 
 
+DiagnosticKind = Literal["forbidden", "part_reused", "no_skill", "order", "implicit"]
+"""What the feasibility check found (:mod:`planning.feasible`):
+
+- ``forbidden``: the scene's static constraints (``can_insert_to`` …) forbid the triple;
+- ``part_reused``: the part is already used by another step;
+- ``no_skill``: no skill of the domain can do it (unknown skill or object, a target no skill takes, or
+  backchaining from ω_i cannot reach its relation);
+- ``order``: its preconditions hold only after a later step;
+- ``implicit``: it needs a relation no step achieves, so its subtree achieves that relation itself.
+"""
+DiagnosticAction = Literal["dropped", "replaced", "moved", "kept"]
+
+
+class TaskDiagnostic(Frozen):
+    """One problem of a drafted plan and what was done about it, kept with the plan for the reviewer."""
+
+    kind: DiagnosticKind
+    step: int = Field(ge=1, description="1-based position of the step in the draft that was checked")
+    subtask: Subtask = Field(description="the step as drafted")
+    action: DiagnosticAction
+    replacement: Subtask | None = Field(default=None, description="what replaced it (action 'replaced')")
+    position: int | None = Field(default=None, ge=1, description="1-based position in the plan; None if dropped")
+    reason: str
+
+    def __str__(self) -> str:
+        done = f"replaced by {self.replacement}" if self.replacement is not None else self.action
+        where = f", now step {self.position}" if self.position is not None and self.position != self.step else ""
+        return f"step {self.step} ({self.subtask}): {done}{where} [{self.kind}]: {self.reason}"
+
+
 class TaskPlan(Frozen):
-    """Stage A's answer: the ordered subtasks and the constraints between objects."""
+    """Stage A's answer: the ordered subtasks and the constraints between objects.
+
+    ``diagnostics`` say what the feasibility check dropped, replaced or reordered in the draft the
+    planner produced (:func:`planning.feasible.make_feasible`); empty when the draft was feasible as it was.
+    """
 
     subtasks: tuple[Subtask, ...] = Field(min_length=1)
     constraints: tuple[Constraint, ...] = ()
     language: Language | None = None
     source: str = Field(default="", description="which planner produced it (offline, model name …)")
+    diagnostics: tuple[TaskDiagnostic, ...] = ()
 
 
 class Assembly(Frozen):

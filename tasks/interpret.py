@@ -1,8 +1,13 @@
-"""Stage ``interpret`` (Stage A): transcript + key frames → subtasks and constraints; and its refinement."""
+"""Stage ``interpret`` (Stage A): transcript + key frames → subtasks and constraints; and its refinement.
+
+Whatever planner drafts the plan (offline, a model, a refinement round), the stage hands on only a
+feasible one: :func:`planning.feasible.make_feasible` drops, replaces or reorders what the scene and the
+domain do not allow and keeps a diagnostic of each change in the plan, for the review and the store.
+"""
 
 from __future__ import annotations
 
-from schemas import KeyFrame, TaskPlan, Transcript
+from schemas import Domain, KeyFrame, Scene, TaskPlan, Transcript
 from schemas.evidence import VisualEvidence
 from tasks.conventions import stage_task
 from tasks.spec_contents import Prompts
@@ -24,10 +29,11 @@ def interpret_stage(
     if backend == "offline":
         from planning.interpret import interpret_offline
 
-        return interpret_offline(transcript, scn, dom, keyframes=keyframes, evidence=evidence)
+        return _feasible(interpret_offline(transcript, scn, dom, keyframes=keyframes, evidence=evidence), scn, dom)
     from planning.model import ModelBackend
 
-    return ModelBackend(backend).interpret(transcript, scn, dom, keyframes, evidence)
+    draft = ModelBackend(backend, accept_draft=True).interpret(transcript, scn, dom, keyframes, evidence)
+    return _feasible(draft, scn, dom)
 
 
 @stage_task("refine", reads=(Prompts("backend"),))
@@ -53,7 +59,15 @@ def refine_stage(
     if backend == "offline":
         from planning.refine import refine_offline
 
-        return refine_offline(plan, feedback, lang, scn, dom)
+        return _feasible(refine_offline(plan, feedback, lang, scn, dom), scn, dom)
     from planning.model import ModelBackend
 
-    return ModelBackend(backend).refine(plan, feedback, scn, dom, lang, transcript=transcript)
+    refined = ModelBackend(backend, accept_draft=True).refine(plan, feedback, scn, dom, lang, transcript=transcript)
+    return _feasible(refined, scn, dom)
+
+
+def _feasible(draft: TaskPlan, scene: Scene, domain: Domain) -> TaskPlan:
+    """The draft as synthesis may take it; :class:`planning.PlanningError` when nothing plannable is left."""
+    from planning.feasible import make_feasible
+
+    return make_feasible(draft, scene, domain)
