@@ -3,7 +3,8 @@
 Mentions are built from modifiers and a head ("the little one", "shaft two", "最左边的轴"); an
 ordinal is an index only right before a head ("the first shaft"), else a sequencing word ("First,
 insert …"); a bare number before a head is a count ("三根轴"); in feedback, numbers and ordinals
-name steps.
+name steps. Places counted from a side or given relative to another thing are folded into one
+mention by :func:`planning.places.fold`.
 """
 
 from __future__ import annotations
@@ -17,11 +18,29 @@ from planning.text import Token
 from schemas import Language
 
 EventKind = Literal[
-    "mention", "verb", "prep", "pron", "corr", "neg", "seq", "punct", "noise", "step", "edit", "where", "num"
+    "mention",
+    "verb",
+    "prep",
+    "pron",
+    "corr",
+    "neg",
+    "seq",
+    "punct",
+    "noise",
+    "step",
+    "edit",
+    "where",
+    "num",
+    "rel",
+    "order",
+    "conj",
+    "count",
+    "wrong",
 ]
 Mode = Literal["narration", "feedback"]
 
-_GENERIC = ("verb", "prep", "pron", "corr", "neg", "seq", "noise", "step", "edit", "where")
+_GENERIC: tuple[str, ...] = ("verb", "prep", "pron", "corr", "neg", "order", "rel", "conj", "count", "wrong")
+_GENERIC += ("seq", "noise", "step", "edit", "where")
 _FEEDBACK = ("edit", "where", "step", "verb", "prep", "pron", "corr", "neg", "seq", "noise")
 
 
@@ -47,13 +66,16 @@ class _Phrase:
     after_head: bool = False
 
     def mention(self) -> Mention:
-        return Mention(self.head, tuple(self.feats), tuple(self.words), " ".join(self.texts), self.side, self.fuzzy)
+        return Mention(
+            self.head, tuple(self.feats), tuple(self.words), " ".join(self.texts), self.side, self.fuzzy, one=self.one
+        )
 
 
 def events(tokens: Sequence[Token], language: Language, mode: Mode = "narration") -> list[Event]:
     """The events of a token sequence (one sentence or more)."""
     out: list[Event] = []
     cur: _Phrase | None = None
+    unknown = 0
 
     def close() -> None:
         nonlocal cur
@@ -74,8 +96,9 @@ def events(tokens: Sequence[Token], language: Language, mode: Mode = "narration"
 
     for i, tok in enumerate(tokens):
         if tok.punct:
-            close()
-            out.append(Event("punct", "end" if tok.sentence_end else ","))
+            close()  # a clause boundary counts the words before it that no entry knew ("我的电话响了")
+            out.append(Event("punct", "end" if tok.sentence_end else ",", number=unknown))
+            unknown = 0
             continue
         head, num, ordinal, feat = tok.tag("head"), tok.tag("num"), tok.tag("ord"), tok.tag("feat")
         if (
@@ -89,7 +112,7 @@ def events(tokens: Sequence[Token], language: Language, mode: Mode = "narration"
             assert t is not None
             out.append(Event(t.kind, t.value))  # type: ignore[arg-type]
             continue
-        if num and cur is not None and cur.after_head:
+        if num and cur is not None and cur.after_head and not _preposition(tokens, i):
             cur.feats.append(num.feats)
             cur.texts.append(tok.text)
             cur.after_head = False
@@ -139,6 +162,10 @@ def events(tokens: Sequence[Token], language: Language, mode: Mode = "narration"
             if mode == "feedback":
                 out.append(Event("num", number=num.number))
             continue  # a count before a head ("three shafts") says nothing about which one
+        if tok.has("pron", "target") and generic is not None and generic.kind in ("prep", "pron"):
+            close()  # German "darauf", "darin": onto it, into it
+            out += [Event("prep", "target"), Event("pron")]
+            continue
         side = tok.tag("side")
         if side and cur is not None and generic is side:
             cur.side = True
@@ -146,6 +173,7 @@ def events(tokens: Sequence[Token], language: Language, mode: Mode = "narration"
             close()
             continue
         if not tok.tags:
+            unknown += 1 if tok.text.isalpha() else 0
             if cur is not None and cur.head is None:
                 cur.words.append(tok.text)
                 cur.texts.append(tok.text)
@@ -172,7 +200,26 @@ def _before_phrase(tokens: Sequence[Token], i: int, language: Language) -> bool:
     if j >= len(tokens):
         return False
     nxt = tokens[j]
+    if nxt.has("prep", "source") and language != "zh":  # "the second from the left"
+        k = j + 1
+        while k < len(tokens) and tokens[k].has("stop", "art"):
+            k += 1
+        return k < len(tokens) and _side_word(tokens[k])
     return bool(nxt.tag("feat") or (nxt.tag("head") and not nxt.tag("step")))
+
+
+def _preposition(tokens: Sequence[Token], i: int) -> bool:
+    """A number word that is also a preposition ("to") before a phrase is the preposition: "the shaft to the
+    right of …", not "shaft two"."""
+    if not tokens[i].tag("prep") or i + 1 >= len(tokens):
+        return False
+    nxt = tokens[i + 1]
+    return bool(nxt.has("stop", "art") or nxt.tag("feat", "head", "pron", "num", "ord"))
+
+
+def _side_word(tok: Token) -> bool:
+    feat = tok.tag("feat")
+    return feat is not None and bool(feat.feats & {"pos:l", "pos:r"}) and not feat.feats & {"pos:m"}
 
 
 def mentions_in(tokens: Sequence[Token], language: Language) -> list[Mention]:

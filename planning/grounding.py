@@ -6,11 +6,17 @@ radius, rank of a shaft from left to right, a plate that moves or not). A *menti
 narration said ("the little one" → size:s). The score of a mention against a profile rewards shared
 features and penalises contradictions in the same dimension, so a synonym the lexicon knows works
 for every scene, and a word it does not know can still match an alias word.
+
+Fixed objects of one kind standing side by side (the shafts) form a *row*, ordered left to right by
+the scene's geometry: it gives each its place counted from either end (``from_l:2``, ``rank:last``)
+and the neighbours a relative place ("next to the big gear", "rechts neben der mittleren") is
+measured against.
 """
 
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from planning.events import mentions_in
@@ -27,6 +33,9 @@ FEAT_UNSUPPORTED = -0.5
 WORD_MATCH = 1.0
 FUZZY = 0.5
 """Weight of a head word that was only heard as a sound-alike."""
+REL_MATCH = 2.0
+REL_CLASH = -2.0
+"""Weight of a relative place ("next to the big gear") that holds, or does not, for a candidate."""
 
 
 @dataclass(frozen=True)
@@ -52,6 +61,8 @@ class Grounding:
     feasible: frozenset[tuple[str, str, str]] = field(default_factory=frozenset)
     skills: tuple[str, ...] = ()
     target_kinds: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    rows: tuple[tuple[str, ...], ...] = ()
+    """Fixed objects of one kind side by side, left to right (the shafts)."""
 
     def parts(self) -> tuple[Profile, ...]:
         return tuple(p for p in self.profiles if p.kind == "part")
@@ -65,6 +76,9 @@ class Grounding:
     def targets(self, skill: str) -> tuple[Profile, ...]:
         kinds = dict(self.target_kinds).get(skill, ())
         return tuple(p for p in self.profiles if p.kind in kinds)
+
+    def row_of(self, object_id: str) -> tuple[str, ...] | None:
+        return next((row for row in self.rows if object_id in row), None)
 
 
 def score(mention: Mention | None, profile: Profile) -> float:
@@ -85,10 +99,47 @@ def score(mention: Mention | None, profile: Profile) -> float:
     return s
 
 
+def relate(
+    mention: Mention | None, profile: Profile, grounding: Grounding, where: Mapping[str, str] | None = None
+) -> float:
+    """How well a candidate fits a mention's relative place. ``where`` maps the parts placed so far to the
+    fixed object they sit on, so "the shaft next to the big gear" is measured from the big gear's shaft.
+    A side whose landmark cannot be placed ("to the left of the plate") reads as that side of the row."""
+    if mention is None or mention.rel is None:
+        return 0.0
+    row = grounding.row_of(profile.id)
+    if row is None:
+        return 0.0
+    kind, i = mention.rel.kind, row.index(profile.id)
+    if kind == "between":
+        return REL_MATCH if 0 < i < len(row) - 1 else REL_CLASH
+    anchor = _anchor(mention.rel.landmark, grounding, where or {})
+    if anchor is None or anchor not in row:
+        if kind in ("l", "r"):
+            return REL_MATCH if f"pos:{kind}" in profile.feats else REL_CLASH
+        return 0.0
+    j = row.index(anchor)
+    farthest = max(abs(k - j) for k in range(len(row)))
+    fits = {"next": abs(i - j) == 1, "far": abs(i - j) == farthest, "l": i == j - 1, "r": i == j + 1}.get(kind, False)
+    return REL_MATCH if fits else REL_CLASH
+
+
+def _anchor(landmark: Mention | None, grounding: Grounding, where: Mapping[str, str]) -> str | None:
+    """The fixed object a landmark phrase stands for: itself, or where the part it names was put."""
+    if landmark is None:
+        return None
+    ranked = sorted(((score(landmark, p), p.id) for p in grounding.profiles), reverse=True)
+    if not ranked or ranked[0][0] <= 0 or (len(ranked) > 1 and ranked[1][0] == ranked[0][0]):
+        return None  # "the other two", or nothing this scene has
+    best = grounding.profile(ranked[0][1])
+    return best.id if best.kind == "fixed" else where.get(best.id)
+
+
 def build(scene: Scene, domain: Domain) -> Grounding:
     """Profiles of every part and fixed object of the scene, and the (skill, part, target) triples
     the scene's static constraints allow."""
-    profiles = tuple(_profile(scene, o.id) for o in scene.objects if o.kind in ("part", "fixed"))
+    rows = _rows(scene)
+    profiles = tuple(_profile(scene, o.id, rows) for o in scene.objects if o.kind in ("part", "fixed"))
     facts = {(f.predicate, f.args) for f in scene.constraints}
     feasible: set[tuple[str, str, str]] = set()
     target_kinds: list[tuple[str, tuple[str, ...]]] = []
@@ -107,7 +158,7 @@ def build(scene: Scene, domain: Domain) -> Grounding:
                 binding = {skill.part_param: part.id, skill.target_param: target.id}
                 if all((a.predicate, tuple(binding.get(x, x) for x in a.args)) in facts for a in checks):
                     feasible.add((skill.name, part.id, target.id))
-    return Grounding(profiles, frozenset(feasible), tuple(s.name for s in domain.skills), tuple(target_kinds))
+    return Grounding(profiles, frozenset(feasible), tuple(s.name for s in domain.skills), tuple(target_kinds), rows)
 
 
 def is_feasible(grounding: Grounding, subtask: Subtask) -> bool:
@@ -124,7 +175,15 @@ def mention_of(text: str, language: str) -> Mention:
     return out
 
 
-def _profile(scene: Scene, object_id: str) -> Profile:
+def _rows(scene: Scene) -> tuple[tuple[str, ...], ...]:
+    """Shafts standing side by side, left to right (+y is the demonstrator's left; see the scene spec)."""
+    shafts = sorted(
+        ((-o.pose.position[1], o.id) for o in scene.objects if isinstance(o.geometry, ShaftGeometry)),
+    )
+    return (tuple(i for _, i in shafts),) if len(shafts) >= 2 else ()
+
+
+def _profile(scene: Scene, object_id: str, rows: tuple[tuple[str, ...], ...] = ()) -> Profile:
     obj = scene.object(object_id)
     heads: list[str] = []
     feats: set[str] = set()
@@ -150,6 +209,10 @@ def _profile(scene: Scene, object_id: str) -> Profile:
     elif isinstance(geometry, PlateGeometry):
         heads.append("plate")
         feats.add("plate:cover" if obj.kind == "part" else "plate:base")
+    for row in rows:
+        if object_id in row:  # its place counted from either end of its row
+            k = row.index(object_id)
+            feats |= {f"from_l:{k + 1}", f"from_r:{len(row) - k}"} | ({"rank:last"} if k == len(row) - 1 else set())
     digits = re.findall(r"(\d+)$", object_id)
     if digits and not any(f.startswith("idx:") for f in feats):
         feats.add(f"idx:{int(digits[0])}")

@@ -4,19 +4,22 @@ Sentences become step drafts (:mod:`planning.parse`); each draft is decoded into
 ``(skill, part, target)`` that best fits what was said, the scene's static constraints
 (``can_insert_to`` …: a triple the scene forbids needs overwhelming evidence), and the plan as a
 whole (a part is used once; a shaft holds one part unless a gear is stacked on a gear). The
-decoding is exact over all drafts, so a late, clear step can free an early, vague one.
+decoding is exact over all drafts, so a late, clear step can free an early, vague one. A place given
+relative to a part ("the shaft next to the big gear") is measured from where the plan put that part,
+so the decoding runs again until the plan it measures from is the plan it yields.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from planning.errors import PlanningError
 from planning.events import events
 from planning.evidence import NOT_SEEN, PART_WEIGHT, TARGET_WEIGHT
-from planning.grounding import Grounding, build, score
-from planning.parse import Sentence, StepDraft, drafts
+from planning.grounding import Grounding, build, relate, score
+from planning.parse import Sentence, StepDraft, drafts, referent
+from planning.places import fold
 from planning.text import Token, tokenize
 from schemas import Constraint, Domain, KeyFrame, Language, Scene, Subtask, TaskPlan, Transcript
 from schemas.evidence import VisualEvidence
@@ -29,6 +32,8 @@ PRONOUN = 0.8
 STACK_ON_PLACED = 0.5
 SHAFT_TAKEN = -1.0
 CANDIDATES = 12
+CLEAR = 1.5
+"""How far the best-fitting part must lead the next one (a whole modifier) for a phrase to name it clearly."""
 PART_GAP = 1.0
 """Extra weight on how far a part falls behind the best-fitting one: a step whose named part is taken
 elsewhere is dropped rather than given some other part."""
@@ -62,19 +67,28 @@ def sentences_of(transcript: Transcript) -> list[Sentence]:
             done += len(group)
             t1 = seg.start + (seg.end - seg.start) * done / total
             sep = "" if language == "zh" else " "
-            out.append(Sentence(tuple(events(group, language)), t0, t1, sep.join(t.text for t in group)))
+            text = sep.join(t.text for t in group)
+            out.append(Sentence(tuple(fold(events(group, language), language)), t0, t1, text, language))
     return out
 
 
 def candidates(
-    draft: StepDraft, grounding: Grounding, evidence: VisualEvidence | None = None, limit: int = CANDIDATES
+    draft: StepDraft,
+    grounding: Grounding,
+    evidence: VisualEvidence | None = None,
+    limit: int = CANDIDATES,
+    where: Mapping[str, str] | None = None,
 ) -> list[Choice]:
-    """All subtasks a draft could mean, best first (the top ``limit``)."""
+    """All subtasks a draft could mean, best first (the top ``limit``); ``where`` says where the steps
+    before it put each part (for places given relative to a part)."""
     seen = evidence.near(draft.start_s, draft.end_s) if evidence is not None else ()
     moved = seen[0] if seen else None
     moved_ever = evidence.moved_parts() if evidence is not None else frozenset()
     out: list[Choice] = []
     best_ps = max((score(draft.part, p) for p in grounding.parts()), default=0.0)
+    # a part only heard as a sound-alike ("median" → mini) names nothing for sure
+    named = referent(grounding, draft.part) if draft.part is not None and not draft.part.fuzzy else None
+    clear = named is not None and _margin(draft, grounding) >= CLEAR
     for skill in grounding.skills:
         for part in grounding.parts():
             ps = score(draft.part, part) * (PRONOUN if draft.part_from_pronoun else 1.0)
@@ -86,14 +100,26 @@ def candidates(
             for target in grounding.targets(skill):
                 if target.id == part.id:
                     continue
-                s = ps + score(draft.target, target)
+                feasible = (skill, part.id, target.id) in grounding.feasible
+                seen_moving = moved is not None and moved.part == part.id
+                if not feasible and named != part and not seen_moving:
+                    continue  # the scene forbids it: only a phrase naming this very part may ask for it
+                if clear and named != part and not seen_moving:
+                    continue  # "und jetzt der Deckel" again: a phrase that clearly names a part is never another
+                s = ps + score(draft.target, target) + relate(draft.target, target, grounding, where)
                 s += VERB if skill in draft.verbs else 0.0
-                s += FEASIBLE if (skill, part.id, target.id) in grounding.feasible else 0.0
+                s += FEASIBLE if feasible else 0.0
                 if moved is not None and moved.part == part.id and moved.target == target.id:
                     s += TARGET_WEIGHT * moved.confidence
                 out.append(Choice(s, Subtask(skill=skill, part=part.id, target=target.id)))
     out.sort(key=lambda c: (-c.score, c.subtask.skill, c.subtask.part, c.subtask.target))
     return out[:limit]
+
+
+def _margin(draft: StepDraft, grounding: Grounding) -> float:
+    """How far the part phrase's best-fitting part leads the next one."""
+    ranked = sorted((score(draft.part, p) for p in grounding.parts()), reverse=True)
+    return ranked[0] - ranked[1] if len(ranked) > 1 else ranked[0] if ranked else 0.0
 
 
 def decode(
@@ -215,7 +241,27 @@ def subtasks_from(
     """Decoded subtasks of a narration's sentences."""
     steps = drafts(sentences, grounding, vague=evidence is not None)
     chosen = decode([candidates(d, grounding, evidence) for d in steps], grounding)
+    for _ in range(3 if any(d.target is not None and d.target.rel is not None for d in steps) else 0):
+        wheres = _placed_before(chosen)
+        again = decode(
+            [candidates(d, grounding, evidence, where=w) for d, w in zip(steps, wheres, strict=True)], grounding
+        )
+        if again == chosen:
+            break
+        chosen = again
     return [s for s in chosen if s is not None]
+
+
+def _placed_before(chosen: Sequence[Subtask | None]) -> list[dict[str, str]]:
+    """For each draft, where the steps before it put each part: the fixed object it sits on (a gear
+    engaged with a gear sits where that gear sits)."""
+    out: list[dict[str, str]] = []
+    where: dict[str, str] = {}
+    for st in chosen:
+        out.append(dict(where))
+        if st is not None:
+            where[st.part] = where.get(st.target, st.target)
+    return out
 
 
 def interpret_offline(

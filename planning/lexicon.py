@@ -20,7 +20,7 @@ TagKind = Literal[
     "feat",  # a modifier: size, position, index, layers, plate role
     "num",  # a number word; an index next to a head, a step number in feedback
     "ord",  # an ordinal word; an index before a head, else a sequencing word
-    "verb",  # value: a skill name, "put" (any skill), "pick", "check"
+    "verb",  # value: a skill name, "put" (any skill), "pick", "check" (look, test), "turn" (spin a part)
     "prep",  # value: "target", "source", "of", "obj" (Chinese 把), "ofpost" (Chinese 上的)
     "pron",
     "corr",  # "no, sorry", "I mean", 不对
@@ -32,6 +32,11 @@ TagKind = Literal[
     "edit",  # value: "delete", "swap", "add", "approve"
     "where",  # value: "last", "after", "before", "end", "start"
     "stop",
+    "rel",  # value: "next", "far", "between": a place given by another thing ("next to the big gear")
+    "order",  # "before"/"after" (+ clause or "that"), "before_that", "before_post" (Chinese 之前 after its clause)
+    "conj",  # "and": where a second verb starts a second clause
+    "count",  # Chinese 数 / 起 in 从左数第二根: counting from a side
+    "wrong",  # value: "noun" (a mistake, 错误): the sentence talks about an error, not a step
 ]
 
 
@@ -61,6 +66,12 @@ def _n(kind: TagKind, number: int) -> Tag:
     return Tag(kind, "", frozenset({f"idx:{number}"}), number)
 
 
+LAST = Tag("ord", "", frozenset({"rank:last"}), -1)
+"""An ordinal "last" before a noun: the last in the row (``rank:last``), not "finally"."""
+WRONG = Tag("corr", "wrong")
+"""A judgement that what was just said is wrong: a correction when a replacement follows, else a retraction."""
+
+
 def _numbers(words: str, ordinals: str) -> tuple[tuple[str, Tag], ...]:
     """Rows for the numbers 4 … 10 (step numbers in feedback): the word or digit, and the ordinal."""
     rows: list[tuple[str, Tag]] = []
@@ -87,7 +98,7 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ("large|big|biggest|largest|huge|giant|bigger|larger|great|jumbo|major", _feat("size:l")),
     ("small|little|tiny|smallest|smaller|mini|miniature|wee|littlest|teeny|minor", _feat("size:s")),
     ("medium|medium sized|mid sized|mid size|midsize|midsized|middle sized|intermediate|moderate", _feat("size:m")),
-    ("middle|center|centre|central|centered|midway|inner", _feat(*MID)),
+    ("middle|center|centre|central|centered|midway|inner|median", _feat(*MID)),
     ("left|leftmost|left hand|lefthand", _feat("pos:l")),
     ("right|rightmost|right hand|righthand", _feat("pos:r")),
     (
@@ -120,10 +131,8 @@ _EN: tuple[tuple[str, Tag], ...] = (
         "pick|grab|take|took|taken|lift|grasp|hold|get|got|fetch|collect|seize|pick up|picked up|reach",
         _t("verb", "pick"),
     ),
-    (
-        "check|look|inspect|verify|see|test|make sure|examine|confirm|spin|spins|turn|rotate|wiggle|align",
-        _t("verb", "check"),
-    ),
+    ("check|look|inspect|verify|see|test|make sure|examine|confirm", _t("verb", "check")),
+    ("spin|spins|turn|rotate|wiggle|align|twist", _t("verb", "turn")),
     (
         "start with|begin with|starting with|beginning with|start off with|starts with|begins with|"
         "started with|began with|kick off with|first with",
@@ -142,7 +151,21 @@ _EN: tuple[tuple[str, Tag], ...] = (
         "make that|instead|that is|i e|in other words|namely",
         _t("corr"),
     ),
-    ("not|never|isnt|doesnt|wrong", _t("neg")),
+    ("not|never|isnt|doesnt|don t|doesn t|didn t|do not|does not|did not", _t("neg")),
+    ("wrong|incorrect|that s wrong|that is wrong|that s not right|that is not right|isn t right", WRONG),
+    ("mistake|mistakes|error|errors", _t("wrong", "noun")),
+    ("next to|beside|alongside|adjacent to|right next to|neighbouring|neighboring|closest to", _t("rel", "next")),
+    ("farthest from|furthest from|farthest away from|furthest away from", _t("rel", "far")),
+    ("between|in between", _t("rel", "between")),
+    ("before", _t("order", "before")),
+    ("after", _t("order", "after")),
+    (
+        "earlier|previously|beforehand|but first|first though|prior to that|before then|before this",
+        _t("order", "before_that"),
+    ),
+    ("in place|into place|in position|into position", _t("verb", "put")),
+    ("and", _t("conj")),
+    ("last|final", LAST),
     (
         "then|next|now|finally|lastly|last|after that|afterwards|after|start|started|begin|first of all|"
         "to finish|to start|and then|second|third|subsequently|eventually|at the end|in the end|first thing|"
@@ -165,14 +188,16 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ("after|following|behind", _t("where", "after")),
     ("beginning|front|start", _t("where", "start")),
     (
-        "all right|whole|entire|everything|am|the|a|an|and|so|i|im|m|ill|ll|ive|ve|id|we|you|me|my|your|our|"
+        "all right|whole|entire|everything|am|the|a|an|so|i|im|m|ill|ll|ive|ve|id|we|you|me|my|your|our|"
         "is|are|was|were|be|been|being|s|re|d|"
         "okay|ok|alright|right now|yeah|yes|well|um|uh|uhm|hmm|er|like|just|here|there|down|up|now|also|"
         "let|lets|us|very|really|should|would|could|can|will|do|does|did|done|have|has|had|gently|carefully|"
         "properly|all|way|so that|until|which|who|what|where|when|while|again|over here|over there|other|"
         "another|by|for|about|some|any|each|every|please|thanks|kind of|sort of|basically|simply|"
         "as|if|but|or|than|how|then|start|started|starting|by inserting|lets see|good|nice|great|great job|"
-        "little bit|bit|firmly|straight|fully|all the way|freely|down on|top|as well|together|both|one by one",
+        "little bit|bit|firmly|straight|fully|all the way|freely|down on|top|as well|together|both|one by one|"
+        "his|her|their|remaining|free|empty|spare|vacant|unused|left over|leftover|that s left|is left|"
+        "as you can see|you can see|you see|as you see|done with|finished with|through with",
         _t("stop"),
     ),
 )
@@ -240,19 +265,32 @@ _DE: tuple[tuple[str, Tag], ...] = (
     ),
     (
         "pruf|gepruft|kontrollier|kontrolliert|schau|geschaut|seh|sieht|gesehen|check|gecheckt|test|"
-        "getestet|dreh|gedreht|uberprufen|uberpruf|kuck|guck|probier",
+        "getestet|uberprufen|uberpruf|kuck|guck|probier|vergewisser",
         _t("verb", "check"),
     ),
+    ("dreh|gedreht|wackel|ruttel", _t("verb", "turn")),
     ("beginne mit|fange mit|anfangen mit|starte mit|beginnen mit|angefangen mit|begonnen mit", _t("seq")),
     ("mit", _t("prep", "with")),
     (
-        "auf|an|in|uber|zu|zum|zur|oben auf|darauf|drauf auf|um|bis|oben|obendrauf|hinein|ins|aufs|ans",
+        "auf|an|in|uber|zu|zum|zur|oben auf|drauf auf|um|bis|oben|obendrauf|hinein|ins|aufs|ans",
         _t("prep", "target"),
     ),
     ("von|vom|aus|weg", _t("prep", "source")),
     ("es|ihn|sie|ihm|das teil|dieses|dieser|diese|jenes|das da|dies|selbe|selben|dasselbe", _t("pron")),
+    ("darauf|darin|darein|daran|drin", _t("pron", "target")),  # "onto it", "into it"
+    ("falsch|ist falsch|das ist falsch|nicht richtig|stimmt nicht|das stimmt nicht", WRONG),
+    ("fehler|fehlern", _t("wrong", "noun")),
+    ("neben|direkt neben|gleich neben", _t("rel", "next")),
+    ("am weitesten von|am weitesten weg von|am weitesten entfernt von", _t("rel", "far")),
+    ("zwischen", _t("rel", "between")),
+    ("bevor|ehe", _t("order", "before")),
+    ("nachdem", _t("order", "after")),
+    ("vorher|davor|zuvor|noch davor|vordem", _t("order", "before_that")),
+    ("und", _t("conj")),
+    ("an ihrem platz|an seinem platz|an ihren platz|an seinen platz|an ort und stelle|in position", _t("verb", "put")),
+    ("letzt", LAST),
     (
-        "nein|sorry|entschuldigung|ich meine|quatsch|falsch|moment|halt stopp|stopp|vielmehr|pardon|"
+        "nein|sorry|entschuldigung|ich meine|quatsch|moment|halt stopp|stopp|vielmehr|pardon|"
         "verzeihung|ich mein|korrektur|besser gesagt|oh nein|ne|nee|das heisst|sprich|beziehungsweise|bzw",
         _t("corr"),
     ),
@@ -260,7 +298,7 @@ _DE: tuple[tuple[str, Tag], ...] = (
     (
         "zuerst|dann|danach|jetzt|nun|schliesslich|zum schluss|zuletzt|anschliessend|als erstes|als nachstes|"
         "erstens|zweitens|drittens|letztens|hinterher|daraufhin|am ende|zum abschluss|abschliessend|"
-        "nachstes|nachster|spater|weiter|und dann|sodann|nachdem|im anschluss|vorher|erstmal|zunachst",
+        "nachstes|nachster|spater|weiter|und dann|sodann|im anschluss|erstmal|zunachst",
         _t("seq"),
     ),
     ("seite|ende|stelle|position|platz", _t("side")),
@@ -285,12 +323,13 @@ _DE: tuple[tuple[str, Tag], ...] = (
     ("nach|hinter", _t("where", "after")),
     ("anfang|beginn|vorne", _t("where", "start")),
     (
-        "der|die|das|den|dem|des|ein|und|also|so|ich|wir|du|man|mir|mich|uns|dir|noch mal|nochmal|mal|ja|"
+        "der|die|das|den|dem|des|ein|also|so|ich|wir|du|man|mir|mich|uns|dir|noch mal|nochmal|mal|ja|"
         "genau|na|okay|ok|gut|jetzt|hier|da|dort|hab|habe|hat|haben|ist|sind|war|wird|werden|wurde|sein|"
         "kurz|schon|eben|einfach|dann mal|sich|ob|alles|dass|sodass|so dass|damit|wie|was|wo|wenn|weil|"
         "zusammen|richtig|vorsichtig|fest|ganz|bitte|ah|ahm|ah ja|hm|hmm|mhm|aha|also gut|los|gehts|sieht|"
         "aus|sieht gut aus|lasst|werde|kann|muss|soll|sollte|will|noch|nun mal|sauber|gerade|fertig|"
-        "herunter|runter|hinunter|nach unten|oben|dran|daran|dabei|her|hin|durch",
+        "herunter|runter|hinunter|nach unten|oben|dran|dabei|her|hin|durch|mein|dein|ihr|unser|euer|immer|"
+        "ubrig|restlich|ander|beid|frei|leer|wie man sieht|man sieht|sieht man|fertig mit",
         _t("stop"),
     ),
 )
@@ -317,16 +356,17 @@ _ZH: tuple[tuple[str, Tag], ...] = (
     ("第二|第2|二号|2号|两号", _n("ord", 2)),
     ("第三|第3|三号|3号", _n("ord", 3)),
     *_numbers("四 五 六 七 八 九 十", "第四 第五 第六 第七 第八 第九 第十"),
-    ("根|个|块|只|条|支|片|号", _t("stop", "cls")),
+    ("根|个|块|只|条|支|片|号|一根|一个|一块|一只|一条|一片|这套|那套|一套|整套", _t("stop", "cls")),
     (
         "插|插入|插进|插到|插上|装|安装|装上|装进|套|套上|套进|穿|穿上|推|推进|推到|压|压进|嵌|嵌入|塞|插好|装好",
         _t("verb", "insert"),
     ),
     ("啮合|咬合|齿合|配合|叠|叠放|叠上|扣|扣合|咬住|啮住|衔接|接合|啮|咬", _t("verb", "engage")),
     ("放|放置|放上|放好|盖上|盖在|摆|摆放|铺|搁|安放|平放|覆盖|罩", _t("verb", "place")),
-    ("弄|移|移到|挪|搬|对准|就位|归位", _t("verb", "put")),
+    ("弄|移|移到|挪|搬|对准|就位|归位|到位", _t("verb", "put")),
     ("拿|拿起|拿来|拿起来|取|取出|抓|抓起|捡|捡起|拾|拾起|提起|夹|夹起|握|举起", _t("verb", "pick")),
-    ("检查|看|看看|看一下|确认|瞧|观察|转|转一下|转动|测试|试试|试一下|核对|看起来", _t("verb", "check")),
+    ("检查|看|看看|看一下|确认|瞧|观察|测试|试试|试一下|核对|看起来|检验", _t("verb", "check")),
+    ("转|转一下|转动|转一转|拧|晃|晃一晃", _t("verb", "turn")),
     ("到|在|上|对|往|朝|至|于|到了|在了|进|进去", _t("prep", "target")),
     ("和|跟|与|同", _t("prep", "with")),
     ("从", _t("prep", "source")),
@@ -334,11 +374,22 @@ _ZH: tuple[tuple[str, Tag], ...] = (
     ("上的|里的|旁的|边上的|上面的", _t("prep", "ofpost")),
     ("它|它们|他|她|他们|这|那|此|这个东西|那个东西|这一个|那一个", _t("pron")),
     (
-        "不对|不好意思|错了|说错|说错了|我是说|应该是|哦不|抱歉|对不起|更正|纠正|搞错|弄错|不不|我的意思是|准确地说|"
+        "不好意思|说错|我是说|应该是|哦不|抱歉|对不起|更正|纠正|搞错|弄错|不不|我的意思是|准确地说|"
         "哎呀|等等|等一下|也就是|也就是说|就是说",
         _t("corr"),
     ),
     ("不是|不|没|别|并非|而不是", _t("neg")),
+    ("不对|错了|说错了|搞错了|弄错了|错的|是错的|错误的|不正确|不对的", WRONG),
+    ("错误|失误", _t("wrong", "noun")),
+    ("旁边|隔壁|挨着|紧挨着|相邻|相邻的", _t("rel", "next")),
+    ("最远|最远的", _t("rel", "far")),
+    (
+        "在那之前|在此之前|在这之前|那之前|这之前|此前|再之前|在那以前|在这以前|那以前|事先|先前",
+        _t("order", "before_that"),
+    ),
+    ("之前|以前", _t("order", "before_post")),
+    ("数|起|数起|开始数|算起", _t("count")),
+    ("最后", LAST),
     ("首先|先|然后|接着|再|最后|之后|接下来|随后|后来|最终|开始|一开始|紧接着|完了|完后|以后|末了", _t("seq")),
     ("边|侧|面|端|头|位置", _t("side")),
     ("桌子|桌|桌面|齿|牙齿|对齐|情况|孔|洞|机器人|夹爪|手|螺丝", _t("noise")),
@@ -356,7 +407,8 @@ _ZH: tuple[tuple[str, Tag], ...] = (
         "然后呢|这样|那样|这么|那么|这里|那里|这儿|那儿|里|面上|上面|上去|下去|进去|下|下来|起来|来|去|"
         "刚才|刚刚|现在|已经|要|想|会|可以|得|地|让|使|使得|给|一起|好了|就是|其实|大概|一点|一些|"
         "用|用来|很|比较|稍微|轻轻|慢慢|注意|小心|确保|一直|直到|完成|结束|没有问题|问题|没有|有|"
-        "所以|因为|如果|这次|那次|大小|尺寸|它的|外面|里面|好像|似乎|应该|能|是否|没错",
+        "所以|因为|如果|这次|那次|大小|尺寸|它的|外面|里面|好像|似乎|应该|能|是否|没错|剩下|剩下的|剩余|其余|"
+        "另外|另|另一|空着|空的|空着的|很多人|有人|别人|大家|全部|谢谢|观看|可以看到|你看|大家看",
         _t("stop"),
     ),
 )

@@ -2,56 +2,26 @@
 
 Drafts collect, across sentences,
 the part and target of one step: a pronoun takes the part last mentioned, a correction replaces
-what was just said, a negated phrase is dropped, "pick X up … put it on Y" is one step, and talk
-with no part of its own (checks, comments, "that one's in") is no step.
+what was just said, a negated phrase is dropped, "pick X up … put it on Y" is one step, an
+apposition names the part again ("the last one, the cover plate"), a phrase naming the part again
+is no target ("the big one … the big gear is on the left shaft"), and talk with no part of its own
+(comments, "that one's in") is no step. Checks, retractions and steps told out of order are read by
+:mod:`planning.discourse`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 
+from planning import discourse
+from planning.discourse import PLACING
+from planning.draft import Draft, StepDraft, apposition, corrected_slot, is_fixed, referent, role, same_part
 from planning.events import Event
-from planning.grounding import Grounding, score
+from planning.grounding import Grounding
 from planning.mention import Mention
 
-PLACING = frozenset({"insert", "engage", "place", "put"})
-
-
-@dataclass(frozen=True)
-class StepDraft:
-    """What the narration said about one step, before it is decoded into a subtask."""
-
-    part: Mention | None
-    target: Mention | None
-    verbs: frozenset[str] = frozenset()
-    part_from_pronoun: bool = False
-    start_s: float = 0.0
-    end_s: float = 0.0
-    text: str = ""
-
-
-@dataclass
-class _Draft:
-    part: Mention | None = None
-    target: Mention | None = None
-    pron: bool = False
-    verbs: set[str] = field(default_factory=set)
-    sentences: list[int] = field(default_factory=list)
-    last: str = ""  # the slot filled last: "part" or "target"
-    deictic: bool = False  # "put this one there" with nothing to resolve it
-
-    def frozen(self, times: Sequence[tuple[float, float, str]]) -> StepDraft:
-        spans = [times[i] for i in sorted(set(self.sentences))] or [(0.0, 0.0, "")]
-        return StepDraft(
-            self.part,
-            self.target,
-            frozenset(self.verbs),
-            self.pron,
-            spans[0][0],
-            spans[-1][1],
-            " ".join(s[2] for s in spans),
-        )
+__all__ = ["Sentence", "StepDraft", "drafts", "is_fixed", "referent"]
 
 
 @dataclass(frozen=True)
@@ -62,32 +32,34 @@ class Sentence:
     start_s: float
     end_s: float
     text: str
-
-
-def is_fixed(grounding: Grounding, mention: Mention) -> bool:
-    """True when a mention fits a fixed object (a shaft, the base) better than any movable part."""
-    best_part = max((score(mention, p) for p in grounding.profiles if p.kind == "part"), default=-99.0)
-    best_fixed = max((score(mention, p) for p in grounding.profiles if p.kind == "fixed"), default=-99.0)
-    return best_fixed > best_part
+    language: str = ""
 
 
 def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = False) -> list[StepDraft]:
-    """Step drafts of a narration, in spoken order. With ``vague`` (visual evidence is at hand), a
-    placing verb with only a pointing word ("put this one there") is a step too."""
-    done: list[_Draft] = []
+    """Step drafts of a narration, in the order the steps were done. With ``vague`` (visual evidence is at
+    hand), a placing verb with only a pointing word ("put this one there") is a step too."""
+    done: list[Draft] = []
     times = [(s.start_s, s.end_s, s.text) for s in sentences]
-    cur = _Draft()
+    cur = Draft()
     last_part: Mention | None = None
     parts_said: list[Mention] = []
     flushed_parts: list[Mention] = []
+    taken_back: Draft | None = None  # a step "that's wrong" took back: the next sentence may correct it
 
     def flush() -> None:
         nonlocal cur
         keep = cur.part is not None or (cur.target is not None and cur.verbs & PLACING)
         keep = keep or (vague and cur.deictic and bool(cur.verbs & PLACING))
-        if cur.target is None and cur.part is not None and not cur.part.feats and not cur.part.words and not vague:
+        bare = cur.part is not None and not cur.part.feats and not cur.part.words and cur.part.rel is None
+        bare = bare and referent(grounding, cur.part) is None
+        if cur.target is None and bare and not vague:
             keep = False  # a bare "gear" with nowhere to go ("轮，这样就插好了": a misheard filler) says too little
-        if cur.pron and cur.part is not None and any(cur.part is m for m in flushed_parts):
+        if bare and not cur.verbs and cur.target is not None and cur.target.fuzzy and not vague:
+            keep = False  # nothing heard for sure: no verb, no particular part, a place only sounding like one
+        unsure_place = cur.target is None or cur.target.fuzzy
+        if cur.part is not None and unsure_place and not cur.verbs and not cur.pron and cur.unknown and not vague:
+            keep = False  # "today we're assembling this little gearbox": a part named in passing
+        if cur.pron and cur.part is not None and any(same_part(grounding, cur.part, m) for m in flushed_parts):
             keep = False  # "yeah, that one's in": the part already has its step
         if (
             keep
@@ -104,39 +76,105 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
             done[-1].target = cur.target
             done[-1].verbs |= cur.verbs
             done[-1].sentences += cur.sentences
-            cur = _Draft()
+            cur = Draft()
             return
         if keep:
             done.append(cur)
             if cur.part is not None:
                 flushed_parts.append(cur.part)
-        cur = _Draft()
+        cur = Draft()
+
+    def take_back(si: int, own: bool) -> None:
+        """Drop what sentence ``si`` said (``own``), or else the step said just before it."""
+        nonlocal cur, taken_back
+
+        def pop() -> Draft:
+            d = done.pop()
+            flushed_parts[:] = [m for m in flushed_parts if m is not d.part]
+            return d
+
+        if own:
+            while done and done[-1].sentences and min(done[-1].sentences) == si:
+                pop()
+            cur = Draft()
+            return
+        if cur.part is not None and cur.part_si < si and not cur.pron:
+            cur = Draft()  # "Put the small gear. That's wrong.": the step not even finished
+            return
+        if cur.sentences and si in cur.sentences and not cur.last:
+            cur = Draft()  # only a pronoun ("das ist falsch")
+        if done and done[-1].sentences and max(done[-1].sentences) >= si - 1:
+            taken_back = pop()
 
     for si, sentence in enumerate(sentences):
-        verbs = {e.value for e in sentence.events if e.kind == "verb"}
-        if "check" in verbs and not verbs & PLACING:
-            continue  # "let me check the alignment"
-        if _enumeration(sentence, grounding, verbs):
-            continue  # "here we have the large gear, the double gear and the small gear"
+        evs = sentence.events
+        if taken_back is not None:
+            first = next((e for e in evs if e.kind in ("mention", "verb", "pron")), None)
+            if first is not None and first.kind == "mention":
+                done.append(taken_back)  # "That's wrong. The middle shaft.": a correction after all
+            taken_back = None
+            corr_next = first is not None and first.kind == "mention"
+        else:
+            corr_next = False
+        if discourse.about_error(evs) or _enumeration(sentence, grounding):
+            continue  # "a common mistake is …"; "here we have the large gear, the double gear and …"
+        skip = discourse.skipped(evs, sentence.language)
+        wrong_at = discourse.retraction(evs)
         prep: str | None = None
-        neg = corr = False
+        neg, corr = False, corr_next
         negated: Mention | None = None
         prev_side = False
         placed: list[str] = []
-        for ev in sentence.events:
-            if ev.kind == "verb":
+        before: Draft | None = None  # the anchor of "before that"
+        before_used = False
+        in_before = in_after = False  # inside a "before …" / "after …" clause
+        said_own = False
+        prev_kind = ""
+        clause_verb = False  # a verb in this clause
+        boundary = False  # a comma or "then" since the part was named
+        carried_verbs = set(cur.verbs)  # what the step carried over from earlier sentences was said to do
+        for ei, ev in enumerate(evs):
+            kind, prev_kind = ev.kind, (evs[ei - 1].kind if ei else "")
+            if ei in skip:
+                if kind == "mention" and ev.mention is not None and not is_fixed(grounding, ev.mention):
+                    last_part = ev.mention  # "I turn the medium gear … it meshes": "it" is still that gear
+                continue
+            if ei == wrong_at:
+                take_back(si, said_own)
+                break
+            if kind == "order":
+                corr = False  # "wait, before that …": a step was left out, nothing said is replaced
+            if kind == "order" and ev.value == "after":
+                in_after = not discourse.pronominal(evs, ei)  # "after that" is only "then"
+                prep = None
+                continue
+            if kind == "order":
+                if discourse.anaphoric_before(evs, ei, sentence.language):
+                    if cur.part is not None or cur.target is not None:
+                        flush()  # "mesh X with Y, but first …": X's step is the anchor
+                    before = done[-1] if done else None
+                elif ev.value == "before_post":
+                    cur.later = bool(cur.sentences) and si in cur.sentences  # 在盖上盖板之前，…
+                else:
+                    in_before = True
+                prep = None
+                continue
+            if kind == "pron" and prev_kind == "order" and evs[ei - 1].value in ("before", "after"):
+                continue  # the "that" of "before that"
+            if kind == "verb":
+                clause_verb = True
                 prep = None  # "going to take X": a preposition before a verb is no place phrase
                 cur.verbs.add(ev.value)
                 cur.sentences.append(si)
-            elif ev.kind == "prep":
+            elif kind == "prep":
                 if ev.value == "ofpost" and placed:
                     # Chinese "X上的Y": X only locates Y
                     slot = placed.pop()
                     setattr(cur, slot, None)
                 else:
                     prep = ev.value
-            elif ev.kind == "pron":
-                earlier = next((m for m in reversed(parts_said) if m is not cur.part), None)
+            elif kind == "pron":
+                earlier = next((m for m in reversed(parts_said) if not same_part(grounding, m, cur.part)), None)
                 if prep in ("target", "with") and cur.part is not None and cur.target is None and earlier is not None:
                     cur.target, cur.last = earlier, "target"  # "put the medium gear onto it"
                     cur.sentences.append(si)
@@ -144,24 +182,44 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
                     cur.part, cur.pron = last_part, last_part is not None
                     cur.deictic = last_part is None
                     cur.sentences.append(si)
+                    cur.part_si = si
+                    if before is not None and cur.earlier is None:
+                        cur.earlier = before
                 prep = None
-            elif ev.kind == "corr":
+            elif kind == "corr":
                 corr, neg = True, False
-            elif ev.kind == "neg":
+                clause_verb = False
+            elif kind == "neg":
                 neg = True
-            elif ev.kind == "punct":
+            elif kind == "seq":
+                boundary = True
+                if before_used:
+                    before = None  # "在那之前…，之后…": the told-out-of-order part is over
+            elif kind in ("punct", "conj"):
                 prep = None
-                if neg and negated is None:
-                    corr, neg = True, False
-            elif ev.kind == "noise":
+                if kind == "punct":
+                    boundary = True
+                    in_before = in_after = False
+                    if cur.part_clause:
+                        cur.part_clause, cur.unknown = False, ev.number
+                    if corr and (clause_verb or ev.number):
+                        corr = False  # "等一下，我的电话响了": a clause of its own came between, no correction follows
+                    clause_verb = False
+                    if neg and negated is None:
+                        corr, neg = True, False
+            elif kind == "noise":
                 prep = None
-            elif ev.kind == "mention" and ev.mention is not None:
+            elif kind == "mention" and ev.mention is not None:
                 m = ev.mention
                 if prep in ("source", "of") or (prev_side and sentence_language_genitive(prep)):
                     prep, prev_side = None, False
                     continue
+                said_own = True
                 prev_side = m.side
-                if (m.side or prep == "with") and m.head is None and cur.last:
+                if m.rel is not None and m.rel.pronoun:  # "next to it": the part said before this step's own
+                    it = next((x for x in reversed(parts_said) if not same_part(grounding, x, cur.part)), None)
+                    m = replace(m, rel=replace(m.rel, landmark=it, pronoun=False))
+                if (m.side or prep == "with") and m.head is None and m.rel is None and cur.last:
                     slot_mention = getattr(cur, cur.last)
                     if slot_mention is not None:
                         setattr(cur, cur.last, slot_mention.merged(m))
@@ -178,7 +236,7 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
                         cur = done.pop()
                         if cur.part is not None and flushed_parts and flushed_parts[-1] is cur.part:
                             flushed_parts.pop()
-                    slot = _corrected_slot(grounding, m, prep, cur)
+                    slot = corrected_slot(grounding, m, prep, cur)
                     old = getattr(cur, slot) if slot in ("part", "target") else None
                     if m.head is None and old is not None:
                         m = m.with_head(old.head)
@@ -186,10 +244,25 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
                         slot = "part"
                     setattr(cur, slot, m)
                     corr = False
+                elif apposition(grounding, cur, m, prev_kind, prep):
+                    slot = "part"  # "the last one, the cover plate, …": the same thing, named better
+                    cur.part = m
                 else:
-                    slot = _role(grounding, m, prep, cur)
+                    slot = role(grounding, m, prep, cur, si)
+                    if slot == "target" and prep is None and boundary and not is_fixed(grounding, m):
+                        slot = "new"  # "the small gear, then the big gear": a part given no place is another step's
+                    if slot == "same":
+                        if cur.part is not None and cur.part.head is None and m.head is not None:
+                            cur.part = m  # "the big one … the big gear": the part named again, not its place
+                        prep = None
+                        continue
                     if slot == "new" or (slot == "part" and cur.part is not None and not cur.pron):
+                        moved = cur.verbs - carried_verbs if cur.part_si < si else set()
+                        cur.verbs -= (
+                            moved  # "… this little gearbox. | I grab the biggest gear": the verb is the new one's
+                        )
                         flush()
+                        cur.verbs |= moved
                         slot = "part"
                     if (
                         slot == "target"
@@ -217,6 +290,14 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
                 if slot == "part":
                     last_part = cur.part
                     parts_said.append(m)
+                    cur.part_si, cur.part_clause = si, True
+                    boundary = False
+                if before is not None and cur.earlier is None:
+                    cur.earlier, before_used = before, True
+                if in_before:
+                    cur.later = True
+                if in_after:
+                    cur.sooner = True
                 prep = None
                 negated = None
         # end of sentence
@@ -229,15 +310,16 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
             if (cur.target is not None or (vague and cur.deictic)) and cur.verbs & PLACING:
                 flush()
             else:
-                cur = _Draft()
+                cur = Draft()
         else:
-            cur = _Draft()
+            cur = Draft()
     flush()
-    return [d.frozen(times) for d in done]
+    return [d.frozen(times) for d in discourse.reorder(done)]
 
 
-def _enumeration(sentence: Sentence, grounding: Grounding, verbs: set[str]) -> bool:
+def _enumeration(sentence: Sentence, grounding: Grounding) -> bool:
     """Several parts named with no placing verb, no place phrase and no fixed object: a list, not a step."""
+    verbs = {e.value for e in sentence.events if e.kind == "verb"}
     mentions = [e.mention for e in sentence.events if e.kind == "mention" and e.mention is not None]
     if len(mentions) < 2 or verbs & PLACING:
         return False
@@ -245,39 +327,12 @@ def _enumeration(sentence: Sentence, grounding: Grounding, verbs: set[str]) -> b
         return False
     if len(mentions) == 2 and any(e.kind == "prep" and e.value in ("with", "obj") for e in sentence.events):
         return False  # "中齿轮和双层齿轮…", "the medium gear with the double gear"
+    first = next(i for i, e in enumerate(sentence.events) if e.kind == "mention")
+    if any(e.kind == "seq" for e in sentence.events[first:]):
+        return False  # "first the small one, then the big gear": steps in turn, not a list
     return not any(m.head == "shaft" or is_fixed(grounding, m) for m in mentions)
 
 
 def sentence_language_genitive(prep: str | None) -> bool:
     """A phrase right after "… side" with no preposition of its own is a genitive ("der Grundplatte")."""
     return prep is None
-
-
-def _corrected_slot(grounding: Grounding, m: Mention, prep: str | None, cur: _Draft) -> str:
-    """The slot a correction replaces: the filled one of the same category, else the one said last."""
-    filled = [slot for slot in ("part", "target") if getattr(cur, slot) is not None]
-    if not filled:
-        return _role(grounding, m, prep, cur)
-    if m.head is not None and m.head != "one":
-        same = [slot for slot in filled if getattr(cur, slot).head == m.head]
-        if len(same) == 1:
-            return same[0]
-        if prep in ("target", "with") and "target" in filled:
-            return "target"
-        if is_fixed(grounding, m) and "target" in filled:
-            return "target"
-    return cur.last or filled[-1]
-
-
-def _role(grounding: Grounding, m: Mention, prep: str | None, cur: _Draft) -> str:
-    if prep == "obj":
-        return "part"
-    if prep in ("target", "with"):
-        return "target"
-    if m.head == "shaft" or is_fixed(grounding, m):
-        return "target"
-    if cur.part is None or cur.pron:
-        return "part"
-    if cur.target is None:
-        return "target"
-    return "new"

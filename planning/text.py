@@ -22,6 +22,8 @@ PUNCT = frozenset(",.;:!?—…，。！？、；：")
 """Punctuation kept as tokens: clause and sentence boundaries matter to the parser."""
 
 SENTENCE_END = frozenset(".!?。！？;；")
+SPACE_MARK = "，"
+"""What a pause between Chinese phrases (a space in recognised text) reads as."""
 
 PINYIN_SINGLE = frozenset({"轴", "轮"})
 """One-character entries that may match a homophone character (only the two category nouns: a
@@ -63,6 +65,7 @@ class Token:
 def fold(text: str) -> str:
     """Lower case, umlauts and accents folded (ä → a, ß → ss), apostrophes and hyphens to spaces."""
     text = text.casefold().replace("ß", "ss")
+    text = re.sub(r"…+|\.{3,}", ",", text)  # an ellipsis is a pause ("the middle … I mean the right"), no sentence end
     text = re.sub(r"\s[-–]\s|--|–|—", " — ", text)
     text = text.replace("’", " ").replace("'", " ").replace("-", " ").replace("_", " ")
     decomposed = unicodedata.normalize("NFKD", text)
@@ -99,7 +102,9 @@ def lookup(word: str, language: Language) -> tuple[Tag, ...]:
             stem = base[: len(base) - len(suffix)] if suffix else base
             if len(stem) < 2:
                 continue
-            for candidate in (stem, stem[:-1] if len(stem) > 3 and stem[-1] == stem[-2] else None):
+            doubled = stem[:-1] if len(stem) > 3 and stem[-1] == stem[-2] else None  # "slotted" → slot
+            silent_e = stem + "e" if language == "en" and suffix in ("ing", "ed", "es") else None  # "placing" → place
+            for candidate in (stem, doubled, silent_e):
                 if candidate and (candidate,) in table:
                     return table[(candidate,)]
     return ()
@@ -125,7 +130,9 @@ def _split_compound(word: str, language: Language) -> list[str] | None:
             if best[end] is None or len(prev) + 1 < len(best[end] or []):
                 best[end] = [*prev, piece]
     pieces = best[n]
-    if pieces and len(pieces) > 1 and any(_content(lookup(p, language)) for p in pieces):
+    # English joins few words: only pieces that all mean something ("layers" is no "lay" + "ers")
+    test = all if language == "en" else any
+    if pieces and len(pieces) > 1 and test(_content(lookup(p, language)) for p in pieces):
         return pieces
     # keep a known head or modifier at the end of an unknown compound (``antriebswelle`` → welle)
     for cut in range(1, n - 2):
@@ -248,6 +255,10 @@ def _tokenize_words(text: str, language: Language) -> list[Token]:
     return tokens
 
 
+def _cjk(c: str) -> bool:
+    return "\u4e00" <= c <= "\u9fff"
+
+
 @lru_cache(maxsize=1)
 def _t2s() -> object:
     import opencc
@@ -315,6 +326,9 @@ def _tokenize_zh(text: str) -> list[Token]:
             i += 1
             continue
         if c.isspace():
+            # speech recognition writes a pause between two Chinese phrases as a space: a clause boundary
+            if tokens and not tokens[-1].punct and i + 1 < len(text) and _cjk(text[i + 1]) and _cjk(text[i - 1]):
+                tokens.append(Token(SPACE_MARK))
             i += 1
             continue
         exact = next((n for n in range(min(longest, len(text) - i), 0, -1) if text[i : i + n] in table), 0)
@@ -336,4 +350,29 @@ def _tokenize_zh(text: str) -> list[Token]:
         else:
             tokens.append(Token(c))
             i += 1
-    return tokens
+    return _modifier_homophones(tokens)
+
+
+@lru_cache(maxsize=1)
+def _feature_syllables() -> dict[str, tuple[Tag, ...]]:
+    """One-character modifiers (大, 小, 中, 左, 右 …) by their toneless syllable."""
+    out: dict[str, tuple[Tag, ...]] = {}
+    for key, tags in _table("zh").items():
+        if isinstance(key, str) and len(key) == 1 and any(t.kind == "feat" for t in tags):
+            out.setdefault(_char_syllable(key), tags)
+    return out
+
+
+def _modifier_homophones(tokens: list[Token]) -> list[Token]:
+    """A one-character noun right before a noun of another kind is heard as the modifier it sounds like
+    ("销翅轮" → 小齿轮: a shaft word before a gear word would make two nouns in a row)."""
+    out = list(tokens)
+    for i in range(len(out) - 1):
+        tok, nxt = out[i], out[i + 1]
+        head, following = tok.tag("head"), nxt.tag("head")
+        if len(tok.text) != 1 or head is None or following is None or head.value in ("one", following.value):
+            continue
+        feat = _feature_syllables().get(_char_syllable(tok.text))
+        if feat is not None:
+            out[i] = Token(tok.text, feat, fuzzy=True)
+    return out
