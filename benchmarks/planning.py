@@ -1,13 +1,19 @@
-"""Planning speed: plan time / video duration for a ~30 s narrated demo with offline defaults, and a cached rerun.
+"""Planning speed: plan time / video duration for a ~30 s narrated demo with offline defaults, and a cached rerun;
+and what camera registration costs the evidence stage.
 
 Prints one JSON object. The demo is rendered here (piper narration of the 5-step assembly); the first plan
-runs every stage, the second finds them all in Prefect's cache.
+runs every stage, the second finds them all in Prefect's cache. ``evidence`` times visual evidence on that video
+with registration (the default: the camera is looked for among the named ones) and without (the true camera
+given, only checked), and the same on the demo rendered from a pose near the ``side`` viewpoint that is no named
+camera (registration refines the pose there; without it the true pose is given, as to the old calibrated path).
 """
 
 from __future__ import annotations
 
 import json
 import time
+from pathlib import Path
+from typing import Any
 
 from _setup import fresh_environment
 
@@ -18,6 +24,43 @@ SAY = (  # about 30 s of speech for the five steps
     "Then I put the small gear onto the right shaft, right next to the double gear.",
     "Finally I lay the cover plate over all three shafts, so that it rests on the base plate.",
 )
+
+
+def _best_s(fn: Any, repeats: int = 3) -> tuple[float, Any]:
+    """The best wall time of ``repeats`` calls of ``fn``, and its last result."""
+    best, out = float("inf"), None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def evidence_cost(video: Path, off_video: Path, filmed: Any, off_camera: str, duration_s: float) -> dict[str, Any]:
+    """Visual evidence with camera registration (the default) and without it (the true camera given, only checked,
+    as when the camera was assumed calibrated) on ``video`` (from the demo camera) and on ``off_video`` (from
+    ``off_camera``, a camera of the scene copy ``filmed`` only)."""
+    from evidence.visual import visual_evidence
+    from specs import load_scene
+
+    scene = load_scene()
+    out: dict[str, Any] = {}
+    for key, path, known, camera in (
+        ("demo_camera", video, scene, "demo"),
+        ("near_viewpoint", off_video, filmed, off_camera),
+    ):
+        with_s, found = _best_s(lambda p=path: visual_evidence(p, scene))
+        without_s, told = _best_s(lambda p=path, k=known, c=camera: visual_evidence(p, k, camera=c))
+        out[key] = {
+            "with_registration_s": round(with_s, 3),
+            "without_registration_s": round(without_s, 3),
+            "registration_ratio": round(with_s / without_s, 3),
+            "with_registration_per_video_s": round(with_s / duration_s, 4),
+            "registered": found.summary(),
+            "movements": len(found.movements),
+            "movements_without_registration": len(told.movements),
+        }
+    return out
 
 
 def main() -> None:
@@ -43,6 +86,17 @@ def main() -> None:
     second_s = time.perf_counter() - t0
     with Store() as store:
         stage_s = {k.removeprefix("stage_seconds."): v for k, (v, _u) in store.metrics(first["run_id"]).items()}
+
+    from demo.render import DemoOptions
+    from schemas.scene import Viewpoint
+
+    near_side = Viewpoint(name="near_side", position=(0.56, 0.60, 0.53), target=(0.48, 0.02, 0.0), fovy=43.0)
+    filmed = scene.model_copy(update={"viewpoints": (*scene.viewpoints, near_side)})
+    off_video = work / "near_side.mp4"
+    render_demo(
+        synthesize_narration(steps, SAY, scene), off_video, scene=filmed, options=DemoOptions(camera=near_side.name)
+    )
+    evidence = evidence_cost(video, off_video, filmed, near_side.name, truth.duration_s)
     print(json.dumps({
         "video_duration_s": round(truth.duration_s, 2),
         "render_s": round(render_s, 2),
@@ -53,6 +107,7 @@ def main() -> None:
         "cached_rerun_s": round(second_s, 2),
         "cached_stages": second["stages"],
         "subtasks": len(first["plan"]["task"]["subtasks"]),
+        "evidence": evidence,
     }))  # fmt: skip
 
 

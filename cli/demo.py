@@ -26,7 +26,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--say", help="English narration, one sentence per step (default: a plain sentence per step)")
     p.add_argument("--fps", type=int, default=24, help="frame rate (default 24)")
     p.add_argument("--size", default="640x480", help="frame size WxH (default 640x480)")
-    p.add_argument("--camera", default="demo", help="camera of the gearset world (default: demo)")
+    p.add_argument(
+        "--camera", default="demo", help="viewpoint: realsense, demo or a scene-spec viewpoint (side, opposite)"
+    )
     p.add_argument("--sheet", type=Path, help="also write a contact sheet PNG (frames during and after each step)")
     p.add_argument("--json", action="store_true", help="print the ground truth as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress output")

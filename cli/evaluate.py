@@ -27,6 +27,18 @@ def register_planning(studies: argparse._SubParsersAction) -> None:
     p.add_argument("--model", help="litellm model (default: the offline planner)")
     p.add_argument("--workers", type=int, default=2, help="parallel stage tasks (default: 2)")
     p.add_argument("--dask", metavar="ADDRESS", help="run the stage tasks on this Dask scheduler")
+    p.add_argument(
+        "--camera",
+        default="demo",
+        metavar="NAME",
+        help="render the WAV-only narrations from this camera: demo (default), realsense, or a viewpoint of the scene",
+    )
+    p.add_argument(
+        "--evidence",
+        choices=("on", "off"),
+        default="on",
+        help="on (default): plan with visual evidence; off: from the transcript alone",
+    )
     p.add_argument("--json", action="store_true", help="print the full report as JSON")
     p.set_defaults(handler=_planning)
 
@@ -34,7 +46,8 @@ def register_planning(studies: argparse._SubParsersAction) -> None:
 def _planning(args: argparse.Namespace) -> int:
     from flows.eval_planning import run_eval_planning
 
-    report = run_eval_planning(args.dir, args.model, args.workers, args.dask)
+    settings = {"camera": args.camera, "evidence": args.evidence}
+    report = run_eval_planning(args.dir, args.model, args.workers, args.dask, **settings)
     if args.json:
         print(json.dumps({k: v for k, v in report.items() if k != "run_id"}, indent=2, ensure_ascii=False))
         return 0
@@ -45,9 +58,14 @@ def _planning(args: argparse.Namespace) -> int:
         i, f = r["initial"], r["refined"]
         before = f"{i['TDA']:12.0%} {i['LCR']:6.0%} {i['SVR']:6.0%}"
         out.write(f"{name:10} {before}   {f['TDA']:12.0%} {f['LCR']:6.0%} {f['SVR']:6.0%}\n")
+    used = report.get("evidence_used")
+    seen = f", used for {used:.0%} of the videos" if used is not None else ""
+    out.write(f"camera {report['camera']}, visual evidence {report['evidence']}{seen}\n")
     for item in report["items"]:
         mark = "ok " if item["initial"]["TDA"] == 1.0 else "   "
         tda = f"TDA {item['initial']['TDA']:.0%} → {item['refined']['TDA']:.0%}"
-        out.write(f"  {mark}{item['id']} ({item['language']}): {tda}\n")
+        ev = item.get("evidence")
+        note = f"; {ev['summary']}" if ev else ""
+        out.write(f"  {mark}{item['id']} ({item['language']}): {tda}{note}\n")
     out.write(f"run {report['run_id']}\n")
     return 0

@@ -28,7 +28,8 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class DemoOptions:
-    """Video settings: frame rate, size, and the camera (a camera of the gearset world)."""
+    """Video settings: frame rate, size, and the camera (a camera of the gearset world or a viewpoint of the scene,
+    :func:`sim.model.demonstration_cameras`)."""
 
     fps: int = 24
     width: int = 640
@@ -45,6 +46,13 @@ class DemoWorld:
     parts: tuple[str, ...]
 
 
+def camera_names(scene: Scene) -> tuple[str, ...]:
+    """The cameras a demonstration can be rendered from: the gearset world's own and the scene's viewpoints."""
+    from sim.model import demonstration_cameras
+
+    return tuple(c.name for c in demonstration_cameras(scene))
+
+
 def sidecar_path(video: Path) -> Path:
     """Where the ground truth of ``video`` is written: same folder and stem, ``.json``."""
     return video.with_suffix(".json")
@@ -56,9 +64,9 @@ def build_demo_world(narration: Narration, scene: Scene) -> DemoWorld:
     import mujoco
 
     from demo.scene import REST, add_hand, part_grip, placement, settle_goals
-    from sim.model import build_spec
+    from sim.model import build_spec, demonstration_cameras
 
-    spec = build_spec(scene, with_robot=False)
+    spec = build_spec(scene, with_robot=False, cameras=demonstration_cameras(scene))
     add_hand(spec)
     spec.visual.quality.offsamples = 0
     for light in spec.lights:

@@ -1,9 +1,10 @@
 """Hypothesis renders for visual evidence: the gearset as it would look from the demonstrator's camera.
 
-The scene spec (part geometry, initial poses) and the camera calibration are prior knowledge a real
-deployment also has. :class:`StateRenderer` renders any arrangement of the parts (a :data:`State`) with
-MuJoCo from that camera, with the demo video's render settings (no shadows, no multisampling), so an
-observed still frame can be compared with "what it would look like if part p had gone to place L".
+The scene spec (part geometry, initial poses, named viewpoints) is prior knowledge a real deployment
+also has; which camera filmed a video is not: :mod:`evidence.camera` registers it and sets it here.
+:class:`StateRenderer` renders any arrangement of the parts (a :data:`State`) with MuJoCo from that camera,
+with the demo video's render settings (no shadows, no multisampling), so an observed still frame can be
+compared with "what it would look like if part p had gone to place L".
 """
 
 from __future__ import annotations
@@ -22,6 +23,11 @@ from schemas.scene import GearGeometry, PlateGeometry, Scene
 
 if TYPE_CHECKING:
     import mujoco
+
+    from sim.model import CameraSpec
+
+FITTED = "fitted"
+"""The camera slot a fitted pose (not one of the named cameras) is written into."""
 
 
 @dataclass(frozen=True)
@@ -42,8 +48,9 @@ class PartPose:
 
 
 SETTLE_MAX_S = 0.6
-HIDDEN = PartPose(-2.5, -2.5, -0.74)
-"""Where a part goes to be out of the demo camera's view (on the floor behind it)."""
+HIDDEN = PartPose(0.35, 0.0, -1.5)
+"""Where a part goes to be out of view: under the floor, hidden by it from any camera above the table (only ever
+rendered, never simulated)."""
 DROP_CLEARANCE = 0.004
 
 State = Mapping[str, PartPose]
@@ -103,18 +110,27 @@ def rest_height(scene: Scene, part: str, xy: tuple[float, float], state: State) 
 class StateRenderer:
     """Renders arrangements of the parts from one camera of the gearset world (parts-only model)."""
 
-    def __init__(self, scene: Scene, width: int, height: int, camera: str = "demo") -> None:
+    def __init__(self, scene: Scene, width: int, height: int, camera: str | CameraSpec = "demo") -> None:
         os.environ.setdefault("MUJOCO_GL", "egl")
         import mujoco
 
-        from sim.model import build_model
+        from sim.errors import SimError
+        from sim.model import CameraSpec, build_model, demonstration_cameras
 
         self._mj = mujoco
-        self.model: mujoco.MjModel = build_model(scene, with_robot=False)
-        cams = [self.model.camera(i).name for i in range(self.model.ncam)]
-        if camera not in cams:
-            raise EvidenceError(f"unknown camera {camera!r}; valid: {cams}")
-        self.camera = camera
+        try:
+            self.cameras: tuple[CameraSpec, ...] = demonstration_cameras(scene)
+            """The named cameras: the world's own and the scene's viewpoints."""
+            self.model: mujoco.MjModel = build_model(
+                scene, with_robot=False, cameras=(*self.cameras, CameraSpec(FITTED, (0.0, 0.0, 1.0), (1.0, 0.0, 0.0)))
+            )
+        except SimError as exc:
+            raise EvidenceError(str(exc)) from None
+        self.camera = "demo"
+        if isinstance(camera, CameraSpec):
+            self.set_camera(camera)
+        else:
+            self.use_camera(camera)
         self.model.opt.enableflags &= ~int(mujoco.mjtEnableBit.mjENBL_SLEEP)  # settle() writes qpos every step
         self.model.vis.global_.offwidth = max(width, self.model.vis.global_.offwidth)
         self.model.vis.global_.offheight = max(height, self.model.vis.global_.offheight)
@@ -128,6 +144,28 @@ class StateRenderer:
         self._dof = {p: slice(d, d + 6) for p, d in dof.items()}
         self.renderer = mujoco.Renderer(self.model, height, width)
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+
+    def camera_spec(self, name: str) -> CameraSpec:
+        """The named camera ``name``; :class:`EvidenceError` lists the valid names."""
+        for c in self.cameras:
+            if c.name == name:
+                return c
+        raise EvidenceError(f"unknown camera {name!r}; valid: {[c.name for c in self.cameras]}")
+
+    def use_camera(self, name: str) -> None:
+        """Render from the named camera ``name`` from now on."""
+        self.camera_spec(name)
+        self.camera = name
+
+    def set_camera(self, spec: CameraSpec) -> None:
+        """Render from the pose ``spec`` (any position, target and field of view) from now on."""
+        from sim.model import look_at
+
+        cam = self.model.camera(FITTED).id
+        self.model.cam_pos[cam] = spec.pos
+        self.model.cam_quat[cam] = look_at(spec.pos, spec.target)
+        self.model.cam_fovy[cam] = spec.fovy
+        self.camera = FITTED
 
     def render(self, state: State) -> NDArray[np.uint8]:
         """RGB (H×W×3) of the parts at ``state``; parts missing from it keep their model poses."""
@@ -153,6 +191,7 @@ class StateRenderer:
         """The world xy where the ray through pixel (u right, v down) of the camera meets the plane at height z."""
         mj = self._mj
         mj.mj_kinematics(self.model, self.data)
+        mj.mj_camlight(self.model, self.data)
         cam = self.model.camera(self.camera)
         origin = np.asarray(self.data.cam_xpos[cam.id], float)
         rot = np.asarray(self.data.cam_xmat[cam.id], float).reshape(3, 3)
@@ -166,6 +205,26 @@ class StateRenderer:
             return None
         hit = origin + t * ray
         return float(hit[0]), float(hit[1])
+
+    def project(self, points: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Pixel coordinates (u right, v down; N×2) of world points (N×3) in the current camera; points behind the
+        camera come out as NaN."""
+        mj = self._mj
+        mj.mj_kinematics(self.model, self.data)
+        mj.mj_camlight(self.model, self.data)
+        cam = self.model.camera(self.camera)
+        origin = np.asarray(self.data.cam_xpos[cam.id], float)
+        rot = np.asarray(self.data.cam_xmat[cam.id], float).reshape(3, 3)
+        h, w = self.renderer.height, self.renderer.width
+        f = 0.5 * h / math.tan(math.radians(float(self.model.cam_fovy[cam.id])) / 2)
+        local = (np.asarray(points, float) - origin) @ rot  # camera frame: x right, y up, looking down -z
+        depth = -local[:, 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = f * local[:, 0] / depth + w / 2 - 0.5
+            v = -f * local[:, 1] / depth + h / 2 - 0.5
+        out = np.column_stack([u, v])
+        out[depth <= 1e-6] = np.nan
+        return out
 
     def settle(self, state: State, part: str, pose: PartPose, max_s: float = SETTLE_MAX_S) -> PartPose:
         """Where ``part`` comes to rest when let go at ``pose``'s xy and yaw, just above every shaft or part top

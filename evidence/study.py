@@ -1,12 +1,13 @@
 """Score visual evidence on rendered demonstrations.
 
-Usage: ``python -m evidence.study [DIR] [--fps N] [--size WxH] [--only ID ...]``.
+Usage: ``python -m evidence.study [DIR] [--fps N] [--size WxH] [--camera NAME] [--only ID ...]``.
 
 Renders each ``<id>.yaml`` (+ ``.wav``) of DIR (default ``../shared/narrations``) to a demo video with the
-project's renderer, computes :func:`evidence.visual.visual_evidence` from the video alone, and scores
-its movements against the sidecar's ground-truth steps (which it never sees). Prints one JSON object:
-per item and overall, the share of steps whose part, and whose (part, target), the evidence got right in
-order, and the evidence time per second of video.
+project's renderer from camera NAME (default ``demo``), computes :func:`evidence.visual.visual_evidence` from
+the video alone (it registers the camera itself), and scores its movements against the sidecar's ground-truth
+steps (which it never sees). Prints one JSON object: per item and overall, the share of steps whose part, and
+whose (part, target), the evidence got right in order, the share of items whose camera was registered as NAME,
+and the evidence time per second of video.
 """
 
 from __future__ import annotations
@@ -35,7 +36,12 @@ def match_steps(evidence: VisualEvidence, steps: Sequence[tuple[str, str]]) -> d
 
 
 def study(
-    narrations: Sequence[Path], *, fps: int = 8, size: tuple[int, int] = (320, 240), workdir: Path | None = None
+    narrations: Sequence[Path],
+    *,
+    fps: int = 8,
+    size: tuple[int, int] = (320, 240),
+    camera: str = "demo",
+    workdir: Path | None = None,
 ) -> dict[str, Any]:
     """Render, extract and score every narration; the summary described in the module docstring."""
     from demo.audio import load_narration
@@ -44,7 +50,7 @@ def study(
     from specs import load_scene
 
     scene = load_scene()
-    options = DemoOptions(fps=fps, width=size[0], height=size[1])
+    options = DemoOptions(fps=fps, width=size[0], height=size[1], camera=camera)
     items: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory(prefix="evidence_study_") as tmp:
         out_dir = workdir or Path(tmp)
@@ -61,6 +67,9 @@ def study(
                     "id": narration.id,
                     "language": narration.language,
                     **match_steps(evidence, steps),
+                    "used": evidence.used,
+                    "camera": evidence.camera,
+                    "fit_error": evidence.fit_error,
                     "s_per_video_s": round(dt / truth.duration_s, 4),
                     "movements": [m.model_dump() for m in evidence.movements],
                     "truth": steps,
@@ -71,6 +80,8 @@ def study(
         "part": sum(i["part"] * len(i["truth"]) for i in items) / max(n_steps, 1),
         "part_target": sum(i["part_target"] * len(i["truth"]) for i in items) / max(n_steps, 1),
         "count_ok": sum(i["count_ok"] for i in items) / max(len(items), 1),
+        "registered": sum(i["camera"] == camera for i in items) / max(len(items), 1),
+        "camera": camera,
         "steps": n_steps,
         "items": len(items),
         "max_s_per_video_s": max((i["s_per_video_s"] for i in items), default=0.0),
@@ -86,13 +97,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument("dir", nargs="?", type=Path, default=DEFAULT_DIR)
     p.add_argument("--fps", type=int, default=8)
     p.add_argument("--size", default="320x240")
+    p.add_argument("--camera", default="demo", help="camera the demonstrations are rendered from (default: demo)")
     p.add_argument("--only", nargs="*", default=None, help="narration ids to run (default: all)")
     args = p.parse_args(argv)
     w, h = (int(v) for v in args.size.lower().split("x"))
     paths = sorted(args.dir.glob("*.yaml"))
     if args.only:
         paths = [q for q in paths if q.stem in set(args.only)]
-    print(json.dumps(study(paths, fps=args.fps, size=(w, h))))
+    print(json.dumps(study(paths, fps=args.fps, size=(w, h), camera=args.camera)))
 
 
 if __name__ == "__main__":

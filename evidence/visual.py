@@ -1,35 +1,39 @@
-"""Visual evidence from a demonstration video: which part moved, where it came to rest, and when.
+"""Visual evidence from a demonstration video: which part moved, where it came to rest, and when — or, when the
+video cannot be read that way, that it abstains and why.
 
-Method (analysis by synthesis, from prior knowledge only: the scene spec and the demo camera):
+Method (analysis by synthesis, from prior knowledge only: the scene spec and its named cameras):
 
-1. Decode the video, downscale each frame to a working grid (≤ 320 px wide) and find *still runs*:
-   stretches where consecutive frames barely differ. Between steps the scene is still and the hand
-   is out of view, so each still run shows one arrangement of the parts.
-2. Keep a belief of where every part rests (ω_0 from the scene spec). For each still run, render with
-   MuJoCo from the demo camera every hypothesis "part p went to site L" (sites: the shafts and the
-   base plate; a gear stacked on the site's axis, a plate settled by physics) and "nothing moved", and
-   keep the hypothesis whose render is closest to the observed frame. A run no hypothesis explains
-   better than "nothing moved" adds no movement; a run whose best render still misfits (the hand in
-   view during a pause) is skipped; when no site fits, the part may have been put down elsewhere:
-   the region the render misses is ray-cast onto the table (target None).
-3. Name the target from the site: among the parts already stacked there, the shaft and the plate, the
-   first one the scene's constraints let this part go onto (``can_engage_with`` / ``can_insert_to`` /
-   ``can_place_on``). Confidence comes from the margins between the best hypothesis and the best one
-   with another part, or the same part at another site, and from how well the best one fits.
+1. Decode the video onto a working grid (≤ 320 px wide) and find *still runs* (:mod:`evidence.frames`): between
+   steps the scene is still and the hand is out of view, so each still run shows one arrangement of the parts.
+2. Register the camera (:mod:`evidence.camera`): render the initial arrangement ω_0 from each named camera, fit
+   the best one's pose locally to the first settled frames on the base plate and shafts. When no pose explains
+   them well enough (the footage is not of this scene, or from a camera far from every known one), the evidence
+   ABSTAINS: no movements, ``used`` False and a reason. Otherwise every render below is from the fitted camera.
+3. Keep a belief of where every part rests (ω_0 from the scene spec). For each still run, render every hypothesis
+   "part p went to site L" (sites: the shafts and the base plate; a gear stacked on the site's axis, a plate
+   settled by physics) and "nothing moved", and keep the hypothesis whose render is closest to the observed
+   frame. A run no hypothesis explains better than "nothing moved" adds no movement; a run whose best render
+   still misfits (the hand in view during a pause) is skipped; when no site fits, the part may have been put
+   down elsewhere: the region the render misses is ray-cast onto the table (target None).
+4. Name the target from the site: among the parts already stacked there, the shaft and the plate, the first one
+   the scene's constraints let this part go onto (``can_engage_with`` / ``can_insert_to`` / ``can_place_on``).
+   Confidence comes from the margins between the best hypothesis and the best one with another part, or the
+   same part at another site, and from how well the best one fits.
 
 Nothing here reads the video's ground-truth sidecar or the narration.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
 
+from evidence.camera import MAX_FIT_ERROR, CameraFit, register_camera
 from evidence.errors import EvidenceError
+from evidence.frames import STILL_THRESHOLD, StillRun, decode_frames, grey_small, keyframe_runs, still_runs, to_work
 from evidence.render import PartPose, State, StateRenderer, initial_state
 from evidence.search import (
     Hypothesis,
@@ -44,122 +48,30 @@ from evidence.search import (
     register,
     sites,
 )
-from schemas.evidence import Movement, VisualEvidence
+from schemas.evidence import CameraPose, Movement, VisualEvidence
 from schemas.media import KeyFrame
 from schemas.scene import Scene
 
-WORK_WIDTH = 320
-"""Frames wider than this are downscaled to it (aspect kept) before any comparison."""
-MOTION_WIDTH = 80
-"""Width of the tiny grey frames used to tell still from moving."""
-STILL_THRESHOLD = 12.0
-"""A pair of tiny frames whose largest grey difference is below this is 'still' (0–255 scale)."""
 MIN_EXPLAINED = 0.3
 """Smallest share of the observed change (where the two renders differ) a move must explain to count."""
 FIT_TOLERANCE = 0.2
 """A still run shows a settled arrangement only if its best render error is within this fraction of the error
 of the first still run against ω_0 (a pause with the hand in view fits no arrangement that well)."""
-FREE_TRIES = 2
-"""When no site explains a still run, this many of the likeliest parts are tried as put down elsewhere."""
 FIT_SLACK = 0.1
 """…plus this much (0–255 scale), for videos that match their renders almost exactly."""
+FREE_TRIES = 2
+"""When no site explains a still run, this many of the likeliest parts are tried as put down elsewhere."""
 MIN_STILL_S = 0.3
+"""Still runs shorter than this are ignored (pauses mid-motion), unless the video is too slow to show one."""
 LONG_STILL_S = 1.0
 """A still run this long is no pause mid-motion: if no single move fits it, two moves are tried."""
 BASELINE_RUNS = 3
 """The first arrangement is looked for among this many first still runs (a video may start mid-motion)."""
-"""Still runs shorter than this are ignored (pauses mid-motion), unless the video is too slow to show one."""
 
-__all__ = ["EvidenceError", "StillRun", "keyframe_runs", "movements_from_runs", "still_runs", "visual_evidence"]
-
-
-@dataclass(frozen=True)
-class StillRun:
-    """Frames ``start_s``..``end_s`` that barely differ; ``image`` is their mean on the working grid (float32)."""
-
-    start_s: float
-    end_s: float
-    image: NDArray[np.float32]
-    n_frames: int
-
-
-def grey_small(rgb: NDArray[np.uint8], width: int = MOTION_WIDTH) -> NDArray[np.float32]:
-    """A tiny blurred grey copy of a frame for motion tests."""
-    import cv2
-
-    h, w = rgb.shape[:2]
-    small = cv2.resize(rgb, (width, max(1, round(h * width / w))), interpolation=cv2.INTER_AREA)
-    grey = cv2.cvtColor(small, cv2.COLOR_RGB2GRAY).astype(np.float32)
-    return np.asarray(cv2.GaussianBlur(grey, (3, 3), 0), dtype=np.float32)
-
-
-def to_work(rgb: NDArray[np.uint8], width: int = WORK_WIDTH) -> NDArray[np.uint8]:
-    """The frame on the working grid (downscaled with area averaging when wider than ``width``)."""
-    import cv2
-
-    h, w = rgb.shape[:2]
-    if w <= width:
-        return rgb
-    return np.asarray(cv2.resize(rgb, (width, round(h * width / w)), interpolation=cv2.INTER_AREA), dtype=np.uint8)
-
-
-def still_runs(
-    frames: Iterable[tuple[float, NDArray[np.uint8]]], threshold: float = STILL_THRESHOLD
-) -> tuple[StillRun, ...]:
-    """Stretches of consecutive frames whose tiny grey copies differ by less than ``threshold`` anywhere.
-
-    ``frames`` yields (time s, RGB on the working grid). A run holds at least two frames.
-    """
-    runs: list[StillRun] = []
-    prev: tuple[float, NDArray[np.uint8], NDArray[np.float32]] | None = None
-    acc: NDArray[np.float32] | None = None
-    start = last = 0.0
-    n = 0
-
-    def close() -> None:
-        if acc is not None and n >= 2:
-            runs.append(StillRun(start, last, (acc / n).astype(np.float32), n))
-
-    for t, img in frames:
-        small = grey_small(img)
-        if prev is not None and float(np.abs(small - prev[2]).max()) < threshold:
-            if acc is None:
-                acc, start, n = prev[1].astype(np.float32), prev[0], 1
-            acc += img
-            n += 1
-            last = t
-        else:
-            close()
-            acc, n = None, 0
-        prev = (t, img, small)
-    close()
-    return tuple(runs)
-
-
-def decode_frames(video: Path, width: int = WORK_WIDTH) -> Iterator[tuple[float, NDArray[np.uint8]]]:
-    """(time s, RGB on the working grid) for every frame of ``video``."""
-    import av
-
-    try:
-        container = av.open(str(video))
-    except (OSError, av.error.FFmpegError) as exc:
-        raise EvidenceError(f"cannot open video {str(video)!r}: {exc}") from None
-    with container:
-        if not container.streams.video:
-            raise EvidenceError(f"{str(video)!r} has no video stream")
-        stream = container.streams.video[0]
-        stream.thread_type = "AUTO"
-        try:
-            for frame in container.decode(stream):
-                if frame.width > width:  # downscale in swscale (area averaging): half the cost of numpy + OpenCV
-                    h = round(frame.height * width / frame.width)
-                    nd = frame.to_ndarray(width=width, height=h, format="rgb24", interpolation="AREA")
-                else:
-                    nd = frame.to_ndarray(format="rgb24")
-                rgb = np.asarray(nd, dtype=np.uint8)
-                yield float(frame.time or 0.0), rgb
-        except av.error.FFmpegError as exc:
-            raise EvidenceError(f"cannot decode video {str(video)!r}: {exc}") from None
+__all__ = [
+    "EvidenceError", "StillRun", "decode_frames", "keyframe_runs", "movements_from_runs", "still_runs", "to_work",
+    "visual_evidence",
+]  # fmt: skip
 
 
 def _ranked(
@@ -264,39 +176,55 @@ def movements_from_runs(
 
 
 def visual_evidence(
-    video: Path | str, scene: Scene, *, keyframes: Sequence[KeyFrame] = (), camera: str = "demo"
+    video: Path | str, scene: Scene, *, keyframes: Sequence[KeyFrame] = (), camera: str | None = None
 ) -> VisualEvidence:
-    """Which part moved where, and when, in a demonstration video seen from ``camera``.
+    """Which part moved where, and when, in a demonstration video, or why the video cannot tell (abstains).
 
-    Uses only the frames and prior knowledge (the scene spec and the camera of the gearset world).
-    ``keyframes`` with images are used when the video has no still stretch of its own (each key frame
-    then stands for one arrangement of the parts). Raises :class:`EvidenceError` for an unreadable video.
+    Uses only the frames and prior knowledge (the scene spec and the named cameras of the gearset world). The
+    camera is registered among those cameras and refined near the best one; with ``camera``, that named camera
+    is only checked, not searched for. ``keyframes`` with images are used when the video has no still stretch of
+    its own (each key frame then stands for one arrangement of the parts). Raises :class:`EvidenceError` for an
+    unreadable video or an unknown ``camera``.
     """
     path = Path(video)
     if not path.is_file():
         raise EvidenceError(f"video {str(path)!r} does not exist")
+    source = f"video:{path.name}"
     runs = still_runs(decode_frames(path))
     if len(runs) < 2 and keyframes:
         runs = keyframe_runs(keyframes)
     if not runs:
-        return VisualEvidence(source=f"video:{path.name}")
+        return VisualEvidence(source=source, used=False, reason="the footage holds no still stretch to read")
     h, w = runs[0].image.shape[:2]
-    with StateRenderer(scene, w, h, camera) as renderer:
+    with StateRenderer(scene, w, h) as renderer:
+        first = [r.image for r in runs[:BASELINE_RUNS]]
+        fit = register_camera(renderer, scene, initial_state(scene), first, only=camera)
+        if not fit.registered:
+            why = (
+                f"footage does not match the scene (fit error {fit.error:.2f} > {MAX_FIT_ERROR:.2f}; "
+                f"nearest camera {fit.name!r})"
+            )
+            return _evidence(fit, source, used=False, reason=why)
         moves = movements_from_runs(runs, scene, renderer)
-    return VisualEvidence(movements=moves, source=f"video:{path.name}")
+    return _evidence(fit, source, used=True, reason=_registered(fit), movements=moves)
 
 
-def keyframe_runs(keyframes: Sequence[KeyFrame]) -> tuple[StillRun, ...]:
-    """Key frames with images as one-frame still runs, in time order."""
-    import cv2
+def _evidence(
+    fit: CameraFit, source: str, *, used: bool, reason: str, movements: tuple[Movement, ...] = ()
+) -> VisualEvidence:
+    """The evidence value with what the camera fit found (the camera's name only when it was registered)."""
+    pose = CameraPose(position=fit.pose.pos, target=fit.pose.target, fovy=fit.pose.fovy)
+    return VisualEvidence(
+        movements=movements,
+        source=source,
+        used=used,
+        camera=fit.name if fit.registered else None,
+        camera_pose=pose,
+        fit_error=round(fit.error, 4),
+        reason=reason,
+    )
 
-    out = []
-    for k in sorted(keyframes, key=lambda k: k.time_s):
-        if not k.png:
-            continue
-        bgr = cv2.imdecode(np.frombuffer(k.png, np.uint8), cv2.IMREAD_COLOR)
-        if bgr is None:
-            raise EvidenceError(f"key frame {k.index} at {k.time_s} s holds no decodable PNG")
-        rgb = to_work(np.ascontiguousarray(bgr[:, :, ::-1]))
-        out.append(StillRun(k.time_s, k.time_s, rgb.astype(np.float32), 1))
-    return tuple(out)
+
+def _registered(fit: CameraFit) -> str:
+    where = f"camera {fit.name!r}" if not fit.refined else f"a camera pose refined near {fit.name!r}"
+    return f"footage registered to {where} (fit error {fit.error:.3f} <= {MAX_FIT_ERROR:.2f})"

@@ -2,8 +2,10 @@
 
 DIR holds ``<id>.yaml`` (ground truth: language, steps, sentences) with ``<id>.mp4``, or with ``<id>.wav``
 only — then the narration is first rendered into a narrated demonstration video with the project's own
-renderer (the ground truth drives the hand's motion). Planning reads only the video; the ground truth is
-used to render and to score. Items run in parallel on the flow's task runner.
+renderer (the ground truth drives the hand's motion), from ``camera`` (``demo`` or another named camera of
+the scene; an MP4 is used as it is). Planning reads only the video — the evidence stage registers the camera
+itself, it is never told — and with ``evidence="off"`` plans from the transcript alone (no evidence stage).
+The ground truth is used to render and to score. Items run in parallel on the flow's task runner.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from prefect import flow
 from flows.recorded import recorded_run
 from flows.runners import task_runner
 from schemas import Subtask, TaskPlan
-from schemas.evidence import VisualEvidence
+from schemas.evidence import VisualEvidence, usable
 from tasks.evidence import evidence_stage
 from tasks.interpret import interpret_stage, refine_stage
 from tasks.keyframes import keyframes_stage
@@ -66,20 +68,57 @@ def _sha(*paths: Path) -> str:
     return digest.hexdigest()
 
 
+EVIDENCE = ("on", "off")
+"""``evidence`` settings of the study: plan with visual evidence, or from the transcript alone."""
+
+
 def _evidence_or_none(state: Any) -> VisualEvidence | None:
     return state.result() if state.is_completed() else None
 
 
+def _evidence_row(evidence: VisualEvidence | None) -> dict[str, Any] | None:
+    """What an item's report says about its evidence (None: the stage did not run or failed)."""
+    if evidence is None:
+        return None
+    return {
+        "used": evidence.used,
+        "camera": evidence.camera,
+        "fit_error": evidence.fit_error,
+        "movements": len(evidence.movements),
+        "summary": evidence.summary(),
+    }
+
+
+def check_settings(camera: str, evidence: str) -> None:
+    """Refuse an unknown camera or evidence setting before anything runs (the error lists the valid values)."""
+    from demo.render import camera_names
+    from demo.values import DemoError
+    from flows.pipelines import PipelineError
+    from specs import load_scene
+
+    if evidence not in EVIDENCE:
+        raise PipelineError(f"unknown evidence setting {evidence!r}; valid: {list(EVIDENCE)}")
+    names = camera_names(load_scene())
+    if camera not in names:
+        raise DemoError(f"unknown camera {camera!r}; valid: {list(names)}")
+
+
 @flow(name="eval-planning")
-def eval_planning_flow(directory: str, model: str | None = None) -> dict[str, Any]:
-    """Plan and score every item; returns the ``--json`` report (overall, by_language, items)."""
+def eval_planning_flow(
+    directory: str, model: str | None = None, camera: str = "demo", evidence: str = "on"
+) -> dict[str, Any]:
+    """Plan and score every item; returns the ``--json`` report (overall, by_language, items, and the settings:
+    ``evidence`` "on"/"off", ``camera``, and with evidence on ``evidence_used``, the share of videos whose
+    evidence did not abstain)."""
     from planning.evaluate import evaluate_item, summarise
     from specs import load_domain, load_scene
 
+    check_settings(camera, evidence)
     scene, domain = load_scene(), load_domain()
     backend = model or "offline"
     items = discover(Path(directory))
-    with recorded_run("eval-planning", {"directory": str(Path(directory).resolve()), "model": backend}) as ctx:
+    inputs = {"directory": str(Path(directory).resolve()), "model": backend, "camera": camera, "evidence": evidence}
+    with recorded_run("eval-planning", inputs) as ctx:
         videos: dict[str, tuple[Path | None, str]] = {}
         for it in items:
             if it.media.suffix == ".mp4":
@@ -88,7 +127,9 @@ def eval_planning_flow(directory: str, model: str | None = None) -> dict[str, An
                 sha = _sha(it.truth_yaml, it.media)
                 videos[it.id] = (None, sha)
         renders = {
-            i.id: render_item.submit(str(i.truth_yaml), videos[i.id][1]) for i in items if videos[i.id][0] is None
+            i.id: render_item.submit(str(i.truth_yaml), videos[i.id][1], camera=camera)
+            for i in items
+            if videos[i.id][0] is None
         }
         planned = {}
         for it in items:
@@ -97,14 +138,19 @@ def eval_planning_flow(directory: str, model: str | None = None) -> dict[str, An
             heard = transcribe_stage.submit(video, sha, "gearset")
             # Prefect resolves futures passed as arguments; the stubs only know the plain types
             seen = keyframes_stage.submit(video, sha, heard)  # type: ignore[call-overload]
-            planned[it.id] = (heard, seen, evidence_stage.submit(video, sha, "gearset", seen))
+            looked = evidence_stage.submit(video, sha, "gearset", seen) if evidence == "on" else None
+            planned[it.id] = (heard, seen, looked)
         results = []
         for it in items:
             transcript_f, frames_f, evidence_f = planned[it.id]
-            evidence_f.wait()
-            evidence = _evidence_or_none(evidence_f.state)
+            found: VisualEvidence | None = None
+            if evidence_f is not None:
+                evidence_f.wait()
+                found = _evidence_or_none(evidence_f.state)
             transcript = transcript_f.result()
-            initial: TaskPlan = interpret_stage(transcript, frames_f.result(), "gearset", "gearset", backend, evidence)
+            initial: TaskPlan = interpret_stage(
+                transcript, frames_f.result(), "gearset", "gearset", backend, usable(found)
+            )
 
             def refine(plan: TaskPlan, feedback: str, _t: Any = transcript) -> TaskPlan:
                 refined: TaskPlan = refine_stage(plan, feedback, _t.language, "gearset", "gearset", backend, _t)
@@ -112,9 +158,14 @@ def eval_planning_flow(directory: str, model: str | None = None) -> dict[str, An
 
             row = evaluate_item(it.id, transcript.language, it.steps, initial, refine, scene, domain)
             row["detected_language"], row["language"] = transcript.language, it.language
+            row["evidence"] = _evidence_row(found)
             results.append(row)
             ctx.record(f"item:{it.id}", {"result": row, "transcript": transcript, "task_plan": initial})
         report = summarise(results)
+        report["evidence"], report["camera"] = evidence, camera
+        if evidence == "on":
+            used = [r for r in results if r["evidence"] is not None and r["evidence"]["used"]]
+            report["evidence_used"] = len(used) / len(results)
         ctx.store.save_metrics(
             ctx.run_id,
             {f"{phase}.{k}": (v, "fraction") for phase, vals in report["overall"].items() for k, v in vals.items()},
@@ -123,8 +174,18 @@ def eval_planning_flow(directory: str, model: str | None = None) -> dict[str, An
         return report
 
 
-def run_eval_planning(directory: Path, model: str | None, workers: int, dask_address: str | None) -> dict[str, Any]:
-    """Run the evaluation flow on the chosen task runner (the folder is checked before any server starts)."""
+def run_eval_planning(
+    directory: Path,
+    model: str | None,
+    workers: int,
+    dask_address: str | None,
+    *,
+    camera: str = "demo",
+    evidence: str = "on",
+) -> dict[str, Any]:
+    """Run the evaluation flow on the chosen task runner (the folder and the settings are checked before any
+    server starts)."""
     discover(directory)
+    check_settings(camera, evidence)
     runner = task_runner("dask" if dask_address else "threads", workers=workers, dask_address=dask_address)
-    return eval_planning_flow.with_options(task_runner=runner)(str(directory), model)
+    return eval_planning_flow.with_options(task_runner=runner)(str(directory), model, camera, evidence)

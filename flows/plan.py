@@ -14,7 +14,7 @@ from flows.stages import RunContext, review_point, run_stage
 from flows.summaries import bt_plan_markdown, task_plan_markdown
 from planning.errors import PlanningError
 from schemas import BTPlan, KeyFrame, PipelineSpec, ReviewPolicy, TaskPlan, Transcript
-from schemas.evidence import VisualEvidence
+from schemas.evidence import VisualEvidence, usable
 from storage.store import ArtifactValue
 from tasks.evidence import evidence_stage
 from tasks.interpret import interpret_stage, refine_stage
@@ -46,17 +46,17 @@ def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: Pipeli
     )  # fmt: skip
     interpret_spec = pipeline.stage("interpret")
     backend = opts.model or interpret_spec.backend
-    evidence = (
+    evidence, evidence_note = (
         _evidence(ctx, video, video_sha256, pipeline, keyframes)
         if interpret_spec.options.get("evidence", True)
-        else None
+        else (None, "visual evidence not used: switched off in the pipeline (interpret.options.evidence)")
     )
     task: TaskPlan = run_stage(
         ctx, "interpret", interpret_stage, transcript, keyframes, pipeline.domain, pipeline.scene,
         backend, evidence, artifacts=lambda p: {"task_plan": p},
     )  # fmt: skip
     _announce("interpret", task)
-    task = _review_and_refine(ctx, "interpret", task, transcript, keyframes, pipeline, opts, backend)
+    task = _review_and_refine(ctx, "interpret", task, transcript, keyframes, pipeline, opts, backend, evidence_note)
     synth_backend = opts.model or pipeline.stage("synthesize").backend
     plan: BTPlan = run_stage(
         ctx, "synthesize", synthesize_stage, task, pipeline.domain, pipeline.scene, synth_backend,
@@ -110,11 +110,10 @@ def _failing(plan: BTPlan, checks: dict[str, Any]) -> PlanningError:
 
 def _review_and_refine(
     ctx: RunContext, stage: str, task: TaskPlan, transcript: Transcript, keyframes: tuple[KeyFrame, ...],
-    pipeline: PipelineSpec, opts: PlanOptions, backend: str,
+    pipeline: PipelineSpec, opts: PlanOptions, backend: str, evidence_note: str = "",
 ) -> TaskPlan:  # fmt: skip
-    review = review_point(
-        ctx, stage, task_plan_markdown(task, transcript, keyframes), pipeline, opts.review, 0, opts.poll_interval_s
-    )
+    markdown = task_plan_markdown(task, transcript, keyframes, evidence_note)
+    review = review_point(ctx, stage, markdown, pipeline, opts.review, 0, opts.poll_interval_s)
     if review.approved or not review.feedback:
         return task
     refined: TaskPlan = run_stage(
@@ -122,10 +121,8 @@ def _review_and_refine(
         pipeline.scene, backend, transcript, artifacts=lambda p: {"task_plan_round1": p},
     )  # fmt: skip
     _announce("refine_interpret", refined, task)
-    review_point(
-        ctx, stage, task_plan_markdown(refined, transcript), pipeline, opts.review, 1, opts.poll_interval_s,
-        after_feedback=True,
-    )  # fmt: skip
+    markdown = task_plan_markdown(refined, transcript, evidence_note=evidence_note)
+    review_point(ctx, stage, markdown, pipeline, opts.review, 1, opts.poll_interval_s, after_feedback=True)
     return refined
 
 
@@ -141,8 +138,12 @@ def _keyframe_artifacts(frames: tuple[KeyFrame, ...]) -> dict[str, ArtifactValue
 
 def _evidence(
     ctx: RunContext, video: str, sha: str, pipeline: PipelineSpec, keyframes: tuple[KeyFrame, ...]
-) -> VisualEvidence | None:
-    """Visual evidence helps the interpreter but is never required: a video it cannot read gives none."""
+) -> tuple[VisualEvidence | None, str]:
+    """The evidence the interpreter gets, and one line for the reviewer saying whether it was used and why.
+
+    Visual evidence helps but is never required: a video it cannot read, or footage it cannot register to the
+    scene (it abstains), gives none, and the plan comes from the narration alone.
+    """
     from evidence.errors import EvidenceError
 
     try:
@@ -151,8 +152,8 @@ def _evidence(
         )
     except EvidenceError as exc:
         ctx.record("evidence", {"error": str(exc)})
-        return None
-    return found
+        return None, f"visual evidence not used: {exc}"
+    return usable(found), found.summary()
 
 
 def _checks(plan: BTPlan, pipeline: PipelineSpec) -> dict[str, Any]:

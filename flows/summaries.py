@@ -9,11 +9,16 @@ from schemas import BTPlan, KeyFrame, TaskPlan, Transcript
 
 
 def task_plan_markdown(
-    plan: TaskPlan, transcript: Transcript | None = None, keyframes: tuple[KeyFrame, ...] = ()
+    plan: TaskPlan, transcript: Transcript | None = None, keyframes: tuple[KeyFrame, ...] = (), evidence_note: str = ""
 ) -> str:
-    """Subtask table, constraints, the transcript and key-frame thumbnails, for the interpret review."""
+    """Subtask table, constraints, the transcript and key-frame thumbnails, for the interpret review.
+
+    ``evidence_note``: one line on whether visual evidence was used, and why (or why not).
+    """
     lines = ["## Subtasks", "", "| # | skill | part | target |", "|---|---|---|---|"]
     lines += [f"| {i + 1} | {s.skill} | {s.part} | {s.target} |" for i, s in enumerate(plan.subtasks)]
+    if evidence_note:
+        lines += ["", f"*{evidence_note}*"]
     lines += diagnostics_markdown(plan)
     lines += ["", "## Constraints", ""]
     lines += [f"- `{c}`" for c in plan.constraints] or ["- none"]

@@ -1,4 +1,4 @@
-"""The scene: objects with geometry, appearance and multilingual aliases; ω_0; constraints."""
+"""The scene: objects with geometry, appearance and multilingual aliases; ω_0; constraints; viewpoints."""
 
 from __future__ import annotations
 
@@ -81,6 +81,25 @@ class Pose(Frozen):
     yaw: float = 0.0
 
 
+class Viewpoint(Frozen):
+    """A named camera a demonstration may be filmed from: it looks from ``position`` at ``target`` (world
+    frame, m) with world z up and vertical field of view ``fovy`` (degrees)."""
+
+    name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
+    position: Vec3
+    target: Vec3
+    fovy: float = Field(default=45.0, gt=0, lt=180)
+
+    @model_validator(mode="after")
+    def _looks_somewhere(self) -> Viewpoint:
+        d = [t - p for t, p in zip(self.target, self.position, strict=True)]
+        if sum(v * v for v in d) < 1e-6:
+            raise ValueError(f"viewpoint {self.name!r}: target {self.target} is its position")
+        if d[0] * d[0] + d[1] * d[1] < 1e-8:
+            raise ValueError(f"viewpoint {self.name!r} looks straight up or down; tilt it (z is the image's up)")
+        return self
+
+
 class SceneObject(Frozen):
     """One object of the scene."""
 
@@ -102,6 +121,9 @@ class Scene(Frozen):
     objects: tuple[SceneObject, ...]
     initial_state: WorldState
     constraints: tuple[Fact, ...] = ()
+    viewpoints: tuple[Viewpoint, ...] = Field(
+        default=(), description="named cameras a demonstration may be filmed from (besides the world's own)"
+    )
 
     @model_validator(mode="after")
     def _unique_ids(self) -> Scene:
@@ -109,6 +131,10 @@ class Scene(Frozen):
         dup = sorted({i for i in ids if ids.count(i) > 1})
         if dup:
             raise ValueError(f"duplicate object ids: {dup}")
+        names = [v.name for v in self.viewpoints]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ValueError(f"duplicate viewpoint names: {dup}")
         if self.robot not in ids:
             raise ValueError(f"robot {self.robot!r} is not an object of the scene; objects: {ids}")
         return self

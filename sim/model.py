@@ -79,6 +79,16 @@ DEMO = CameraSpec("demo", pos=(0.0, 0.0, 0.75), target=(0.42, 0.0, 0.0), fovy=50
 DEFAULT_CAMERAS: tuple[CameraSpec, ...] = (REALSENSE, DEMO)
 
 
+def demonstration_cameras(scene: Scene) -> tuple[CameraSpec, ...]:
+    """The cameras a demonstration may be filmed from: the world's own (:data:`DEFAULT_CAMERAS`) and the scene's
+    named viewpoints. A viewpoint that reuses a world camera's name is a :class:`SimError`."""
+    own = {c.name for c in DEFAULT_CAMERAS}
+    clash = sorted(v.name for v in scene.viewpoints if v.name in own)
+    if clash:
+        raise SimError(f"scene {scene.name!r}: viewpoint names {clash} are taken by the world's cameras {sorted(own)}")
+    return (*DEFAULT_CAMERAS, *(CameraSpec(v.name, v.position, v.target, v.fovy) for v in scene.viewpoints))
+
+
 def panda_spec() -> mujoco.MjSpec:
     """The Menagerie Panda with gravity compensation on every body and a ``tcp`` site on the hand."""
     source = resolve_panda()

@@ -15,7 +15,9 @@ from tasks.conventions import stage_task
 def evidence_stage(
     video: str, video_sha256: str, scene: str = "gearset", keyframes: tuple[KeyFrame, ...] = ()
 ) -> VisualEvidence:
-    """Which part moved where, seen from the demonstrator camera of the scene (empty when nothing can be told)."""
+    """Which part moved where, seen from the camera the video registers to among the scene's named cameras; when
+    it registers to none (not this scene, or filmed from elsewhere) the evidence abstains (``used`` False, a
+    reason, no movements)."""
     from evidence.visual import visual_evidence
     from specs import load_scene
 

@@ -23,17 +23,18 @@ def render_stage(out: str, steps: tuple[Subtask, ...], sentences: tuple[str, ...
 
 
 @stage_task("render-item", reads=(Shipped("scenes"),))
-def render_item(truth_yaml: str, content_sha256: str, fps: int = 12) -> str:
-    """Render a WAV-only narration into a narrated demonstration video (cached by content)."""
+def render_item(truth_yaml: str, content_sha256: str, fps: int = 12, camera: str = "demo") -> str:
+    """Render a WAV-only narration into a narrated demonstration video from ``camera`` (cached by content and
+    camera)."""
     from demo.audio import load_narration
     from demo.render import DemoOptions, render_demo
     from specs import load_scene
     from storage.paths import cache_dir
 
     scene = load_scene()
-    out = cache_dir("eval-videos") / f"{content_sha256[:16]}.mp4"
+    suffix = "" if camera == "demo" else f"-{camera}"
+    out = cache_dir("eval-videos") / f"{content_sha256[:16]}{suffix}.mp4"
     if not out.is_file():
-        render_demo(
-            load_narration(truth_yaml, scene), out, scene=scene, source=truth_yaml, options=DemoOptions(fps=fps)
-        )
+        options = DemoOptions(fps=fps, camera=camera)
+        render_demo(load_narration(truth_yaml, scene), out, scene=scene, source=truth_yaml, options=options)
     return str(out)

@@ -133,3 +133,16 @@ constraints:
   - can_insert_to(gear3, shaft3)
   - can_engage_with(gear2, compound_gear)
   - can_place_on(cover_plate, base_plate)
+
+# Named cameras a demonstration may be filmed from, besides the world's own "demo" (behind the robot base)
+# and "realsense" (across the table, facing the robot: left and right swap). Visual evidence registers
+# the footage's camera starting from these; `render-demo --camera NAME` renders from any of them.
+viewpoints:
+  - name: side
+    position: [0.52, 0.64, 0.50]   # the robot's left (+y), looking across the plate
+    target: [0.50, 0.0, 0.0]
+    fovy: 45.0
+  - name: opposite
+    position: [1.08, 0.42, 0.60]   # the far corner of the table: left and right swap
+    target: [0.48, 0.0, 0.0]
+    fovy: 45.0
