@@ -43,6 +43,7 @@ class Draft:
     earlier: Draft | None = None  # said after "before that": done right before this draft
     later: bool = False  # said in a "before …" clause: done after the rest of its sentence
     sooner: bool = False  # said in an "after …" clause: done before the rest of its sentence
+    handled: bool = False  # the part is the object of 把/将: the clause does something to it, even unheard
 
     def frozen(self, times: Sequence[tuple[float, float, str]]) -> StepDraft:
         spans = [times[i] for i in sorted(set(self.sentences))] or [(0.0, 0.0, "")]

@@ -57,8 +57,11 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
         if bare and not cur.verbs and cur.target is not None and cur.target.fuzzy and not vague:
             keep = False  # nothing heard for sure: no verb, no particular part, a place only sounding like one
         unsure_place = cur.target is None or cur.target.fuzzy
-        if cur.part is not None and unsure_place and not cur.verbs and not cur.pron and cur.unknown and not vague:
-            keep = False  # "today we're assembling this little gearbox": a part named in passing
+        passing = cur.part is not None and unsure_place and not cur.verbs and not cur.pron and cur.unknown
+        if passing and not cur.handled and not vague:
+            # "today we're assembling this little gearbox": a part named in passing. Not so the object of 把:
+            # "把中翅轮跌在双层翅轮上面" does something to it, though Whisper misheard the verb (叠 → 跌).
+            keep = False
         if cur.pron and cur.part is not None and any(same_part(grounding, cur.part, m) for m in flushed_parts):
             keep = False  # "yeah, that one's in": the part already has its step
         if (
@@ -284,6 +287,7 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
                     setattr(cur, slot, m)
                     if slot == "part":
                         cur.pron = False
+                        cur.handled = prep == "obj"
                 cur.last = slot
                 placed.append(slot)
                 cur.sentences.append(si)
