@@ -187,16 +187,21 @@ class StateRenderer:
         self.renderer.update_scene(self.data, camera=self.camera)
         return np.asarray(self.renderer.render())
 
-    def pixel_to_plane(self, u: float, v: float, z: float) -> tuple[float, float] | None:
-        """The world xy where the ray through pixel (u right, v down) of the camera meets the plane at height z."""
+    def _camera_frame(self) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+        """The current camera's position, rotation (columns: x right, y up, z backwards) and focal length in pixels."""
         mj = self._mj
         mj.mj_kinematics(self.model, self.data)
         mj.mj_camlight(self.model, self.data)
         cam = self.model.camera(self.camera)
         origin = np.asarray(self.data.cam_xpos[cam.id], float)
         rot = np.asarray(self.data.cam_xmat[cam.id], float).reshape(3, 3)
+        f = 0.5 * self.renderer.height / math.tan(math.radians(float(self.model.cam_fovy[cam.id])) / 2)
+        return origin, rot, f
+
+    def pixel_to_plane(self, u: float, v: float, z: float) -> tuple[float, float] | None:
+        """The world xy where the ray through pixel (u right, v down) of the camera meets the plane at height z."""
+        origin, rot, f = self._camera_frame()
         h, w = self.renderer.height, self.renderer.width
-        f = 0.5 * h / math.tan(math.radians(float(self.model.cam_fovy[cam.id])) / 2)
         ray = rot @ np.array([(u + 0.5 - w / 2) / f, -(v + 0.5 - h / 2) / f, -1.0])  # MuJoCo cameras look down -z
         if abs(ray[2]) < 1e-9:
             return None
@@ -209,14 +214,8 @@ class StateRenderer:
     def project(self, points: NDArray[np.float64]) -> NDArray[np.float64]:
         """Pixel coordinates (u right, v down; N×2) of world points (N×3) in the current camera; points behind the
         camera come out as NaN."""
-        mj = self._mj
-        mj.mj_kinematics(self.model, self.data)
-        mj.mj_camlight(self.model, self.data)
-        cam = self.model.camera(self.camera)
-        origin = np.asarray(self.data.cam_xpos[cam.id], float)
-        rot = np.asarray(self.data.cam_xmat[cam.id], float).reshape(3, 3)
+        origin, rot, f = self._camera_frame()
         h, w = self.renderer.height, self.renderer.width
-        f = 0.5 * h / math.tan(math.radians(float(self.model.cam_fovy[cam.id])) / 2)
         local = (np.asarray(points, float) - origin) @ rot  # camera frame: x right, y up, looking down -z
         depth = -local[:, 2]
         with np.errstate(divide="ignore", invalid="ignore"):

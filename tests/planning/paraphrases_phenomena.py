@@ -16,13 +16,7 @@ ground truth only scores; no rule of the parser was written from these sentences
 
 from __future__ import annotations
 
-G1, CG, G2, G3, CP = (
-    ("insert", "gear1", "shaft1"),
-    ("insert", "compound_gear", "shaft2"),
-    ("engage", "gear2", "compound_gear"),
-    ("insert", "gear3", "shaft3"),
-    ("place", "cover_plate", "base_plate"),
-)
+from tests.planning.paraphrases import CG, CP, G1, G2, G3
 
 PHENOMENA = ("remark", "state", "before", "correction", "counting")
 
