@@ -54,7 +54,8 @@ def test_setup_prepares_everything_then_reports_it_cached(
     out, err = capsys.readouterr()
     rows = {line.split()[0]: line.split() for line in out.splitlines()}
     assert set(rows) == {"panda", "whisper", "matcher"}
-    assert rows["panda"][1:3] == ["cached", str(shared_dir.resolve() / "menagerie" / "franka_emika_panda")]
+    assert rows["panda"][1] == "cached"  # a symlinked ../shared may print either spelling of the same folder
+    assert Path(rows["panda"][2]).resolve() == (shared_dir / "menagerie" / "franka_emika_panda").resolve()
     whisper = home / "cache" / "faster-whisper-base"
     assert rows["whisper"][1:3] == ["joined", str(whisper)]
     assert sha256_of(whisper / "model.bin") == UPSTREAM_SHA256["model.bin"]

@@ -116,7 +116,7 @@ def test_a_user_root_without_the_panda_is_a_one_line_error(
 def test_shared_copy_is_found_without_touching_the_environment(
     shared_dir: Path, cache_dir: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    assert (shared_dir / "menagerie").resolve() == DEFAULT_SHARED  # ../shared next to the repository
+    assert (shared_dir / "menagerie").resolve() == DEFAULT_SHARED.resolve()  # ../shared next to the repository
     monkeypatch.setattr(menagerie, "SHARED_MENAGERIE", DEFAULT_SHARED)  # undo the fixture's hiding
     source = resolve_panda()
     assert source.kind == "shared"
