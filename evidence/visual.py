@@ -33,7 +33,7 @@ import numpy as np
 
 from evidence.camera import MAX_FIT_ERROR, CameraFit, register_camera
 from evidence.errors import EvidenceError
-from evidence.frames import STILL_THRESHOLD, StillRun, decode_frames, grey_small, keyframe_runs, still_runs, to_work
+from evidence.frames import STILL_THRESHOLD, StillRun, decode_frames, grey_small, keyframe_runs, still_runs
 from evidence.render import PartPose, State, StateRenderer, initial_state
 from evidence.search import (
     Hypothesis,
@@ -67,11 +67,6 @@ LONG_STILL_S = 1.0
 """A still run this long is no pause mid-motion: if no single move fits it, two moves are tried."""
 BASELINE_RUNS = 3
 """The first arrangement is looked for among this many first still runs (a video may start mid-motion)."""
-
-__all__ = [
-    "EvidenceError", "StillRun", "decode_frames", "keyframe_runs", "movements_from_runs", "still_runs", "to_work",
-    "visual_evidence",
-]  # fmt: skip
 
 
 def _ranked(

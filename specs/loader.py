@@ -137,25 +137,38 @@ def _semantic_problems(value: BaseModel, path: Path) -> list[semantics.Problem]:
     return []
 
 
-def _anchored(pipeline: PipelineSpec, path: Path) -> PipelineSpec:
-    """The pipeline with a relative ``domain``/``scene`` file resolved against the pipeline's own folder.
+def pipeline_reference(name: str, pipeline_path: Path) -> str:
+    """A pipeline's ``domain``/``scene`` as it is read: a relative YAML file beside the pipeline becomes its
+    absolute path (a pipeline names its specs from where it lives, so a run from any folder reads the same
+    files); a name, or a file not found there, stays as written."""
+    candidate = Path(name)
+    if candidate.suffix in (".yaml", ".yml") and not candidate.is_absolute():
+        beside = pipeline_path.resolve().parent / candidate
+        if beside.is_file():
+            return str(beside)
+    return name
 
-    A pipeline names its specs from where it lives, so a run (or a rerun) from any folder reads the same files.
-    """
-    update: dict[str, str] = {}
-    for field in ("domain", "scene"):
-        name = Path(getattr(pipeline, field))
-        if name.suffix in (".yaml", ".yml") and not name.is_absolute():
-            beside = path.resolve().parent / name
-            if beside.is_file():
-                update[field] = str(beside)
+
+def related_path(kind: str, name: str, referrer: Path) -> Path:
+    """Where the spec ``name`` of ``kind`` that the spec file ``referrer`` refers to is read from (a scene's
+    domain, an assembly's scene): the sibling folder of ``referrer``'s folder first, then :func:`resolve`."""
+    sibling = referrer.resolve().parent.parent / kind / f"{name}.yaml"
+    return sibling if sibling.is_file() else resolve(kind, name)
+
+
+def _anchored(pipeline: PipelineSpec, path: Path) -> PipelineSpec:
+    """The pipeline with its references as :func:`pipeline_reference` reads them."""
+    update = {
+        field: anchored
+        for field in ("domain", "scene")
+        if (anchored := pipeline_reference(getattr(pipeline, field), path)) != getattr(pipeline, field)
+    }
     return pipeline.model_copy(update=update) if update else pipeline
 
 
 def _related(kind: str, name: str, path: Path, model: type[M]) -> M:
-    """The spec ``name`` of ``kind`` a spec refers to: its sibling folder first, then the shipped one."""
-    sibling = path.resolve().parent.parent / kind / f"{name}.yaml"
-    return load(sibling if sibling.is_file() else resolve(kind, name), model)
+    """The spec ``name`` of ``kind`` that the spec at ``path`` refers to, loaded from :func:`related_path`."""
+    return load(related_path(kind, name, path), model)
 
 
 def kind_of(path: Path) -> str:

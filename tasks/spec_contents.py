@@ -58,11 +58,14 @@ def _resolve(kind: str, name: str | Path) -> Path | None:
         return None
 
 
-def _related(kind: str, name: str, beside: Path) -> Path | None:
-    """Where the loader finds a spec another spec refers to: the sibling folder first, then ``resolve``
-    (mirrors ``specs.loader._related``)."""
-    sibling = beside.resolve().parent.parent / kind / f"{name}.yaml"
-    return sibling if sibling.is_file() else _resolve(kind, name)
+def _related(kind: str, name: str, referrer: Path) -> Path | None:
+    """:func:`specs.loader.related_path`, None when it cannot (the stage itself then fails with the reason)."""
+    from specs.loader import SpecError, related_path
+
+    try:
+        return related_path(kind, name, referrer)
+    except SpecError:
+        return None
 
 
 def _field(data: Any, key: str, default: str) -> str:
@@ -80,10 +83,12 @@ def _references(kind: str, path: Path, data: Any) -> list[tuple[str, Path | None
         if scene is not None:  # the loader checks an assembly against its scene's domain found beside it
             refs.append(("domains", _related("domains", _field(_yaml(scene), "domain", "gearset"), path)))
         return refs
-    if kind == "pipelines":  # the loader resolves a pipeline's references by name or path, not beside it
+    if kind == "pipelines":
+        from specs.loader import pipeline_reference
+
         return [
-            ("domains", _resolve("domains", _field(data, "domain", "gearset"))),
-            ("scenes", _resolve("scenes", _field(data, "scene", "gearset"))),
+            ("domains", _resolve("domains", pipeline_reference(_field(data, "domain", "gearset"), path))),
+            ("scenes", _resolve("scenes", pipeline_reference(_field(data, "scene", "gearset"), path))),
         ]
     return []
 

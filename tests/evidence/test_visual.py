@@ -13,10 +13,12 @@ import numpy as np
 import pytest
 
 from demo.values import DemoTruth
+from evidence.errors import EvidenceError
+from evidence.frames import keyframe_runs, still_runs
 from evidence.render import PartPose, StateRenderer, initial_state, rest_height
 from evidence.search import Site, explained, name_target, sites
 from evidence.study import match_steps
-from evidence.visual import EvidenceError, keyframe_runs, movements_from_runs, still_runs, visual_evidence
+from evidence.visual import movements_from_runs, visual_evidence
 from schemas.evidence import VisualEvidence
 from schemas.media import KeyFrame
 from schemas.scene import Scene
@@ -215,7 +217,7 @@ def test_bad_inputs(scene: Scene, tmp_path: Path) -> None:
 
 def test_a_part_put_down_off_site_is_found_without_a_target(scene: Scene) -> None:
     """Renders as observations: gear3 onto its shaft, then gear2 laid on the table where no site is."""
-    from evidence.visual import StillRun
+    from evidence.frames import StillRun
 
     with StateRenderer(scene, 320, 240) as r:
         s0 = initial_state(scene)
@@ -235,7 +237,7 @@ def test_a_part_put_down_off_site_is_found_without_a_target(scene: Scene) -> Non
 def test_two_steps_without_a_pause_and_a_video_starting_mid_motion(scene: Scene) -> None:
     """A long still that no single move explains is explained by two; a first run that does not show ω_0
     (the hand already in view) is not taken as the starting arrangement."""
-    from evidence.visual import StillRun
+    from evidence.frames import StillRun
 
     with StateRenderer(scene, 320, 240) as r:
         s0 = initial_state(scene)
@@ -259,8 +261,8 @@ def test_registration_absorbs_a_shifted_camera_and_other_exposure(
     """The same video seen 4×3 px off the calibrated camera and 10 % darker still gives the steps."""
     import cv2
 
+    from evidence.frames import decode_frames
     from evidence.search import register
-    from evidence.visual import decode_frames
 
     video, truth = demos["demo_09"]
     shift = np.array([[1.0, 0.0, 4.0], [0.0, 1.0, 3.0]], dtype=np.float32)

@@ -92,6 +92,28 @@ def test_a_pipeline_keys_on_itself_and_the_specs_it_names(tmp_path: Path) -> Non
     assert _key(policy, pipeline=str(pipeline)) != before
 
 
+def test_a_pipelines_relative_scene_file_is_keyed_from_the_pipelines_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The key reads the file the loader reads: ``scene: my_scene.yaml`` beside the pipeline, from any folder."""
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    scene = folder / "my_scene.yaml"
+    shutil.copy(SPECS_ROOT / "scenes/gearset.yaml", scene)
+    pipeline = folder / "p.yaml"
+    pipeline.write_text(
+        (SPECS_ROOT / "pipelines/default.yaml").read_text().replace("scene: gearset", "scene: my_scene.yaml")
+    )
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    policy = SpecContents(sources=(SpecArg("pipeline", "pipelines"),))
+    assert not any("unresolved" in line for line in policy.digests({"pipeline": str(pipeline)}))
+    before = _key(policy, pipeline=str(pipeline))
+    _edit(scene, *TOOL_ALIAS)
+    assert _key(policy, pipeline=str(pipeline)) != before
+
+
 def test_disturbances_shipped_specs_and_a_plans_specs(tmp_path: Path) -> None:
     root = _copy_specs(tmp_path, "disturbances/III.yaml")
     policy = SpecContents(sources=(SpecArg("disturbance", "disturbances"),))
