@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from matching.errors import MatchError
+from matching.sizes import Surface, part_surfaces, pixel_areas, smallest_top_area, widest_at, xy_span
 from schemas.errors import ExitCode
 from schemas.scene import GripperGeometry, PlateGeometry, RobotGeometry, Scene
 
@@ -75,7 +76,11 @@ class DetectConfig:
     """Footprint radius assumed for the robot base and each resting tool."""
     depth_jump: float = 0.006
     """A neighbour farther by this much starts another surface: the mask is cut there."""
-    min_area_px: int = 250
+    min_area_px: int = 60
+    """Blobs smaller than this are sensor noise, whatever their size on the table."""
+    min_part_share: float = 0.2
+    """A mask covers at least this share of the smallest part's top area on the table (m², not pixels: a
+    part far from the camera, or mostly hidden by the arm, is few pixels but still a part)."""
     split_solidity: float = 0.86
     """Blobs less convex than this are tried for a watershed split."""
     bridge_px: int = 12
@@ -84,7 +89,11 @@ class DetectConfig:
     occluded_share: float = 0.25
     """…when at least this share of the in-between pixels is that near…"""
     same_top: float = 0.003
-    """…and their median heights above the table agree within this."""
+    """…and their median heights above the table agree within this…"""
+    span_margin: float = 0.01
+    surface_tolerance: float = 0.004
+    """A blob's median height is a part's face when within this of it (depth noise, the bore, the teeth)."""
+    """…and together they fit inside one part that has a surface at that height (plus this margin)."""
 
 
 @dataclass(frozen=True)
@@ -143,23 +152,38 @@ def detect(
     cfg = config or DetectConfig()
     if rgb.shape[:2] != depth.shape or rgb.ndim != 3:
         raise DetectionError(f"colour {rgb.shape} and depth {depth.shape} images do not align")
-    smooth: NDArray[np.float32] = np.asarray(cv2.medianBlur(depth.astype(np.float32), 3), np.float32)
-    depth = smooth
+    depth = np.asarray(cv2.medianBlur(depth.astype(np.float32), 3), np.float32)
     pts = camera.backproject(depth)
+    cand = candidates(depth, camera, scene, cfg, points=pts)
+    big_enough = _SizeRule(pixel_areas(pts, camera), cfg.min_area_px, cfg.min_part_share * smallest_top_area(scene))
+    labels = _merge_occluded(_components(cand, cfg, big_enough), depth, pts, part_surfaces(scene), cfg)
+    gray = rgb.astype(np.float64).mean(axis=2) / 255.0
+    blobs = [labels == k for k in range(1, int(labels.max()) + 1)]
+    blobs = [b for b in blobs if big_enough(b)]
+    blobs.sort(key=lambda b: _reading_key(b))
+    masks = tuple(Mask(number=i + 1, pixels=b, points=pts[b], gray=gray[b]) for i, b in enumerate(blobs))
+    return Detection(rgb=rgb, depth=depth, camera=camera, masks=masks)
+
+
+def candidates(
+    depth: NDArray[np.float32],
+    camera: Camera,
+    scene: Scene,
+    cfg: DetectConfig,
+    *,
+    points: NDArray[np.float64] | None = None,
+) -> NDArray[np.bool_]:
+    """Pixels that may show a part: a little above the table inside the workspace, off every known
+    footprint, not on the far side of a depth edge (``depth``: already median-filtered)."""
+    pts = camera.backproject(depth) if points is None else points
     z = pts[..., 2]
     cand = (z > cfg.min_height) & (z < cfg.max_height) & (depth > 0)
     cand &= (pts[..., 0] > cfg.workspace_x[0]) & (pts[..., 0] < cfg.workspace_x[1])
     cand &= (pts[..., 1] > cfg.workspace_y[0]) & (pts[..., 1] < cfg.workspace_y[1])
     cand &= ~_known_footprints(pts, scene, cfg)
     cand &= ~_depth_edges(depth, cfg.depth_jump)
-    cand = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)).astype(bool)
-    labels = _merge_occluded(_components(cand, cfg), depth, z, cfg)
-    gray = rgb.astype(np.float64).mean(axis=2) / 255.0
-    blobs = [labels == k for k in range(1, int(labels.max()) + 1)]
-    blobs = [b for b in blobs if b.sum() >= cfg.min_area_px]
-    blobs.sort(key=lambda b: _reading_key(b))
-    masks = tuple(Mask(number=i + 1, pixels=b, points=pts[b], gray=gray[b]) for i, b in enumerate(blobs))
-    return Detection(rgb=rgb, depth=depth, camera=camera, masks=masks)
+    opened = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    return np.asarray(opened, bool)
 
 
 def _reading_key(blob: NDArray[np.bool_]) -> tuple[int, float]:
@@ -199,29 +223,48 @@ def _depth_edges(depth: NDArray[np.float32], jump: float) -> NDArray[np.bool_]:
     return edge
 
 
-def _components(cand: NDArray[np.bool_], cfg: DetectConfig) -> NDArray[np.int32]:
+@dataclass(frozen=True)
+class _SizeRule:
+    """Is a blob big enough to be (a visible piece of) a part: pixels above the noise floor, area on the table."""
+
+    areas: NDArray[np.float64] = field(repr=False)
+    min_px: int
+    min_m2: float
+
+    def __call__(self, blob: NDArray[np.bool_]) -> bool:
+        return int(blob.sum()) >= self.min_px and float(self.areas[blob].sum()) >= self.min_m2
+
+
+def _components(cand: NDArray[np.bool_], cfg: DetectConfig, big_enough: _SizeRule) -> NDArray[np.int32]:
     """Connected components; blobs that are clearly two convex parts are split by watershed."""
     n, labels = cv2.connectedComponents(cand.astype(np.uint8), connectivity=4)
     out = np.zeros(labels.shape, np.int32)
     nxt = 1
     for k in range(1, n):
         blob = labels == k
-        if blob.sum() < cfg.min_area_px:
+        if not big_enough(blob):
             continue
-        for part in _split(blob, cfg):
+        for part in _split(blob, big_enough, cfg.split_solidity):
             out[part] = nxt
             nxt += 1
     return out
 
 
 def _merge_occluded(
-    labels: NDArray[np.int32], depth: NDArray[np.float32], height: NDArray[np.float64], cfg: DetectConfig
+    labels: NDArray[np.int32],
+    depth: NDArray[np.float32],
+    points: NDArray[np.float64],
+    surfaces: tuple[Surface, ...],
+    cfg: DetectConfig,
 ) -> NDArray[np.int32]:
-    """Join fragments of one part cut apart by something in front of it (a finger across a plate).
+    """Join fragments of one part cut apart by something in front of it (a finger across a plate), and
+    pieces of one part that the watershed split (an occluder makes a part's outline concave).
 
-    Two blobs are one part when enough of the pixels bridging them (near both) are much nearer the
-    camera than either blob: an occluder, and both stand equally high (one part's top). Parts that
-    merely touch have no nearer bridge; two parts behind one hand differ in height (or stay apart).
+    Two blobs are one part when both stand equally high (one part's top), together they are no wider than
+    the widest part with a face at that height, and they either touch (watershed pieces) or enough of the
+    pixels bridging them (near both) are much nearer the camera than either: an occluder. Two touching
+    parts are wider together than any one part; two parts behind one hand differ in height, or are too
+    wide together to be one.
     """
     n = int(labels.max())
     if n < 2:
@@ -234,7 +277,7 @@ def _merge_occluded(
         ys, xs = np.nonzero(labels == k)
         boxes.append((max(0, ys.min() - b), min(h, ys.max() + b + 1), max(0, xs.min() - b), min(w, xs.max() + b + 1)))
     med = [float(np.median(depth[labels == k])) for k in range(1, n + 1)]
-    tops = [float(np.median(height[labels == k])) for k in range(1, n + 1)]
+    tops = [float(np.median(points[..., 2][labels == k])) for k in range(1, n + 1)]
     parent = list(range(n))
 
     def root(i: int) -> int:
@@ -253,11 +296,20 @@ def _merge_occluded(
             lab = labels[y0:y1, x0:x1]
             gi = cv2.dilate((lab == i + 1).astype(np.uint8), kernel).astype(bool)
             gj = cv2.dilate((lab == j + 1).astype(np.uint8), kernel).astype(bool)
-            bridge = gi & gj & (lab == 0)
-            if bridge.sum() < 10:
-                continue
-            nearer = depth[y0:y1, x0:x1][bridge] < min(med[i], med[j]) - cfg.occluder_gap
-            if nearer.mean() > cfg.occluded_share:
+            touching = bool(
+                (cv2.dilate((lab == i + 1).astype(np.uint8), np.ones((3, 3), np.uint8)) & (lab == j + 1)).any()
+            )
+            if not touching:  # pieces the watershed cut from one blob touch; fragments behind an occluder do not
+                bridge = gi & gj & (lab == 0)
+                if bridge.sum() < 10:
+                    continue
+                nearer = depth[y0:y1, x0:x1][bridge] < min(med[i], med[j]) - cfg.occluder_gap
+                if nearer.mean() <= cfg.occluded_share:
+                    continue
+            group = [k + 1 for k in range(n) if root(k) in (root(i), root(j))]
+            together = points[np.isin(labels, group)]
+            widest = widest_at(surfaces, 0.5 * (tops[i] + tops[j]), cfg.surface_tolerance)
+            if xy_span(together) <= widest + cfg.span_margin:
                 parent[root(j)] = root(i)
     out = np.zeros_like(labels)
     for k in range(1, n + 1):
@@ -274,11 +326,11 @@ def _fill_holes(blob: NDArray[np.bool_]) -> NDArray[np.bool_]:
     return filled.astype(bool)
 
 
-def _split(blob: NDArray[np.bool_], cfg: DetectConfig) -> list[NDArray[np.bool_]]:
+def _split(blob: NDArray[np.bool_], big_enough: _SizeRule, solidity: float) -> list[NDArray[np.bool_]]:
     filled = _fill_holes(blob)
     contours, _ = cv2.findContours(filled.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
     hull_area = cv2.contourArea(cv2.convexHull(np.vstack(contours)))
-    if hull_area <= 0 or filled.sum() / hull_area >= cfg.split_solidity:
+    if hull_area <= 0 or filled.sum() / hull_area >= solidity:
         return [blob]
     dist = np.asarray(cv2.distanceTransform(filled.astype(np.uint8), cv2.DIST_L2, 5), np.float32)
     peaks = _peaks(dist)
@@ -292,7 +344,7 @@ def _split(blob: NDArray[np.bool_], cfg: DetectConfig) -> list[NDArray[np.bool_]
     markers[bg] = len(peaks) + 1
     ws = cv2.watershed(np.dstack([filled.astype(np.uint8) * 255] * 3), markers.copy())
     parts = [(ws == i + 1) & blob for i in range(len(peaks))]
-    parts = [p for p in parts if p.sum() >= cfg.min_area_px]
+    parts = [p for p in parts if big_enough(p)]
     return parts or [blob]
 
 
@@ -307,47 +359,3 @@ def _peaks(dist: NDArray[np.float32]) -> list[tuple[int, int, float]]:
         if all(np.hypot(y - ky, x - kx) > 0.9 * (r + kr) for ky, kx, kr in kept):
             kept.append((y, x, r))
     return kept
-
-
-PALETTE: tuple[tuple[int, int, int], ...] = (
-    (230, 25, 75),
-    (60, 180, 75),
-    (255, 225, 25),
-    (0, 130, 200),
-    (245, 130, 48),
-    (145, 30, 180),
-    (70, 240, 240),
-    (240, 50, 230),
-    (210, 245, 60),
-    (250, 190, 212),
-)
-
-
-def annotate(detection: Detection, labels: dict[int, str] | None = None) -> NDArray[np.uint8]:
-    """The colour image with each mask tinted, outlined and numbered (like Grounded SAM's output)."""
-    img = detection.rgb.astype(np.float64).copy()
-    for m in detection.masks:
-        tint = np.asarray(PALETTE[(m.number - 1) % len(PALETTE)], float)
-        img[m.pixels] = 0.55 * img[m.pixels] + 0.45 * tint
-    out = np.ascontiguousarray(np.clip(img, 0, 255).astype(np.uint8))
-    for m in detection.masks:
-        colour = PALETTE[(m.number - 1) % len(PALETTE)]
-        contours, _ = cv2.findContours(m.pixels.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-        cv2.drawContours(out, contours, -1, colour, 1)
-        cx, cy = m.centroid
-        text = str(m.number) if not labels or m.number not in labels else f"{m.number}:{labels[m.number]}"
-        font, scale = cv2.FONT_HERSHEY_SIMPLEX, 0.5
-        (tw, th), base = cv2.getTextSize(text, font, scale, 1)
-        x0 = int(min(max(cx - tw / 2, 0), out.shape[1] - tw - 4))
-        y0 = int(min(max(cy - th / 2 - 3, 0), out.shape[0] - th - base - 4))
-        cv2.rectangle(out, (x0, y0), (x0 + tw + 4, y0 + th + base + 4), tuple(int(0.5 * c) for c in colour), -1)
-        cv2.putText(out, text, (x0 + 2, y0 + th + 2), font, scale, (255, 255, 255), 1, cv2.LINE_AA)
-    return out
-
-
-def png_bytes(image: NDArray[np.uint8]) -> bytes:
-    """PNG encoding of an RGB image."""
-    ok, buf = cv2.imencode(".png", np.ascontiguousarray(image[:, :, ::-1]))
-    if not ok:
-        raise DetectionError("PNG encoding failed")
-    return bytes(buf.tobytes())

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from matching.detect import Camera, Detection, annotate, detect, png_bytes
+from matching.annotate import annotate, png_bytes
+from matching.detect import Camera, Detection, detect
 from matching.layouts import Capture, TrialWorld, truth
 from schemas.scene import Scene
 from specs import load_scene
@@ -91,17 +92,23 @@ def test_annotated_image_marks_every_mask(views: list[tuple[Capture, Detection]]
 
 def test_fragments_behind_an_occluder_are_one_mask() -> None:
     from matching.detect import DetectConfig, _merge_occluded
+    from matching.sizes import Surface
 
     labels = np.zeros((60, 100), np.int32)
     labels[20:40, 10:45] = 1
     labels[20:40, 55:90] = 2
     depth = np.full((60, 100), 0.80, np.float32)
     depth[:, 45:55] = 0.70  # a finger in front, between the two fragments
-    height = np.where(labels > 0, 0.012, 0.0)
-    merged = _merge_occluded(labels, depth, height, DetectConfig())
+    # 1 mm per pixel on the table: the two fragments span 8 cm together
+    ys, xs = np.mgrid[0:60, 0:100]
+    points = np.stack([xs * 0.001, ys * 0.001, np.where(labels > 0, 0.012, 0.0)], axis=-1)
+    gears = (Surface(0.012, 0.095), Surface(0.006, 0.28))
+    merged = _merge_occluded(labels, depth, points, gears, DetectConfig())
     assert merged.max() == 1 and (merged[labels > 0] == 1).all()
-    height[labels == 2] = 0.006  # a plate and a gear behind the same hand stay two parts
-    assert _merge_occluded(labels, depth, height, DetectConfig()).max() == 2
-    height[labels == 2] = 0.012
+    narrow = (Surface(0.012, 0.05), Surface(0.006, 0.28))  # two gears behind one hand: wider than any gear
+    assert _merge_occluded(labels, depth, points, narrow, DetectConfig()).max() == 2
+    points[..., 2][labels == 2] = 0.006  # a plate and a gear behind the same hand stay two parts
+    assert _merge_occluded(labels, depth, points, gears, DetectConfig()).max() == 2
+    points[..., 2][labels == 2] = 0.012
     depth[:, 45:55] = 0.81  # only table between them: two parts
-    assert _merge_occluded(labels, depth, height, DetectConfig()).max() == 2
+    assert _merge_occluded(labels, depth, points, gears, DetectConfig()).max() == 2

@@ -1,0 +1,87 @@
+"""What the detector may know of the parts without knowing which is which: their sizes on the table.
+
+Detection stays class-agnostic (it never names a mask), but two facts from the scene spec keep it from
+dropping a far or half-hidden part and from fusing two parts into one: the smallest part's top area, and
+the surfaces (height above the table, widest span) some part presents to the camera.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from schemas.scene import GearGeometry, PlateGeometry, Scene
+
+if TYPE_CHECKING:
+    from matching.detect import Camera
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A horizontal face some part shows the camera: its height above the table and the part's widest span."""
+
+    height: float
+    span: float
+
+
+def part_surfaces(scene: Scene) -> tuple[Surface, ...]:
+    """Every top face of every part (a compound gear has one per layer), with the part's span (m)."""
+    out: list[Surface] = []
+    for obj in scene.objects:
+        if obj.kind != "part":
+            continue
+        geo = obj.geometry
+        if isinstance(geo, GearGeometry):
+            span = 2.0 * (geo.radius + 2.0 * geo.radius / geo.teeth)  # tip circle: a module of addendum
+            top = geo.thickness
+            out.append(Surface(top, span))
+            for _, thickness, _ in geo.layers:
+                top += thickness
+                out.append(Surface(top, span))
+        elif isinstance(geo, PlateGeometry):
+            out.append(Surface(geo.size[2], math.hypot(geo.size[0], geo.size[1])))
+    return tuple(out)
+
+
+def smallest_top_area(scene: Scene) -> float:
+    """The top-view area (m²) of the smallest part: a gear's tip disc, a plate's rectangle."""
+    areas = []
+    for obj in scene.objects:
+        geo = obj.geometry
+        if obj.kind != "part":
+            continue
+        if isinstance(geo, GearGeometry):
+            areas.append(math.pi * geo.radius**2)
+        elif isinstance(geo, PlateGeometry):
+            areas.append(geo.size[0] * geo.size[1])
+    return min(areas, default=0.0)
+
+
+def widest_at(surfaces: tuple[Surface, ...], height: float, tolerance: float) -> float:
+    """The widest part that has a face within ``tolerance`` of ``height`` (the widest of all if none has)."""
+    near = [s.span for s in surfaces if abs(s.height - height) <= tolerance]
+    return max(near or [s.span for s in surfaces] or [math.inf])
+
+
+def pixel_areas(points: NDArray[np.float64], camera: Camera) -> NDArray[np.float64]:
+    """Per pixel, the table area (m²) it covers: (range / focal)² over the cosine of the view's incidence."""
+    ray = points - np.asarray(camera.position, float)
+    rng = np.linalg.norm(ray, axis=-1)
+    cos = np.abs(ray[..., 2]) / np.maximum(rng, 1e-9)
+    return np.asarray((rng / camera.fy) ** 2 / np.maximum(cos, 0.05), np.float64)
+
+
+def xy_span(points: NDArray[np.float64]) -> float:
+    """The largest distance (m) between two of the points, seen from above."""
+    import cv2
+
+    xy = np.ascontiguousarray(points[:, :2], np.float32)
+    if len(xy) < 2:
+        return 0.0
+    hull = cv2.convexHull(xy).reshape(-1, 2).astype(np.float64)
+    diff = hull[:, None, :] - hull[None, :, :]
+    return float(np.sqrt((diff**2).sum(-1)).max())
