@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from matching.detect import Detection, annotate, png_bytes
+from matching.annotate import annotate, png_bytes
+from matching.detect import Detection
 from schemas.match import MatchResult
 
 
@@ -25,5 +26,5 @@ def match_summary_markdown(result: MatchResult, detection: Detection) -> str:
 
 
 def annotated_png(result: MatchResult, detection: Detection) -> bytes:
-    """The annotated image (coloured numbered masks labelled with their matched names) as PNG."""
-    return png_bytes(annotate(detection, result.as_dict()))
+    """The annotated image (numbered masks labelled with their matched names, on a pixel grid) as PNG."""
+    return png_bytes(annotate(detection, result.as_dict(), grid=True))

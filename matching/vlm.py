@@ -18,8 +18,9 @@ from typing import Any
 from pydantic import BaseModel
 
 from llm import Recorded, complete, image_part, parse_model, render
+from matching.annotate import annotate, png_bytes
 from matching.base import assign, part_names
-from matching.detect import Detection, annotate, png_bytes
+from matching.detect import Detection
 from matching.errors import MatchError
 from schemas.match import MatchResult
 from schemas.scene import GearGeometry, PlateGeometry, Scene
