@@ -22,7 +22,7 @@ import numpy as np
 
 from execution.estimates import DEFAULT_NOISE, BeliefPoses, Noise, NoisyObserver, RetrieveSource
 from execution.update_rules import track
-from schemas import Action, Fact, Scene, WorldState
+from schemas import Action, Fact, MatchResult, Scene, WorldState
 from sim.poses import PoseSource, PoseTuple
 from sim.robot import Robot
 from sim.world import SimWorld
@@ -53,6 +53,10 @@ class Perception(Protocol):
 
     def update(self, state: WorldState, running: Action | None, moving: frozenset[str]) -> WorldState:
         """ω^t from ω^{t−1} and a new observation (``moving``: parts the robot itself carries now)."""
+        ...
+
+    def seeding(self) -> str:
+        """Where the part tracks started from (the approved match or the scene spec), for the trace."""
         ...
 
     def forget(self, name: str) -> None:
@@ -131,7 +135,13 @@ class RuntimePerception:
     """The perception runtime on the plant's camera (seeded per trial)."""
 
     def __init__(
-        self, world: SimWorld, robot: Robot, scene: Scene, seed: int = 0, phase: PhaseOf = lambda name: ""
+        self,
+        world: SimWorld,
+        robot: Robot,
+        scene: Scene,
+        seed: int = 0,
+        phase: PhaseOf = lambda name: "",
+        match: MatchResult | None = None,
     ) -> None:
         from perception.runtime import PerceptionConfig, PerceptionRuntime
 
@@ -139,7 +149,7 @@ class RuntimePerception:
         self.world = world
         self.robot = robot
         self.kinds = {o.id: o.kind for o in scene.objects}
-        self.runtime = PerceptionRuntime(world, scene, config=PerceptionConfig(seed=seed))
+        self.runtime = PerceptionRuntime(world, scene, match, config=PerceptionConfig(seed=seed))
         self._poses = _RuntimePoses(self)
         self._retrieve = _RuntimeRetrieve(self)
 
@@ -147,6 +157,16 @@ class RuntimePerception:
     def poses(self) -> PoseSource:
         """Skills' pose source."""
         return self._poses
+
+    def seeding(self) -> str:
+        """Which mask each part's track started from, and where (for the trace)."""
+        source = self.runtime.approved
+        origin = f"match by {source.matcher}, round {source.round}" if source else "the scene spec's initial poses"
+        pairs = ", ".join(
+            f"{p.name}←mask {p.mask}" + (f" at ({p.position[0]:.3f}, {p.position[1]:.3f})" if p.position else "")
+            for p in self.runtime.match.pairs
+        )
+        return f"tracker seeded from {origin}: {pairs}"
 
     @property
     def retrieve(self) -> PoseSource:
@@ -185,8 +205,10 @@ class OraclePerception:
         scene: Scene,
         seed: int = 0,
         phase: PhaseOf = lambda name: "",
+        match: MatchResult | None = None,
         noise: Noise = DEFAULT_NOISE,
     ) -> None:
+        # the oracle reads the simulator's true poses: it needs no match to know which part is which
         self.robot = robot
         self.scene = scene
         self.belief = BeliefPoses(world, NoisyObserver(world, noise, seed), lambda: robot.held)
@@ -196,6 +218,10 @@ class OraclePerception:
     def poses(self) -> PoseSource:
         """Skills' pose source."""
         return self.belief
+
+    def seeding(self) -> str:
+        """The oracle tracks by the simulator's identities."""
+        return "oracle perception: parts known by the simulator's identities (no match used)"
 
     @property
     def retrieve(self) -> PoseSource:

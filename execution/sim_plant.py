@@ -23,7 +23,7 @@ from bt.world import ActionStatus
 from execution.perception_backends import OraclePerception, Perception, RuntimePerception
 from execution.plant import Disturbance, Moment, Profile
 from execution.update_rules import proprioception
-from schemas import Action, Domain, Fact, Scene, WorldState
+from schemas import Action, Domain, Fact, MatchResult, Scene, WorldState
 from sim.poses import se3
 from sim.robot import Robot
 from sim.skills import SKILLS, Skill, SkillState, SkillStatus
@@ -120,6 +120,7 @@ class SimPlant:
         world: SimWorld | None = None,
         profile: Profile | None = None,
         recorder: Recorder | None = None,
+        match: MatchResult | None = None,
     ) -> None:
         self.domain = domain
         self.scene = scene
@@ -132,7 +133,7 @@ class SimPlant:
             from execution.errors import ExecutionError
 
             raise ExecutionError(f"unknown perception {perception!r}; valid: {sorted(backends)}")
-        self.perception: Perception = backends[perception](self.sim, self.robot, scene, seed, self._phase_of)
+        self.perception: Perception = backends[perception](self.sim, self.robot, scene, seed, self._phase_of, match)
         self.update_state = update_state
         self.disturber = disturber
         self.recorder = recorder

@@ -14,7 +14,7 @@ from execution.disturbances import StudyDisturber
 from execution.errors import ExecutionError
 from execution.executor import execute
 from execution.plant import Profile
-from schemas import BTPlan, ExecutionReport
+from schemas import BTPlan, ExecutionEvent, ExecutionReport, MatchResult
 
 DISTURBANCE_CHOICES = ("none", "I", "II", "III")
 PERCEPTION_CHOICES = ("runtime", "oracle")
@@ -30,11 +30,14 @@ def run_trial(
     perception: str = "runtime",
     video: Path | None = None,
     profile: Profile | None = None,
+    match: MatchResult | None = None,
 ) -> ExecutionReport:
     """Execute ``plan`` once on a fresh simulated cell.
 
     ``disturbance``: none, I, II or III (``specs/disturbances``); ``recovery=False`` is the ablation
     (no rollback/replan, no world-state update). ``video``: write the robot camera as MP4 there.
+    ``match``: the approved match of the matching stage; its named masks seed perception's tracks (by
+    3-D position) and the report records it. ``None``: tracks start from the scene spec's initial poses.
     """
     os.environ.setdefault("MUJOCO_GL", "egl")
     from execution.sim_plant import SimPlant
@@ -60,11 +63,14 @@ def run_trial(
         disturber=disturber,
         profile=profile,
         recorder=recorder,
+        match=match,
     )
     try:
+        seeded = ExecutionEvent(t=0.0, tick=0, kind="info", detail=plant.perception.seeding())
         report = execute(plan, plant, domain, scene, config, seed=seed, disturbance=disturbance, profile=profile)
     finally:
         plant.close()
+    report = report.model_copy(update={"match": match, "events": (seeded, *report.events)})
     if recorder is not None and video is not None:
         report = report.model_copy(update={"video": str(recorder.write(video))})
     return report

@@ -6,8 +6,10 @@ draw), with the Panda drawn by its collision hulls (:func:`coarse_robot`) — ad
 segments, tracks and estimates poses. It is also a ``PoseSource`` for
 the skills (:meth:`PerceptionRuntime.pose`) and serves ``retrieve_pose``.
 
-When no matching stage ran, :func:`spec_prior_match` seeds the tracker by assigning the first
-frame's masks to the scene spec's initial part poses (nearest, Hungarian): the "spec prior" seed.
+The tracker's names come from the approved match of the matching stage, carried onto the first
+frame's masks by 3-D position (:func:`perception.seeding.transfer_match`). When no matching stage ran,
+:func:`spec_prior_match` seeds it by assigning the first frame's masks to the scene spec's initial part
+poses (nearest, Hungarian): the "spec prior" seed.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from scipy.optimize import linear_sum_assignment
 
 from perception.masks import InstanceFrame, MaskConfig, MaskGenerator, MaskTruth, PerceptionError, layout_from_model
 from perception.pose import CameraModel, DepthNoise, PoseConfig, PoseEstimate, PoseEstimates, PoseEstimator
+from perception.seeding import transfer_match
 from perception.tracker import MaskObservation, Tracker, TrackerConfig
 from perception.update_state import (
     RuleMemory,
@@ -203,7 +206,13 @@ class PerceptionRuntime:
         if first_frame is None:
             first_frame, self.first_truth = self.frame(errors=False)
         self.first_frame = first_frame
-        self.match = match or spec_prior_match(self.scene, first_frame, self.estimator)
+        self.approved = match
+        """The matching stage's answer this runtime was seeded from (``None``: the spec prior)."""
+        self.match = (
+            transfer_match(match, first_frame, self.camera)
+            if match is not None
+            else spec_prior_match(self.scene, first_frame, self.estimator)
+        )
         self.tracker = Tracker(self.match, first_frame, cfg.tracker)
         self.memory = RuleMemory()
         self.last: tuple[MaskObservation, PoseEstimates] | None = None

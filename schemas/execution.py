@@ -7,6 +7,7 @@ from typing import Literal
 from pydantic import Field
 
 from schemas.base import Frozen
+from schemas.match import MatchResult
 
 EventKind = Literal["tick", "status", "disturbance", "recovery", "replan", "rollback", "stage", "failure", "info"]
 
@@ -38,6 +39,9 @@ class ExecutionReport(Frozen):
     recovery: bool = True
     events: tuple[ExecutionEvent, ...] = ()
     video: str | None = None
+    match: MatchResult | None = Field(
+        default=None, description="the approved match perception was seeded from (None: the scene spec's poses)"
+    )
 
     @property
     def ts(self) -> float:

@@ -1,13 +1,13 @@
 """Stage ``execute``: run a BT plan on the simulated Panda (Algorithm 1 with recovery) → ExecutionReport.
 
-Thin wrappers over :func:`execution.trial.run_trial`; cached on their inputs and source like every
-stage (pass ``refresh_cache=True`` through ``.with_options`` to force a fresh run). The flow process
-stores the returned reports (``storage.Store.save_execution``).
+Thin wrappers over :func:`execution.trial.run_trial` (the approved match, when given, seeds perception);
+cached on their inputs and source like every stage (pass ``refresh_cache=True`` through ``.with_options``
+to force a fresh run). The flow process stores the returned reports (``storage.Store.save_execution``).
 """
 
 from __future__ import annotations
 
-from schemas import BTPlan, ExecutionReport
+from schemas import BTPlan, ExecutionReport, MatchResult
 from tasks.conventions import stage_task
 from tasks.spec_contents import PlanSpecs
 
@@ -21,8 +21,12 @@ def execute_stage(
     video: str | None = None,
     perception: str = "runtime",
     tick_hz: float = 10.0,
+    match: MatchResult | None = None,
 ) -> ExecutionReport:
-    """Execute ``plan`` once on a fresh simulated cell; ``video``: write the robot camera MP4 there."""
+    """Execute ``plan`` once on a fresh simulated cell; ``video``: write the robot camera MP4 there.
+
+    ``match``: the approved match; its named masks seed perception (``None``: the scene spec's poses).
+    """
     from pathlib import Path
 
     from execution.config import ExecutorConfig
@@ -36,6 +40,7 @@ def execute_stage(
         config=ExecutorConfig(tick_hz=tick_hz),
         perception=perception,
         video=Path(video) if video else None,
+        match=match,
     )
 
 
