@@ -5,15 +5,13 @@ Each stage is a cached task; this module wires them, resolves the match review, 
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from flows.plan import PlanOptions, plan_stages
 from flows.stages import RunContext, review_point, run_stage
-from schemas import BTPlan, ExecutionReport, MatchOutcome, PipelineSpec, ReviewPolicy
-from schemas.errors import ExitCode, Video2BTError
+from schemas import BTPlan, ExecutionReport, MatchOutcome, MatchResult, PipelineSpec, ReviewPolicy
 from tasks.execute import execute_stage
 from tasks.match import match_stage
 
@@ -31,7 +29,11 @@ class ExecuteOptions:
 def match_stages(
     ctx: RunContext, pipeline: PipelineSpec, review: ReviewPolicy | None, poll_interval_s: int | None, seed: int = 0
 ) -> MatchOutcome:
-    """Name the parts in the cell's first view; a reviewer's pairs ("3=gear1, 5=gear2") fix them for a rematch."""
+    """Name the parts in the cell's first view; a reviewer's feedback ("3=gear1, gear3 @ 412,230, 4+7=cover_plate,
+    split 5") fixes names and detection for one rematch."""
+    from matching.feedback import parse_feedback
+    from specs import load_scene
+
     spec = pipeline.stage("match")
     outcome: MatchOutcome = run_stage(
         ctx, "match", match_stage, pipeline.scene, spec.backend, (), seed, artifacts=_match_artifacts
@@ -39,27 +41,31 @@ def match_stages(
     verdict = review_point(ctx, "match", _match_markdown(outcome), pipeline, review, 0, poll_interval_s)
     if verdict.approved or not verdict.feedback:
         return outcome
-    pairs = parse_pairs(verdict.feedback)
+    asked = parse_feedback(verdict.feedback, load_scene(pipeline.scene))
     refined: MatchOutcome = run_stage(
-        ctx, "rematch", match_stage, pipeline.scene, spec.backend, pairs, seed, artifacts=_match_artifacts
+        ctx, "rematch", match_stage, pipeline.scene, spec.backend, asked.pairs, seed, None, asked.edits,
+        artifacts=_match_artifacts,
     )  # fmt: skip
     review_point(ctx, "match", _match_markdown(refined), pipeline, review, 1, poll_interval_s, after_feedback=True)
     return refined
 
 
-def execute_stages(ctx: RunContext, plan: BTPlan, pipeline: PipelineSpec, opts: ExecuteOptions) -> ExecutionReport:
-    """Run the plan on the simulated Panda (Algorithm 1 with recovery) and store the report."""
+def execute_stages(
+    ctx: RunContext, plan: BTPlan, pipeline: PipelineSpec, opts: ExecuteOptions, match: MatchResult | None = None
+) -> ExecutionReport:
+    """Run the plan on the simulated Panda (Algorithm 1 with recovery), perception seeded from the
+    approved ``match``, and store the report."""
     spec = pipeline.stage("execute")
     tick_hz = float(spec.options.get("tick_hz", 10))
     perception = str(spec.options.get("perception", "runtime"))
     report: ExecutionReport = run_stage(
         ctx, "execute", execute_stage, plan, opts.disturbance, opts.seed, opts.recovery, opts.video, perception,
-        tick_hz, artifacts=lambda r: {"report": r},
+        tick_hz, match, artifacts=lambda r: {"report": r},
     )  # fmt: skip
     if opts.video and not Path(opts.video).is_file():
         # the cached report's video was deleted since: run once more to write it
         report = execute_stage.with_options(refresh_cache=True)(
-            plan, opts.disturbance, opts.seed, opts.recovery, opts.video, perception, tick_hz
+            plan, opts.disturbance, opts.seed, opts.recovery, opts.video, perception, tick_hz, match
         )
         ctx.record("execute", {"report": report})
     ctx.store.save_execution(ctx.run_id, "execute", report)
@@ -74,30 +80,11 @@ def execute_stages(ctx: RunContext, plan: BTPlan, pipeline: PipelineSpec, opts: 
 def assemble_stages(
     ctx: RunContext, video: str, sha: str, pipeline: PipelineSpec, plan_opts: PlanOptions, exec_opts: ExecuteOptions
 ) -> tuple[BTPlan, MatchOutcome, ExecutionReport]:
-    """plan → match → execute inside the current flow."""
+    """plan → match → execute inside the current flow; the approved match seeds execution's perception."""
     plan = plan_stages(ctx, video, sha, pipeline, plan_opts)
     outcome = match_stages(ctx, pipeline, plan_opts.review, plan_opts.poll_interval_s, exec_opts.seed)
-    report = execute_stages(ctx, plan, pipeline, exec_opts)
+    report = execute_stages(ctx, plan, pipeline, exec_opts, outcome.result)
     return plan, outcome, report
-
-
-class MatchFeedbackError(Video2BTError):
-    """A match review's feedback names no MASK=NAME pair."""
-
-    exit_code = ExitCode.MATCH_FEEDBACK
-
-
-_PAIR = re.compile(r"(\d+)\s*(?:=|:|->|→|is|ist|是)\s*([a-z][a-z0-9_]*)", re.IGNORECASE)
-
-
-def parse_pairs(feedback: str) -> tuple[tuple[int, str], ...]:
-    """``"3=gear1, 5 is gear2"`` → ``((3, "gear1"), (5, "gear2"))``."""
-    pairs = tuple((int(m.group(1)), m.group(2).lower()) for m in _PAIR.finditer(feedback))
-    if not pairs:
-        raise MatchFeedbackError(
-            f"match feedback {feedback!r} names no pair; write MASK=NAME pairs, e.g. '3=gear1, 5=gear2'"
-        )
-    return pairs
 
 
 def _match_artifacts(outcome: MatchOutcome) -> dict[str, Any]:
@@ -110,5 +97,7 @@ def _match_markdown(outcome: MatchOutcome) -> str:
     image = base64.b64encode(outcome.annotated_png).decode()
     return (
         f"## Object matching\n\n![numbered masks](data:image/png;base64,{image})\n\n{outcome.summary_markdown}\n\n"
-        "Approve, or name the wrong masks as MASK=NAME pairs (e.g. `3=gear1, 5=gear2`)."
+        "Approve, or write what is wrong, comma-separated: names as `3=gear1`; a part the detection missed at a "
+        "pixel of the grid, `gear3 @ 412,230`; masks that are one part, `4+7=cover_plate`; a mask showing two "
+        "parts, `split 5` (English, German or Chinese wording works too)."
     )

@@ -63,7 +63,11 @@ def load_mapping(source: str | Path) -> dict[int, str]:
 
 
 class ManualMatcher:
-    """Takes a person's mapping as the answer (reviewer constraints take precedence)."""
+    """Takes a person's mapping as the answer (reviewer constraints take precedence).
+
+    With no mapping at all the answer is empty (no mask named) until the review's pairs name them: manual
+    annotation done entirely in the review (``video2bt match --manual``, or a pipeline's manual match).
+    """
 
     name = "manual"
 
@@ -75,10 +79,19 @@ class ManualMatcher:
         names = part_names(scene)
         masks = detection.numbers
         check_constraints(self.mapping, masks, names)
-        missing = [m for m in masks if m not in self.mapping]
-        if missing and len(self.mapping) < len(names):
-            raise MatchError(f"the manual mapping names no part for masks {missing}; masks: {list(masks)}")
+        mapping = {m: n for m, n in self.mapping.items() if m not in constraints and n not in constraints.values()}
+        mapping |= dict(constraints)
+        if not mapping:
+            return MatchResult(pairs=(), matcher=self.name)
+        check_constraints(mapping, masks, names)
+        unnamed = [n for n in names if n not in mapping.values()]
+        if unnamed:
+            left = [m for m in masks if m not in mapping]
+            raise MatchError(
+                f"the manual mapping names no mask for {unnamed}; unnamed masks: {left} "
+                "(a part the detection missed: 'NAME @ x,y'; one part over two masks: 'A+B=NAME')"
+            )
         p = np.full((len(masks), len(names)), 1e-3)
-        for mask, name in self.mapping.items():
+        for mask, name in mapping.items():
             p[masks.index(mask), names.index(name)] = 1.0
         return assign(p, masks, names, constraints, matcher=self.name)

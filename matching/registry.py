@@ -31,7 +31,6 @@ def make_matcher(name: str, scene: Scene, *, model: str | None = None, mapping: 
     if name == "manual":
         from matching.manual import ManualMatcher, load_mapping
 
-        if not mapping:
-            raise MatchError("the manual matcher needs a mapping: --mapping MASK=NAME,… or a mapping file")
-        return ManualMatcher(load_mapping(mapping))
+        # no mapping: the person annotates through the review (``match --manual``, or the flow's match review)
+        return ManualMatcher(load_mapping(mapping) if mapping else {})
     raise MatchError(f"unknown matcher {name!r}; valid: {', '.join(MATCHERS)}, or a litellm model name")

@@ -5,7 +5,7 @@ from schemas.bt import Action, BTNode, BTPlan, Condition, Selector, Sequence
 from schemas.domain import OBJECT_KINDS, ActionDef, Domain, ObjectKind, Parameter, PredicateDef, SkillDef
 from schemas.errors import Video2BTError
 from schemas.execution import ExecutionEvent, ExecutionReport
-from schemas.match import MaskMatch, MatchOutcome, MatchResult
+from schemas.match import DetectionEdit, MaskMatch, MatchOutcome, MatchResult
 from schemas.media import KeyFrame, Segment, Transcript
 from schemas.pipeline import DisturbanceSpec, PipelineSpec, ReviewPolicy, StageSpec
 from schemas.review import Review
@@ -24,6 +24,7 @@ __all__ = [
     "BTPlan",
     "Condition",
     "Constraint",
+    "DetectionEdit",
     "DisturbanceSpec",
     "Domain",
     "ExecutionEvent",

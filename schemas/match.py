@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import Field, model_validator
 
 from schemas.base import Frozen
@@ -45,3 +47,34 @@ class MatchOutcome(Frozen):
     result: MatchResult
     annotated_png: bytes
     summary_markdown: str
+
+
+EditKind = Literal["add", "merge", "split"]
+
+
+class DetectionEdit(Frozen):
+    """A reviewer's fix of the detection itself: add a missed part at a pixel, merge masks, split one."""
+
+    kind: EditKind
+    masks: tuple[int, ...] = Field(default=(), description="the masks merged (≥ 2) or split (1); none for add")
+    point: tuple[int, int] | None = Field(default=None, description="(x, y) pixel of the annotated image, for add")
+    name: str | None = Field(default=None, description="the part the new or merged mask shows, when named")
+
+    @model_validator(mode="after")
+    def _shape(self) -> DetectionEdit:
+        if self.kind == "add" and (self.point is None or self.masks):
+            raise ValueError("an add edit names a point (x, y) and no mask")
+        if self.kind == "merge" and (len(set(self.masks)) < 2 or self.point is not None):
+            raise ValueError(f"a merge edit names two or more different masks, got {list(self.masks)}")
+        if self.kind == "split" and (len(self.masks) != 1 or self.point is not None):
+            raise ValueError(f"a split edit names exactly one mask, got {list(self.masks)}")
+        return self
+
+    def __str__(self) -> str:
+        name = f"={self.name}" if self.name else ""
+        if self.kind == "add":
+            assert self.point is not None
+            return f"{self.name or 'part'} @ {self.point[0]},{self.point[1]}"
+        if self.kind == "merge":
+            return "+".join(str(m) for m in self.masks) + name
+        return f"split {self.masks[0]}"

@@ -6,7 +6,7 @@ noise), so the names found here seed the tracker that keeps them during executio
 
 from __future__ import annotations
 
-from schemas import MatchOutcome
+from schemas import DetectionEdit, MatchOutcome
 from tasks.conventions import stage_task
 from tasks.spec_contents import Prompts
 
@@ -18,14 +18,20 @@ def match_stage(
     constraints: tuple[tuple[int, str], ...] = (),
     seed: int = 0,
     model: str | None = None,
+    edits: tuple[DetectionEdit, ...] = (),
 ) -> MatchOutcome:
-    """Detect the parts in the cell's first camera frame and name them; ``constraints`` are reviewer pairs."""
+    """Detect the parts in the cell's first camera frame and name them.
+
+    ``edits``: a reviewer's fixes of the detection (add, merge, split), applied first; ``constraints``:
+    reviewer pairs kept fixed (a name an edit gave its new mask joins them).
+    """
     import os
 
     import numpy as np
 
     os.environ.setdefault("MUJOCO_GL", "egl")
     from matching.detect import detect
+    from matching.edits import apply_edits
     from matching.layouts import TrialWorld
     from matching.registry import make_matcher
     from matching.summary import annotated_png, match_summary_markdown
@@ -38,8 +44,9 @@ def match_stage(
         capture = world.shoot(np.random.default_rng(seed))
     finally:
         world.close()
-    detection = detect(capture.rgb, capture.depth, capture.camera, scn)
-    result = make_matcher(matcher, scn, model=model).match(detection, scn, dict(constraints))
+    detection, named = apply_edits(detect(capture.rgb, capture.depth, capture.camera, scn), edits, scn)
+    fixed = {m: n for m, n in constraints if n not in named.values()} | named
+    result = make_matcher(matcher, scn, model=model).match(detection, scn, fixed)
     where = {m.number: tuple(float(v) for v in np.median(m.points, axis=0)) for m in detection.masks}
     located = result.model_copy(
         update={"pairs": tuple(p.model_copy(update={"position": where.get(p.mask)}) for p in result.pairs)}

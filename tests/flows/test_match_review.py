@@ -1,0 +1,80 @@
+"""The match review fixes detection and names in one round: a real Prefect server, the flow paused at the match
+review, resumed by a second client with feedback that merges two masks and names them, then approved."""
+
+from __future__ import annotations
+
+import asyncio
+import threading
+import time
+import uuid
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+from prefect import flow
+from prefect.client.orchestration import get_client
+from prefect.flow_runs import resume_flow_run
+
+from flows.assemble import match_stages
+from flows.recorded import recorded_run
+from schemas import MatchOutcome
+from specs import SPECS_ROOT, load_pipeline
+from storage import Store
+
+pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("prefect_server")]
+
+
+@flow(name="match-review")
+def match_review(pipeline: str) -> tuple[str, MatchOutcome]:
+    with recorded_run("match-review", {"pipeline": pipeline, "t": time.time_ns()}) as ctx:
+        return ctx.run_id, match_stages(ctx, load_pipeline(pipeline), "ui", 1, seed=0)
+
+
+def _pipeline(tmp_path: Path) -> str:
+    spec = yaml.safe_load((SPECS_ROOT / "pipelines" / "default.yaml").read_text())
+    for stage in spec["stages"]:
+        if stage["name"] == "match":
+            stage["backend"] = "descriptor"
+    path = tmp_path / "pipelines" / "quick.yaml"
+    path.parent.mkdir()
+    path.write_text(yaml.safe_dump(spec))
+    return str(path)
+
+
+def _resume_next(run_input: dict[str, Any], seen: set[str], deadline_s: float = 180) -> None:
+    async def paused() -> list[str]:
+        async with get_client() as client:
+            runs = await client.read_flow_runs(limit=50)
+        return [str(r.id) for r in runs if r.state and r.state.is_paused() and r.state.name == "Paused"]
+
+    end = time.monotonic() + deadline_s
+    while time.monotonic() < end:
+        for run_id in asyncio.run(paused()):
+            key = f"{run_id}:{len(seen)}"
+            if key not in seen:
+                resume_flow_run(uuid.UUID(run_id), run_input=run_input)
+                seen.add(key)
+                return
+        time.sleep(0.5)
+    raise AssertionError("the match review never paused")
+
+
+def test_feedback_merges_masks_and_names_them_in_one_round(tmp_path: Path) -> None:
+    result: dict[str, Any] = {}
+    worker = threading.Thread(target=lambda: result.update(out=match_review(_pipeline(tmp_path))))
+    worker.start()
+    seen: set[str] = set()
+    _resume_next({"approved": False, "feedback": "1+2 = das große Zahnrad, 3 is the small gear"}, seen)
+    time.sleep(2)  # the first resume must land before the second pause is looked for
+    _resume_next({"approved": True, "feedback": ""}, seen)
+    worker.join(timeout=300)
+    run_id, outcome = result["out"]
+    numbers = [p.mask for p in outcome.result.pairs]
+    assert 2 not in numbers  # mask 2 was merged into mask 1
+    assert outcome.result.as_dict()[1] == "gear1" and outcome.result.as_dict()[3] == "gear3"
+    assert "| 1 | `gear1` | 1.000 |" in outcome.summary_markdown
+    with Store(read_only=True) as store:
+        reviews = [r for _n, r in store.reviews(run_id)]
+        assert [r.approved for r in reviews] == [False, True]
+        assert "1+2" in reviews[0].feedback
