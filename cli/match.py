@@ -23,7 +23,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     match.add_argument("--seed", type=int, default=0, help="randomized view to render (layout, light, camera)")
     match.add_argument("--matcher", choices=MATCHERS, default="learned", help="which matcher (default: learned)")
     match.add_argument("--mapping", help="manual matcher: MASK=NAME,… or a JSON/YAML file")
-    match.add_argument("--constraints", default="", help="reviewer pairs kept fixed: MASK=NAME,…")
+    match.add_argument(
+        "--manual",
+        action="store_true",
+        help="annotate by hand: write the numbered masks on a pixel grid (--image), then read the whole mapping "
+        "from --feedback or stdin ('1=gear1, gear3 @ 412,230, 4+7=cover_plate, split 5')",
+    )
+    match.add_argument(
+        "--feedback",
+        default="",
+        help="reviewer feedback applied before matching: MASK=NAME pairs kept fixed, and detection fixes "
+        "('gear3 @ 412,230', '4+7=cover_plate', 'split 5'), in English, German or Chinese",
+    )
+    match.add_argument("--constraints", default="", help="(older spelling of --feedback with pairs only)")
     match.add_argument("--model", help="VLM model for litellm (default: $VIDEO2BT_VLM_MODEL or openai/gpt-4o)")
     match.add_argument("--image", type=Path, help="write the annotated image (PNG) here")
     match.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -37,6 +49,11 @@ def register_eval(eval_sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scene", default="gearset", help="scene spec name or path (default: gearset)")
     p.add_argument("--seed", type=int, default=0, help="first trial seed (default: 0)")
     p.add_argument("--matchers", default="learned,descriptor", help="comma-separated (default: learned,descriptor)")
+    p.add_argument(
+        "--clutter",
+        action="store_true",
+        help="harder views: distractor objects, touching parts, the arm in the way, changed lighting",
+    )
     p.add_argument("--json", action="store_true", help='print {"cells": [...]} as JSON')
     p.set_defaults(handler=_eval_matching)
 
@@ -52,22 +69,29 @@ def _match(args: argparse.Namespace) -> int:
     import time
 
     from matching.detect import detect
+    from matching.edits import apply_edits
+    from matching.feedback import MatchFeedback, parse_feedback
     from matching.layouts import TrialWorld, truth
-    from matching.manual import parse_mapping
     from matching.summary import annotated_png, match_summary_markdown
     from specs import load_scene
 
     scene = load_scene(args.scene)
-    matcher = _matcher(args.matcher, scene, args)
     tw = TrialWorld(scene)
     try:
         cap = tw.capture(args.seed)
     finally:
         tw.close()
     det = detect(cap.rgb, cap.depth, cap.camera, scene)
+    text = " , ".join(t for t in (args.constraints, args.feedback) if t.strip())
+    if args.manual:
+        text = _manual_annotation(args, det, text)
+    asked = parse_feedback(text, scene) if text.strip() else MatchFeedback()
+    det, named = apply_edits(det, asked.edits, scene)
+    fixed = {m: n for m, n in asked.pairs if n not in named.values()} | named
+    matcher = _matcher("manual" if args.manual else args.matcher, scene, args)
     gt = truth(tuple((m.number, m.pixels) for m in det.masks), cap)
     t0 = time.perf_counter()
-    result = matcher.match(det, scene, parse_mapping(args.constraints))
+    result = matcher.match(det, scene, fixed)
     seconds = time.perf_counter() - t0
     if args.image:
         args.image.write_bytes(annotated_png(result, det))
@@ -78,6 +102,7 @@ def _match(args: argparse.Namespace) -> int:
             "seed": args.seed,
             "matcher": result.matcher,
             "masks": list(det.numbers),
+            "edits": [str(e) for e in asked.edits],
             "pairs": [p.model_dump() for p in result.pairs],
             "truth": {str(k): v for k, v in gt.items()},
             "correct": correct,
@@ -90,8 +115,31 @@ def _match(args: argparse.Namespace) -> int:
     return 0
 
 
+def _manual_annotation(args: argparse.Namespace, det: Any, given: str) -> str:
+    """Show the unnamed masks on the grid; the mapping is ``given`` or read from stdin."""
+    from matching.annotate import annotate, png_bytes
+
+    image = args.image or Path("masks.png")
+    image.write_bytes(png_bytes(annotate(det, grid=True)))
+    if given.strip():
+        return given
+    print(
+        f"the numbered masks are drawn on a pixel grid in {image}; name them, comma-separated: "
+        "'1=gear1', a missed part 'gear3 @ 412,230', one part over two masks '4+7=cover_plate', "
+        "two parts in one mask 'split 5'. End with an empty line.",
+        file=sys.stderr,
+    )
+    lines = []
+    for line in sys.stdin:
+        if not line.strip():
+            break
+        lines.append(line.strip())
+    return ", ".join(lines)
+
+
 def _eval_matching(args: argparse.Namespace) -> int:
     require_robot()
+    from matching.clutter import ClutterConfig
     from matching.study import format_table, run_study
     from specs import load_scene
 
@@ -102,10 +150,12 @@ def _eval_matching(args: argparse.Namespace) -> int:
     def progress(line: str) -> None:
         print(line, file=sys.stderr, flush=True)
 
-    result = run_study(scene, matchers, trials=args.trials, seed_base=args.seed, progress=progress)
+    clutter = ClutterConfig() if args.clutter else None
+    result = run_study(scene, matchers, trials=args.trials, seed_base=args.seed, clutter=clutter, progress=progress)
     if args.json:
         print(json.dumps(result.to_json()))
     else:
         print(format_table(result))
-        print(f"\ndetection correct in {result.detection_ok}/{args.trials} views; timings: {result.timings}")
+        print(f"\ndetection correct in {result.detection_ok}/{args.trials} views before review")
+        print(f"timings: {result.timings}")
     return 0

@@ -4,12 +4,15 @@ A trial places the parts at random positions and yaws on the free table area (wi
 jitters the lights and the camera pose, sometimes poses the arm between the camera and a part
 (partial occlusion), renders RGB + depth with D435-like noise, and keeps the simulator's
 segmentation only as ground truth for scoring and for labelling training crops.
+With a :class:`.clutter.ClutterConfig` the views are cluttered (distractor objects, touching parts,
+more occlusion, tinted lights; see :mod:`.clutter`).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,8 +22,16 @@ from matching.detect import Camera
 from matching.errors import MatchError
 from schemas.scene import GearGeometry, PlateGeometry, Scene
 
+if TYPE_CHECKING:
+    from matching.clutter import ClutterConfig, Distractor, DistractorPool
+
 CAMERA = "realsense"
 WIDTH, HEIGHT = 640, 480
+DISTRACTOR_LABEL = -2
+"""Ground-truth label of pixels showing a distractor (a non-part object of a cluttered view)."""
+
+Disc = tuple[float, float, float]
+"""(x, y, radius) of a footprint disc, metres."""
 
 
 @dataclass(frozen=True)
@@ -53,12 +64,18 @@ class Capture:
     depth: NDArray[np.float32]
     camera: Camera
     labels: NDArray[np.int32]
-    """Per pixel: index into ``names`` of the part seen there, -1 elsewhere (ground truth only)."""
+    """Per pixel: index into ``names`` of the part seen there, :data:`DISTRACTOR_LABEL` (-2) where a
+    distractor is seen (cluttered views only), -1 elsewhere (ground truth only)."""
     names: tuple[str, ...]
     occluded: str | None
 
+    @property
+    def distractor(self) -> NDArray[np.bool_]:
+        """Pixels showing a distractor (all False in a plain view)."""
+        return np.asarray(self.labels == DISTRACTOR_LABEL, np.bool_)
 
-def footprint_discs(scene: Scene, name: str) -> list[tuple[float, float, float]]:
+
+def footprint_discs(scene: Scene, name: str) -> list[Disc]:
     """Discs (x, y, r) in the part frame covering its top-view footprint."""
     geo = scene.object(name).geometry
     if isinstance(geo, GearGeometry):
@@ -75,6 +92,13 @@ def footprint_discs(scene: Scene, name: str) -> list[tuple[float, float, float]]
     raise MatchError(f"part {name!r} has shape {geo.shape!r}; layouts know: gear, plate")
 
 
+def part_discs(scene: Scene, name: str, pose: tuple[float, float, float]) -> list[Disc]:
+    """World footprint discs of part ``name`` at (x, y, yaw)."""
+    x, y, yaw = pose
+    c, s = math.cos(yaw), math.sin(yaw)
+    return [(x + c * dx - s * dy, y + s * dx + c * dy, r) for dx, dy, r in footprint_discs(scene, name)]
+
+
 def sample_layout(scene: Scene, rng: np.random.Generator, cfg: TrialConfig) -> dict[str, tuple[float, float, float]]:
     """Random (x, y, yaw) per part on the free table area, footprints apart by a random clearance."""
     names = part_names(scene)
@@ -89,7 +113,7 @@ def sample_layout(scene: Scene, rng: np.random.Generator, cfg: TrialConfig) -> d
                 yaw = float(rng.uniform(-math.pi, math.pi))
                 c, s = math.cos(yaw), math.sin(yaw)
                 world = [(x + c * dx - s * dy, y + s * dx + c * dy, r) for dx, dy, r in local]
-                if all(_inside(d, cfg) for d in world) and all(
+                if all(in_free_area(d, cfg) for d in world) and all(
                     math.hypot(a[0] - b[0], a[1] - b[1]) > a[2] + b[2] + clearance for a in world for b in discs
                 ):
                     placed[name] = (float(x), float(y), yaw)
@@ -102,7 +126,8 @@ def sample_layout(scene: Scene, rng: np.random.Generator, cfg: TrialConfig) -> d
     raise MatchError("could not place the parts on the free table area; widen TrialConfig.region_*")
 
 
-def _inside(disc: tuple[float, float, float], cfg: TrialConfig) -> bool:
+def in_free_area(disc: Disc, cfg: TrialConfig) -> bool:
+    """True when ``disc`` lies inside the table region and outside every keep-out disc."""
     x, y, r = disc
     if not (cfg.region_x[0] + r <= x <= cfg.region_x[1] - r and cfg.region_y[0] + r <= y <= cfg.region_y[1] - r):
         return False
@@ -110,14 +135,27 @@ def _inside(disc: tuple[float, float, float], cfg: TrialConfig) -> bool:
 
 
 class TrialWorld:
-    """A gearset SimWorld (with the Panda) restaged for each randomized view."""
+    """A gearset SimWorld (with the Panda) restaged for each randomized view.
 
-    def __init__(self, scene: Scene, cfg: TrialConfig | None = None) -> None:
+    With ``clutter`` the world also holds a pool of distractor bodies and every view is cluttered;
+    without it no distractor exists and the views are the plain ones.
+    """
+
+    def __init__(self, scene: Scene, cfg: TrialConfig | None = None, clutter: ClutterConfig | None = None) -> None:
         from sim.world import SimWorld
 
         self.scene = scene
         self.cfg = cfg or TrialConfig()
-        self.world = SimWorld(scene, with_robot=True)
+        self.clutter = clutter
+        self._pool: DistractorPool | None = None
+        if clutter is None:
+            self.world = SimWorld(scene, with_robot=True)
+        else:
+            from functools import partial
+
+            from matching.clutter import add_distractor_pool
+
+            self.world = SimWorld(scene, with_robot=True, extend=partial(add_distractor_pool, size=clutter.pool))
         import mujoco
 
         self._mj = mujoco
@@ -130,11 +168,18 @@ class TrialWorld:
         self._geom_label = np.full(m.ngeom + 1, -1, np.int32)
         for g in range(m.ngeom):
             self._geom_label[g] = body_of.get(int(m.geom_bodyid[g]), -1)
+        if clutter is not None:
+            from matching.clutter import DistractorPool
+
+            self._pool = DistractorPool(self.world, clutter.pool)
+            self._geom_label[self._pool.geom_ids] = DISTRACTOR_LABEL
         self._home = self.world.data.qpos.copy()
 
     def capture(self, seed: int) -> Capture:
-        """Stage and render the randomized view of ``seed`` (deterministic)."""
+        """Stage and render the randomized view of ``seed`` (deterministic; cluttered with a clutter config)."""
         rng = np.random.default_rng(seed)
+        if self.clutter is not None:
+            return self._capture_cluttered(rng, self.clutter)
         cfg = self.cfg
         w = self.world
         layout = sample_layout(self.scene, rng, cfg)
@@ -148,6 +193,47 @@ class TrialWorld:
         if rng.random() < cfg.occlusion_probability:
             occluded = self._occlude(rng, layout)
         return self.shoot(rng, occluded)
+
+    def _capture_cluttered(self, rng: np.random.Generator, clutter: ClutterConfig) -> Capture:
+        from matching.clutter import sample_parts, tinted_lights
+
+        w = self.world
+        layout = sample_parts(self.scene, rng, self.cfg, clutter)
+        self._jitter(rng)  # the plain camera jitter: the detector's calibration stays honest
+        w.model.light_diffuse[:] = tinted_lights(self._light0[1], rng, clutter)
+        w.reset()  # places the jittered camera (see capture)
+        for name, (x, y, yaw) in layout.items():
+            w.set_body_pose(name, (x, y, 0.0), (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)))
+        self._stage_distractors(rng, layout, clutter)
+        occluded = None
+        if rng.random() < clutter.occlusion_probability:
+            occluded = self._occlude(rng, layout)
+        return self.shoot(rng, occluded)
+
+    def _stage_distractors(
+        self, rng: np.random.Generator, layout: dict[str, tuple[float, float, float]], clutter: ClutterConfig
+    ) -> None:
+        """Place a view's distractors so that each part keeps ``clutter.min_visible`` of its pixels
+        (a few redraws; else the draw that hides least)."""
+        from matching.clutter import sample_distractors
+
+        assert self._pool is not None  # built with the clutter config
+        self._pool.hide()
+        counts0 = self._part_pixels()
+        best: tuple[float, list[Distractor]] = (-1.0, [])
+        for _ in range(8):
+            drawn = sample_distractors(self.scene, rng, self.cfg, clutter, layout)
+            self._pool.stage(drawn)
+            share = float((self._part_pixels() / np.maximum(counts0, 1)).min())
+            if share >= clutter.min_visible:
+                return
+            if share > best[0]:
+                best = (share, drawn)
+        self._pool.stage(best[1])
+
+    def _part_pixels(self) -> NDArray[np.int64]:
+        seen = self._labels()
+        return np.bincount(seen[seen >= 0], minlength=len(self._names))
 
     def shoot(self, rng: np.random.Generator, occluded: str | None = None) -> Capture:
         """Render the current staging with camera noise (after :meth:`capture` or manual posing)."""
@@ -276,7 +362,10 @@ class TrialWorld:
 
 
 def mask_truth(labels: NDArray[np.int32], names: tuple[str, ...], pixels: NDArray[np.bool_]) -> str | None:
-    """The part a mask shows: the majority ground-truth label of its pixels (None if mostly no part)."""
+    """The part a mask shows: the majority ground-truth label of its pixels.
+
+    None when fewer than half its pixels show a part: mostly table, arm or distractor
+    (:data:`DISTRACTOR_LABEL` is negative, so a distractor's mask is never a part)."""
     lab = labels[pixels]
     lab = lab[lab >= 0]
     if lab.size < 0.5 * pixels.sum():

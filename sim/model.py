@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -113,10 +113,21 @@ def panda_spec() -> mujoco.MjSpec:
     return spec
 
 
+SpecHook = Callable[[mujoco.MjSpec], None]
+"""Adds elements to a world spec once the scene's objects are in (e.g. distractor bodies for a study)."""
+
+
 def build_spec(
-    scene: Scene | None = None, *, with_robot: bool = True, cameras: Sequence[CameraSpec] = DEFAULT_CAMERAS
+    scene: Scene | None = None,
+    *,
+    with_robot: bool = True,
+    cameras: Sequence[CameraSpec] = DEFAULT_CAMERAS,
+    extend: SpecHook | None = None,
 ) -> mujoco.MjSpec:
-    """The whole world as an editable spec: table, gearset, tool rack, tools, cameras, and the Panda."""
+    """The whole world as an editable spec: table, gearset, tool rack, tools, cameras, and the Panda.
+
+    ``extend``, when given, is called with the spec after everything else has been added.
+    """
     if scene is None:
         from specs import load_scene
 
@@ -138,14 +149,20 @@ def build_spec(
     _welds(spec, scene, with_robot)
     for cam in cameras:
         spec.worldbody.add_camera(name=cam.name, pos=list(cam.pos), quat=look_at(cam.pos, cam.target), fovy=cam.fovy)
+    if extend is not None:
+        extend(spec)
     return spec
 
 
 def build_model(
-    scene: Scene | None = None, *, with_robot: bool = True, cameras: Sequence[CameraSpec] = DEFAULT_CAMERAS
+    scene: Scene | None = None,
+    *,
+    with_robot: bool = True,
+    cameras: Sequence[CameraSpec] = DEFAULT_CAMERAS,
+    extend: SpecHook | None = None,
 ) -> mujoco.MjModel:
-    """Compile :func:`build_spec`; a compile error becomes a :class:`SimError`."""
-    spec = build_spec(scene, with_robot=with_robot, cameras=cameras)
+    """Compile :func:`build_spec` (``extend`` as there); a compile error becomes a :class:`SimError`."""
+    spec = build_spec(scene, with_robot=with_robot, cameras=cameras, extend=extend)
     try:
         return spec.compile()
     except ValueError as exc:

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from schemas.scene import Scene
-from sim.model import DEFAULT_CAMERAS, PANDA_HOME, CameraSpec, SimError, build_model
+from sim.model import DEFAULT_CAMERAS, PANDA_HOME, CameraSpec, SimError, SpecHook, build_model
 
 Pose = tuple[NDArray[np.float64], NDArray[np.float64]]
 """(position (3,), quaternion w, x, y, z (4,)) in the world frame."""
@@ -36,7 +36,9 @@ class SimWorld:
         *,
         with_robot: bool = True,
         cameras: Sequence[CameraSpec] = DEFAULT_CAMERAS,
+        extend: SpecHook | None = None,
     ) -> None:
+        """Build the world of ``scene``; ``extend`` adds elements to its spec (see :func:`sim.model.build_spec`)."""
         import mujoco
 
         if scene is None:
@@ -45,7 +47,7 @@ class SimWorld:
             scene = load_scene()
         self.scene = scene
         self.with_robot = with_robot
-        self.model = build_model(scene, with_robot=with_robot, cameras=cameras)
+        self.model = build_model(scene, with_robot=with_robot, cameras=cameras, extend=extend)
         self.data = mujoco.MjData(self.model)
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
         self._mj = mujoco

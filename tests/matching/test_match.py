@@ -107,7 +107,7 @@ def test_manual_matcher_checks_and_merges(views: list[View], scene: Scene) -> No
     _, det, gt = views[0]
     full = {m: str(n) for m, n in gt.items()}
     assert ManualMatcher(full).match(det, scene, {}).as_dict() == full
-    with pytest.raises(MatchError, match="no part for masks"):
+    with pytest.raises(MatchError, match="names no mask for"):
         ManualMatcher({1: full[1]}).match(det, scene, {})
     with pytest.raises(MatchError, match="not a part"):
         ManualMatcher({**full, 1: "hammer"}).match(det, scene, {})
@@ -119,24 +119,25 @@ def _rotated(gt: dict[int, str | None]) -> dict[int, str]:
 
 
 def test_refinement_one_pair_per_round(views: list[View], scene: Scene) -> None:
-    _, det, gt = views[0]
+    cap, det, gt = views[0]
     bad = ManualMatcher(_rotated(gt))  # every pair wrong, a 5-cycle
-    history = refine(bad, det, scene, SimulatedReviewer(gt, "one", seed=3), rounds=5)
-    wrong = [sum(1 for m, n in h.as_dict().items() if gt[m] != n) for h in history]
+    history = refine(bad, det, scene, SimulatedReviewer(cap.labels, cap.names, "one", seed=3), rounds=5)
+    wrong = [sum(1 for m, n in h.result.as_dict().items() if gt[m] != n) for h in history]
     assert wrong[0] == 5
     assert wrong == sorted(wrong, reverse=True)
     assert wrong[4] == 0 and wrong[5] == 0  # four fixed pairs force the fifth
-    assert [h.round for h in history] == [0, 1, 2, 3, 4, 5]
+    assert [h.result.round for h in history] == [0, 1, 2, 3, 4, 5]
 
 
 def test_refinement_multiple_pairs_per_round(views: list[View], scene: Scene) -> None:
-    _, det, gt = views[0]
-    reviewer = SimulatedReviewer(gt, "multiple", seed=3)
+    cap, det, gt = views[0]
+    reviewer = SimulatedReviewer(cap.labels, cap.names, "multiple", seed=3)
     first = ManualMatcher(_rotated(gt)).match(det, scene, {})
-    assert len(reviewer.corrections(first, 1)) == 3
+    asked = reviewer.corrections(first, det, 1)
+    assert len(asked.pairs) == 3 and not asked.edits
     history = refine(DescriptorMatcher(), det, scene, reviewer, rounds=1, constraints={})
-    assert history[1].as_dict() == gt
-    assert reviewer.corrections(history[1], 2) == {}  # correct match: approved
+    assert history[1].result.as_dict() == gt
+    assert not reviewer.corrections(history[1].result, det, 2)  # correct match: approved
 
 
 def test_summary_markdown_and_png(views: list[View], scene: Scene) -> None:
@@ -151,11 +152,13 @@ def test_summary_markdown_and_png(views: list[View], scene: Scene) -> None:
 
 def test_study_cells_and_table(scene: Scene) -> None:
     res = run_study(scene, {"descriptor": DescriptorMatcher()}, trials=2, rounds=(0, 1), seed_base=0)
-    cells = res.to_json()["cells"]
-    assert len(cells) == 4
-    assert all(set(c) == {"matcher", "rounds", "density", "success", "trials"} for c in cells)
-    assert all(c["trials"] == 2 and 0 <= c["success"] <= 2 for c in cells)
-    assert res.detection_ok == 2
+    out = res.to_json()
+    cells = out["cells"]
+    assert isinstance(cells, list) and len(cells) == 4
+    keys = {"matcher", "rounds", "density", "success", "trials", "detection_failures", "naming_failures"}
+    assert all(set(c) == keys for c in cells)
+    assert all(c["trials"] == 2 and c["success"] + c["detection_failures"] + c["naming_failures"] == 2 for c in cells)
+    assert res.detection_ok == 2 and out["detection"] == {"correct": 2, "trials": 2} and out["clutter"] is False
     by = {(c["density"], c["rounds"]): c["success"] for c in cells}
     assert by[("multiple", 1)] >= by[("multiple", 0)]
     table = format_table(res)
@@ -171,8 +174,8 @@ def test_cli_match_and_eval(capsys: pytest.CaptureFixture[str], tmp_path: Path) 
     assert main(["eval", "matching", "--trials", "1", "--matchers", "descriptor", "--json"]) == 0
     cells = json.loads(capsys.readouterr().out)["cells"]
     assert len(cells) == 8 and {c["rounds"] for c in cells} == {0, 1, 3, 5}
-    assert main(["match", "--matcher", "manual", "--seed", "1"]) == ExitCode.MATCH
-    assert "--mapping" in capsys.readouterr().err
+    assert main(["match", "--matcher", "manual", "--seed", "1", "--feedback", "1=gear1"]) == ExitCode.MATCH
+    assert "names no mask for" in capsys.readouterr().err
 
 
 def test_match_result_score_is_optional() -> None:
