@@ -156,7 +156,8 @@ def detect(
     pts = camera.backproject(depth)
     cand = candidates(depth, camera, scene, cfg, points=pts)
     big_enough = _SizeRule(pixel_areas(pts, camera), cfg.min_area_px, cfg.min_part_share * smallest_top_area(scene))
-    labels = _merge_occluded(_components(cand, cfg, big_enough), depth, pts, part_surfaces(scene), cfg)
+    surfaces = part_surfaces(scene)
+    labels = _merge_occluded(_components(cand, cfg, big_enough, pts, surfaces), depth, pts, surfaces, cfg)
     gray = rgb.astype(np.float64).mean(axis=2) / 255.0
     blobs = [labels == k for k in range(1, int(labels.max()) + 1)]
     blobs = [b for b in blobs if big_enough(b)]
@@ -235,8 +236,15 @@ class _SizeRule:
         return int(blob.sum()) >= self.min_px and float(self.areas[blob].sum()) >= self.min_m2
 
 
-def _components(cand: NDArray[np.bool_], cfg: DetectConfig, big_enough: _SizeRule) -> NDArray[np.int32]:
-    """Connected components; blobs that are clearly two convex parts are split by watershed."""
+def _components(
+    cand: NDArray[np.bool_],
+    cfg: DetectConfig,
+    big_enough: _SizeRule,
+    points: NDArray[np.float64],
+    surfaces: tuple[Surface, ...],
+) -> NDArray[np.int32]:
+    """Connected components; blobs that are clearly two parts are split by watershed: concave ones, and
+    ones wider than any part with a face at their height (two round gears touching look convex)."""
     n, labels = cv2.connectedComponents(cand.astype(np.uint8), connectivity=4)
     out = np.zeros(labels.shape, np.int32)
     nxt = 1
@@ -244,7 +252,10 @@ def _components(cand: NDArray[np.bool_], cfg: DetectConfig, big_enough: _SizeRul
         blob = labels == k
         if not big_enough(blob):
             continue
-        for part in _split(blob, big_enough, cfg.split_solidity):
+        seen = points[blob]
+        widest = widest_at(surfaces, float(np.median(seen[:, 2])), cfg.surface_tolerance)
+        too_wide = xy_span(seen) > widest + cfg.span_margin
+        for part in _split(blob, big_enough, cfg.split_solidity, too_wide):
             out[part] = nxt
             nxt += 1
     return out
@@ -326,11 +337,12 @@ def _fill_holes(blob: NDArray[np.bool_]) -> NDArray[np.bool_]:
     return filled.astype(bool)
 
 
-def _split(blob: NDArray[np.bool_], big_enough: _SizeRule, solidity: float) -> list[NDArray[np.bool_]]:
+def _split(blob: NDArray[np.bool_], big_enough: _SizeRule, solidity: float, too_wide: bool) -> list[NDArray[np.bool_]]:
+    """Watershed pieces of a blob that is concave (less solid than ``solidity``) or ``too_wide`` for one part."""
     filled = _fill_holes(blob)
     contours, _ = cv2.findContours(filled.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
     hull_area = cv2.contourArea(cv2.convexHull(np.vstack(contours)))
-    if hull_area <= 0 or filled.sum() / hull_area >= solidity:
+    if hull_area <= 0 or (filled.sum() / hull_area >= solidity and not too_wide):
         return [blob]
     dist = np.asarray(cv2.distanceTransform(filled.astype(np.uint8), cv2.DIST_L2, 5), np.float32)
     peaks = _peaks(dist)

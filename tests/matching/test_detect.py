@@ -112,3 +112,20 @@ def test_fragments_behind_an_occluder_are_one_mask() -> None:
     points[..., 2][labels == 2] = 0.012
     depth[:, 45:55] = 0.81  # only table between them: two parts
     assert _merge_occluded(labels, depth, points, gears, DetectConfig()).max() == 2
+
+
+def test_touching_gears_on_a_busy_bench_are_two_masks(scene: Scene) -> None:
+    # cluttered views 0 and 9 each place two gears side by side: together convex enough to pass for one
+    # blob, but wider than any gear; the detector must split them (distractor masks may remain)
+    from matching.clutter import ClutterConfig
+    from matching.study import detection_right
+
+    tw = TrialWorld(scene, clutter=ClutterConfig())
+    try:
+        for seed in (0, 9):
+            cap = tw.capture(seed)
+            det = detect(cap.rgb, cap.depth, cap.camera, scene)
+            gt = truth(tuple((m.number, m.pixels) for m in det.masks), cap)
+            assert detection_right(gt, set(scene.ids("part"))), (seed, gt)
+    finally:
+        tw.close()
