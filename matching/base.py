@@ -59,11 +59,15 @@ def assign(
     *,
     matcher: str,
     round: int = 0,
+    none: NDArray[np.floating] | None = None,
 ) -> MatchResult:
     """Hungarian assignment maximising the summed log-probability; constrained pairs are forced.
 
     ``probs[i, j]`` is the matcher's probability that mask ``masks[i]`` shows part ``names[j]``.
-    With more masks than names, the least likely masks stay unmatched (and vice versa).
+    With more masks than names, the least likely masks stay unmatched (and vice versa). ``none[i]``, from
+    a matcher that knows masks of no part (a distractor), is the probability that mask ``i`` shows none:
+    every part is still given a mask, and the masks left over are the likeliest distractors (the whole
+    view's likelihood counts both the names given and the masks left unnamed).
     """
     from scipy.optimize import linear_sum_assignment
 
@@ -72,6 +76,10 @@ def assign(
     if p.shape != (len(masks), len(names)):
         raise MatchError(f"score matrix {p.shape} does not fit {len(masks)} masks × {len(names)} names")
     cost = -np.log(p)
+    if none is not None:
+        if np.shape(none) != (len(masks),):
+            raise MatchError(f"none scores {np.shape(none)} do not fit {len(masks)} masks")
+        cost = cost + np.log(np.clip(np.asarray(none, float), 1e-9, 1.0))[:, None]
     forbidden = 1e6
     for mask, name in constraints.items():
         i, j = list(masks).index(mask), list(names).index(name)

@@ -1,8 +1,10 @@
 """The offline learned matcher: a small CNN on metric top-down crops of each mask (RGB + depth).
 
 Training data are views the project renders itself (:mod:`.layouts`: random layouts, yaw, lights,
-camera jitter and noise, arm occlusion), cut into masks by the same detector that runs at match
-time and labelled by the simulator's segmentation. Each mask becomes a 48×48 top-down crop at 3 mm
+camera jitter and noise, arm occlusion; and cluttered views, :mod:`.clutter`), cut into masks by the same
+detector that runs at match time and labelled by the simulator's segmentation. Besides the parts the
+network has one more class, *none*: a mask of no part (a distractor on the bench), so a cluttered view's
+extra masks stay unnamed instead of taking a part's name. Each mask becomes a 48×48 top-down crop at 3 mm
 a cell (height, occupancy, intensity) plus its metric shape vector, so the network sees true size.
 Weights are cached under ``cache_dir("matcher")`` by a hash of the scene spec, the training config
 and :data:`CODE_VERSION`; a changed scene trains a new model.
@@ -30,7 +32,7 @@ from matching.layouts import TrialConfig, TrialWorld, mask_truth
 from schemas.match import MatchResult
 from schemas.scene import Scene
 
-CODE_VERSION = "learned-v4"
+CODE_VERSION = "learned-v5"
 """Bump when the network, the crops or the training data change meaning (invalidates caches)."""
 
 TRAIN_SEED_BASE = 1_000_000
@@ -42,6 +44,8 @@ class TrainConfig:
     """Size of the training run."""
 
     views: int = 120
+    clutter_views: int = 60
+    """Cluttered views on top: they teach the *none* class from their distractors."""
     variants: int = 2
     """Augmented copies per mask (random rotation, a random cut through the mask)."""
     epochs: int = 12
@@ -121,28 +125,33 @@ def _sample(mask: Mask, rotate: float) -> tuple[NDArray[np.float32], NDArray[np.
 
 def training_set(scene: Scene, cfg: TrainConfig) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.int64]]:
     """Rendered, detected and labelled crops (with augmented variants) for ``cfg.views`` random views."""
+    from matching.clutter import ClutterConfig
+
     names = part_names(scene)
     rng = np.random.default_rng(cfg.seed)
-    tw = TrialWorld(scene, cfg.trial)
     crops, sizes, labels = [], [], []
-    try:
-        for k in range(cfg.views):
-            cap = tw.capture(TRAIN_SEED_BASE + cfg.seed * 100_000 + k)
-            det = detect(cap.rgb, cap.depth, cap.camera, scene)
-            for m in det.masks:
-                name = mask_truth(cap.labels, cap.names, m.pixels)
-                if name is None:
-                    continue
-                for v in range(cfg.variants + 1):
-                    src = m if v == 0 or rng.random() < 0.5 else _cut(m, rng)
-                    c, s = _sample(src, float(rng.choice([0.0, math.pi])) + rng.normal(0, 0.05))
-                    if rng.random() < 0.5:
-                        c = c[:, :, ::-1].copy()
-                    crops.append(c)
-                    sizes.append(s)
-                    labels.append(names.index(name))
-    finally:
-        tw.close()
+    base = TRAIN_SEED_BASE + cfg.seed * 100_000
+    for clutter, count, first in ((None, cfg.views, base), (ClutterConfig(), cfg.clutter_views, base + 50_000)):
+        if count == 0:
+            continue
+        tw = TrialWorld(scene, cfg.trial, clutter=clutter)
+        try:
+            for k in range(count):
+                cap = tw.capture(first + k)
+                det = detect(cap.rgb, cap.depth, cap.camera, scene)
+                for m in det.masks:
+                    name = mask_truth(cap.labels, cap.names, m.pixels)
+                    label = names.index(name) if name is not None else len(names)  # the last class: none
+                    for v in range(cfg.variants + 1):
+                        src = m if v == 0 or rng.random() < 0.5 else _cut(m, rng)
+                        c, s = _sample(src, float(rng.choice([0.0, math.pi])) + rng.normal(0, 0.05))
+                        if rng.random() < 0.5:
+                            c = c[:, :, ::-1].copy()
+                        crops.append(c)
+                        sizes.append(s)
+                        labels.append(label)
+        finally:
+            tw.close()
     return np.stack(crops), np.stack(sizes), np.asarray(labels, np.int64)
 
 
@@ -157,7 +166,7 @@ def train(scene: Scene, cfg: TrainConfig | None = None) -> TrainedModel:
     crops, sizes, labels = training_set(scene, cfg)
     t_data = time.perf_counter() - t0
     names = part_names(scene)
-    net = _network(len(names))
+    net = _network(len(names) + 1)
     opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=cfg.epochs)
     xc, xs, y = torch.from_numpy(crops), torch.from_numpy(sizes), torch.from_numpy(labels)
@@ -182,6 +191,7 @@ def train(scene: Scene, cfg: TrainConfig | None = None) -> TrainedModel:
         acc = float((net(xc, xs).argmax(1) == y).float().mean())
     meta = {
         "samples": len(y),
+        "none_samples": int((y == len(names)).sum()),
         "views": cfg.views,
         "data_s": round(t_data, 2),
         "train_s": round(time.perf_counter() - t0 - t_data, 2),
@@ -223,16 +233,24 @@ class LearnedMatcher:
                 f"model was trained for parts {list(self.model.names)}, scene has {list(part_names(scene))}"
             )
         torch.set_num_threads(self.cfg.threads)
-        self._net = _network(len(self.model.names))
+        self._net = _network(len(self.model.names) + 1)
         self._net.load_state_dict(self.model.state)
         self._net.eval()
 
     def scores(self, detection: Detection, scene: Scene) -> NDArray[np.float64]:
         """Probability (masks × parts), averaged over the two major-axis orientations."""
+        return self._probabilities(detection)[:, :-1]
+
+    def none_scores(self, detection: Detection) -> NDArray[np.float64]:
+        """Probability per mask that it shows no part (a distractor)."""
+        return self._probabilities(detection)[:, -1]
+
+    def _probabilities(self, detection: Detection) -> NDArray[np.float64]:
+        """(masks × (parts + none)) softmax probabilities."""
         import torch
 
         if not detection.masks:
-            return np.zeros((0, len(self.model.names)))
+            return np.zeros((0, len(self.model.names) + 1))
         crops, sizes = [], []
         for m in detection.masks:
             for rot in (0.0, math.pi):
@@ -248,6 +266,6 @@ class LearnedMatcher:
         """Hungarian assignment on :meth:`scores` with the reviewer's pairs fixed."""
         if not detection.masks:
             raise MatchError("no masks to match: the detector found no parts")
-        return assign(
-            self.scores(detection, scene), detection.numbers, part_names(scene), constraints, matcher=self.name
-        )
+        p = self._probabilities(detection)
+        names = part_names(scene)
+        return assign(p[:, :-1], detection.numbers, names, constraints, matcher=self.name, none=p[:, -1])

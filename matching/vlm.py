@@ -89,9 +89,10 @@ def parse_answer(
         if name in seen:
             problems.append(f"{name!r} is given to two masks ({seen[name]} and {mask}); each part is one mask")
         seen[name] = mask
-    missing = [m for m in masks if m not in got]
-    if missing and len(got) < len(names):
-        problems.append(f"masks {missing} have no name; name every mask")
+    unnamed = [n for n in names if n not in got.values()]
+    if unnamed and len(got) < len(masks):
+        left = [m for m in masks if m not in got]
+        problems.append(f"parts {unnamed} have no mask; give each part one of the masks {left}")
     for mask, name in constraints.items():
         if mask in got and got[mask] != name:
             problems.append(f"mask {mask} must be {name!r} (fixed by the reviewer), not {got[mask]!r}")

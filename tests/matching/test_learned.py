@@ -14,7 +14,7 @@ from matching.learned import LearnedMatcher, TrainConfig, TrainedModel, cache_ke
 from schemas.scene import GearGeometry, Scene
 from specs import load_scene
 
-SMALL = TrainConfig(views=12, variants=1, epochs=25, batch=32)
+SMALL = TrainConfig(views=12, clutter_views=4, variants=1, epochs=25, batch=32)
 
 
 @pytest.fixture(scope="module")
@@ -46,6 +46,7 @@ def test_training_is_cached_by_content_hash(scene: Scene, model: TrainedModel) -
     path = cache_path(scene, SMALL)
     assert path.exists() and path.parent.name == "matcher"
     assert model.meta["samples"] > 100 and model.meta["train_accuracy"] > 0.8
+    assert model.meta["none_samples"] > 0  # distractor masks of the cluttered views teach the class "none"
     t0 = time.perf_counter()
     again = load_or_train(scene, SMALL)
     assert time.perf_counter() - t0 < 2.0 and again.meta == model.meta  # loaded, not retrained
@@ -54,7 +55,8 @@ def test_training_is_cached_by_content_hash(scene: Scene, model: TrainedModel) -
     bigger = gear1.model_copy(update={"geometry": gear1.geometry.model_copy(update={"radius": 0.05})})
     changed = scene.model_copy(update={"objects": tuple(bigger if o.id == "gear1" else o for o in scene.objects)})
     assert cache_key(changed, SMALL) != cache_key(scene, SMALL)
-    assert cache_key(scene, TrainConfig(views=13, variants=1, epochs=25, batch=32)) != cache_key(scene, SMALL)
+    other = TrainConfig(views=13, clutter_views=4, variants=1, epochs=25, batch=32)
+    assert cache_key(scene, other) != cache_key(scene, SMALL)
 
 
 def test_learned_matcher_matches_views(
@@ -69,6 +71,8 @@ def test_learned_matcher_matches_views(
         correct += sum(1 for m, n in r.as_dict().items() if gt[m] == n)
         p = lm.scores(det, scene)
         assert p.shape == (5, 5)
+        none = lm.none_scores(det)
+        assert none.shape == (5,) and ((p.sum(axis=1) + none) > 0.999).all()  # parts and none: one softmax
     assert correct >= 8  # of 10, even after this tiny training run
 
 

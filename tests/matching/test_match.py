@@ -113,6 +113,17 @@ def test_manual_matcher_checks_and_merges(views: list[View], scene: Scene) -> No
         ManualMatcher({**full, 1: "hammer"}).match(det, scene, {})
 
 
+def test_assign_leaves_the_likeliest_distractor_unnamed() -> None:
+    # mask 3 looks like gear b as much as mask 2 does, but the matcher is sure it shows no part at all
+    p = np.array([[0.9, 0.1], [0.2, 0.8], [0.1, 0.9]])
+    closed = assign(p, (1, 2, 3), ("a", "b"), {}, matcher="t")
+    assert closed.as_dict() == {1: "a", 3: "b"}
+    opened = assign(p, (1, 2, 3), ("a", "b"), {}, matcher="t", none=np.array([0.05, 0.1, 0.95]))
+    assert opened.as_dict() == {1: "a", 2: "b"}
+    with pytest.raises(MatchError, match="none scores"):
+        assign(p, (1, 2, 3), ("a", "b"), {}, matcher="t", none=np.array([0.5]))
+
+
 def _rotated(gt: dict[int, str | None]) -> dict[int, str]:
     masks = sorted(gt)
     return {m: str(gt[masks[(i + 1) % len(masks)]]) for i, m in enumerate(masks)}

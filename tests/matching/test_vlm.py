@@ -117,6 +117,28 @@ def test_gives_up_after_the_retries(vlm: VlmMatcher, view: tuple[Detection, dict
     assert len(vlm.attempts) == 3
 
 
+def test_cluttered_view_leaves_distractors_unnamed_and_asks_for_a_missing_part(vlm: VlmMatcher, scene: Scene) -> None:
+    from matching.clutter import ClutterConfig
+
+    tw = TrialWorld(scene, clutter=ClutterConfig())
+    try:
+        cap = tw.capture(3)
+    finally:
+        tw.close()
+    det = detect(cap.rgb, cap.depth, cap.camera, scene)
+    gt = truth(tuple((m.number, m.pixels) for m in det.masks), cap)
+    parts = {m: str(n) for m, n in gt.items() if n is not None}
+    distractors = [m for m, n in gt.items() if n is None]
+    assert distractors and len(parts) == 5  # a view with more masks than parts
+    short = dict(list(parts.items())[:4])
+    vlm.mock_responses = [_answer(short), _answer(parts)]
+    r = vlm.match(det, scene, {})
+    assert r.as_dict() == parts  # the distractor masks stay unnamed
+    missing = next(n for n in parts.values() if n not in short.values())
+    assert any(f"parts [{missing!r}] have no mask" in p for p in vlm.attempts[0]["problems"])
+    assert "leave such masks out" in vlm.last_messages[0]["content"][0]["text"]
+
+
 def test_parse_answer_lists_every_problem() -> None:
     text = _answer({1: "gear1", 2: "gear1", 7: "gear2"})
     with pytest.raises(MatchError) as err:
