@@ -68,7 +68,7 @@ MEANING: dict[ExitCode, str] = {
     ExitCode.DETECTION: "the camera image could not be turned into part masks",
     ExitCode.PERCEPTION: "perception (masks, tracking, pose, world-state update) got unusable input",
     ExitCode.REVIEW_TIMEOUT: "nobody answered a review in time",
-    ExitCode.MATCH_FEEDBACK: "a match review's feedback names no MASK=NAME pair",
+    ExitCode.MATCH_FEEDBACK: "a match review's feedback cannot be read",
     ExitCode.RUNNER: "a task runner cannot be made from the options given",
     ExitCode.DEMO: "a demonstration cannot be rendered (bad narration, missing audio, unknown part)",
     ExitCode.MODEL_CALL: "a model (LLM/VLM through litellm) could not be asked: provider error, retries spent",

@@ -1,5 +1,5 @@
 """The match review fixes detection and names in one round: a real Prefect server, the flow paused at the match
-review, resumed by a second client with feedback that merges two masks and names them, then approved."""
+review, resumed by a second client with feedback that merges two masks and names them (German and English)."""
 
 from __future__ import annotations
 
@@ -42,7 +42,7 @@ def _pipeline(tmp_path: Path) -> str:
     return str(path)
 
 
-def _resume_next(run_input: dict[str, Any], seen: set[str], deadline_s: float = 180) -> None:
+def _resume_next(run_input: dict[str, Any], deadline_s: float = 180) -> None:
     async def paused() -> list[str]:
         async with get_client() as client:
             runs = await client.read_flow_runs(limit=50)
@@ -51,11 +51,8 @@ def _resume_next(run_input: dict[str, Any], seen: set[str], deadline_s: float = 
     end = time.monotonic() + deadline_s
     while time.monotonic() < end:
         for run_id in asyncio.run(paused()):
-            key = f"{run_id}:{len(seen)}"
-            if key not in seen:
-                resume_flow_run(uuid.UUID(run_id), run_input=run_input)
-                seen.add(key)
-                return
+            resume_flow_run(uuid.UUID(run_id), run_input=run_input)
+            return
         time.sleep(0.5)
     raise AssertionError("the match review never paused")
 
@@ -64,11 +61,8 @@ def test_feedback_merges_masks_and_names_them_in_one_round(tmp_path: Path) -> No
     result: dict[str, Any] = {}
     worker = threading.Thread(target=lambda: result.update(out=match_review(_pipeline(tmp_path))))
     worker.start()
-    seen: set[str] = set()
-    _resume_next({"approved": False, "feedback": "1+2 = das große Zahnrad, 3 is the small gear"}, seen)
-    time.sleep(2)  # the first resume must land before the second pause is looked for
-    _resume_next({"approved": True, "feedback": ""}, seen)
-    worker.join(timeout=300)
+    _resume_next({"approved": False, "feedback": "1+2 = das große Zahnrad, 3 is the small gear"})
+    worker.join(timeout=300)  # the one correction round's result is recorded without a second pause
     run_id, outcome = result["out"]
     numbers = [p.mask for p in outcome.result.pairs]
     assert 2 not in numbers  # mask 2 was merged into mask 1
@@ -76,5 +70,5 @@ def test_feedback_merges_masks_and_names_them_in_one_round(tmp_path: Path) -> No
     assert "| 1 | `gear1` | 1.000 |" in outcome.summary_markdown
     with Store(read_only=True) as store:
         reviews = [r for _n, r in store.reviews(run_id)]
-        assert [r.approved for r in reviews] == [False, True]
+        assert [(r.approved, r.reviewer) for r in reviews] == [(False, "ui"), (True, "auto")]
         assert "1+2" in reviews[0].feedback
