@@ -79,19 +79,16 @@ class ManualMatcher:
         names = part_names(scene)
         masks = detection.numbers
         check_constraints(self.mapping, masks, names)
-        mapping = {m: n for m, n in self.mapping.items() if m not in constraints and n not in constraints.values()}
-        mapping |= dict(constraints)
-        if not mapping:
+        if not self.mapping and not constraints:
             return MatchResult(pairs=(), matcher=self.name)
-        check_constraints(mapping, masks, names)
-        unnamed = [n for n in names if n not in mapping.values()]
+        unnamed = [n for n in names if n not in self.mapping.values() and n not in constraints.values()]
         if unnamed:
-            left = [m for m in masks if m not in mapping]
+            left = [m for m in masks if m not in self.mapping and m not in constraints]
             raise MatchError(
                 f"the manual mapping names no mask for {unnamed}; unnamed masks: {left} "
                 "(a part the detection missed: 'NAME @ x,y'; one part over two masks: 'A+B=NAME')"
             )
         p = np.full((len(masks), len(names)), 1e-3)
-        for mask, name in mapping.items():
+        for mask, name in self.mapping.items():  # where the reviewer's pairs disagree, they win (assign forces them)
             p[masks.index(mask), names.index(name)] = 1.0
         return assign(p, masks, names, constraints, matcher=self.name)
