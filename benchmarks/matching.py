@@ -1,7 +1,7 @@
 """Matching benchmark: learned-matcher training from scratch, per-match time, and the study grid.
 
 Prints ONE JSON object. Trains into a fresh temporary data dir unless ``--cached`` is given.
-Usage: ``.venv/bin/python benchmarks/matching.py [--trials 15] [--cached]``.
+Usage: ``.venv/bin/python benchmarks/matching.py [--trials 15] [--cached] [--clutter]``.
 """
 
 from __future__ import annotations
@@ -23,11 +23,13 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--trials", type=int, default=15)
     parser.add_argument("--cached", action="store_true", help="reuse the cached model (no from-scratch training)")
+    parser.add_argument("--clutter", action="store_true", help="the study on cluttered views (matching.clutter)")
     args = parser.parse_args()
     if not args.cached:
         os.environ["VIDEO2BT_HOME"] = tempfile.mkdtemp(prefix="video2bt-bench-")
     os.environ.setdefault("MUJOCO_GL", "egl")
 
+    from matching.clutter import ClutterConfig
     from matching.descriptor import DescriptorMatcher
     from matching.learned import LearnedMatcher, TrainConfig, load_or_train
     from matching.study import format_table, run_study
@@ -43,7 +45,7 @@ def main() -> None:
     load_s = time.perf_counter() - t0
     matchers = {"learned": LearnedMatcher(scene, cfg, model=model), "descriptor": DescriptorMatcher()}
     t0 = time.perf_counter()
-    study = run_study(scene, matchers, trials=args.trials)
+    study = run_study(scene, matchers, trials=args.trials, clutter=ClutterConfig() if args.clutter else None)
     out = {
         "train_from_scratch_s": None if args.cached else round(train_s, 2),
         "train_meta": model.meta,

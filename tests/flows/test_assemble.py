@@ -20,6 +20,7 @@ import yaml
 
 from flows.pipelines import assemble_flow
 from flows.rerun import rerun
+from schemas import MatchResult
 from specs import SPECS_ROOT
 from storage import Store
 
@@ -63,6 +64,9 @@ def test_assemble_plans_matches_executes_and_stores_it_all(assembled: dict[str, 
         assert run.status == "completed" and run.flow == "assemble"
         executions = store.executions(run.id)
         assert len(executions) == 1 and executions[0].subtasks == 2
+        # execution started from the approved match, and its stored report says so
+        assert executions[0].match == MatchResult.model_validate(assembled["match"])
+        assert executions[0].events[0].detail.startswith("tracker seeded from match by descriptor")
         metrics = store.metrics(run.id)
         assert metrics["CR"][0] == executions[0].cr and metrics["TS"][0] == executions[0].ts
         stages = {a.stage for a in store.artifacts(run.id)}
