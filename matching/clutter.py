@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from matching.base import part_names
 from matching.errors import MatchError
-from matching.layouts import Disc, TrialConfig, footprint_discs, in_free_area, part_discs
+from matching.placement import Disc, TrialConfig, footprint_discs, in_free_area, part_discs
 from schemas.scene import PlateGeometry, Scene, SceneObject
 
 if TYPE_CHECKING:

@@ -155,7 +155,8 @@ def detect(
     depth = np.asarray(cv2.medianBlur(depth.astype(np.float32), 3), np.float32)
     pts = camera.backproject(depth)
     cand = candidates(depth, camera, scene, cfg, points=pts)
-    big_enough = _SizeRule(pixel_areas(pts, camera), cfg.min_area_px, cfg.min_part_share * smallest_top_area(scene))
+    areas = pixel_areas(pts, camera.position, camera.fy)
+    big_enough = _SizeRule(areas, cfg.min_area_px, cfg.min_part_share * smallest_top_area(scene))
     surfaces = part_surfaces(scene)
     labels = _merge_occluded(_components(cand, cfg, big_enough, pts, surfaces), depth, pts, surfaces, cfg)
     gray = rgb.astype(np.float64).mean(axis=2) / 255.0

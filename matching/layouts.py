@@ -19,8 +19,8 @@ from numpy.typing import NDArray
 
 from matching.base import part_names
 from matching.detect import Camera
-from matching.errors import MatchError
-from schemas.scene import GearGeometry, PlateGeometry, Scene
+from matching.placement import TrialConfig, sample_layout
+from schemas.scene import Scene
 
 if TYPE_CHECKING:
     from matching.clutter import ClutterConfig, Distractor, DistractorPool
@@ -29,31 +29,6 @@ CAMERA = "realsense"
 WIDTH, HEIGHT = 640, 480
 DISTRACTOR_LABEL = -2
 """Ground-truth label of pixels showing a distractor (a non-part object of a cluttered view)."""
-
-Disc = tuple[float, float, float]
-"""(x, y, radius) of a footprint disc, metres."""
-
-
-@dataclass(frozen=True)
-class TrialConfig:
-    """How much a randomized view varies."""
-
-    region_x: tuple[float, float] = (0.16, 0.47)
-    region_y: tuple[float, float] = (-0.37, 0.37)
-    keep_out: tuple[tuple[float, float, float], ...] = ((0.0, 0.0, 0.14), (0.15, 0.45, 0.14))
-    """(x, y, radius) discs parts stay out of: the robot base and the tool rack."""
-    clearance: tuple[float, float] = (0.01, 0.04)
-    occlusion_probability: float = 0.4
-    min_visible: float = 0.4
-    """An occluded part keeps at least this fraction of its unoccluded pixels."""
-    light_scale: tuple[float, float] = (0.6, 1.4)
-    light_shift: float = 0.3
-    camera_shift: float = 0.015
-    camera_tilt_deg: float = 1.5
-    fovy_jitter_deg: float = 1.0
-    rgb_noise: float = 2.5
-    depth_noise: float = 0.0012
-    """Depth noise σ = depth_noise · z² (metres), then 1 mm quantisation, like a D435 at short range."""
 
 
 @dataclass(frozen=True)
@@ -73,65 +48,6 @@ class Capture:
     def distractor(self) -> NDArray[np.bool_]:
         """Pixels showing a distractor (all False in a plain view)."""
         return np.asarray(self.labels == DISTRACTOR_LABEL, np.bool_)
-
-
-def footprint_discs(scene: Scene, name: str) -> list[Disc]:
-    """Discs (x, y, r) in the part frame covering its top-view footprint."""
-    geo = scene.object(name).geometry
-    if isinstance(geo, GearGeometry):
-        return [(0.0, 0.0, geo.radius + 2.0 * geo.radius / geo.teeth)]
-    if isinstance(geo, PlateGeometry):
-        sx, sy = geo.size[0], geo.size[1]
-        long_y = sy >= sx
-        length, short = (sy, sx) if long_y else (sx, sy)
-        n = max(2, math.ceil(length / short) + 1)
-        step = (length - short) / (n - 1)
-        r = math.hypot(0.5 * short, 0.5 * step + 1e-9) + 0.002
-        offs = [-0.5 * (length - short) + k * step for k in range(n)]
-        return [(0.0, o, r) if long_y else (o, 0.0, r) for o in offs]
-    raise MatchError(f"part {name!r} has shape {geo.shape!r}; layouts know: gear, plate")
-
-
-def part_discs(scene: Scene, name: str, pose: tuple[float, float, float]) -> list[Disc]:
-    """World footprint discs of part ``name`` at (x, y, yaw)."""
-    x, y, yaw = pose
-    c, s = math.cos(yaw), math.sin(yaw)
-    return [(x + c * dx - s * dy, y + s * dx + c * dy, r) for dx, dy, r in footprint_discs(scene, name)]
-
-
-def sample_layout(scene: Scene, rng: np.random.Generator, cfg: TrialConfig) -> dict[str, tuple[float, float, float]]:
-    """Random (x, y, yaw) per part on the free table area, footprints apart by a random clearance."""
-    names = part_names(scene)
-    for _ in range(200):
-        placed: dict[str, tuple[float, float, float]] = {}
-        discs: list[tuple[float, float, float]] = []
-        clearance = float(rng.uniform(*cfg.clearance))
-        for name in sorted(names, key=lambda n: -sum(r for _, _, r in footprint_discs(scene, n))):
-            local = footprint_discs(scene, name)
-            for _ in range(300):
-                x, y = rng.uniform(*cfg.region_x), rng.uniform(*cfg.region_y)
-                yaw = float(rng.uniform(-math.pi, math.pi))
-                c, s = math.cos(yaw), math.sin(yaw)
-                world = [(x + c * dx - s * dy, y + s * dx + c * dy, r) for dx, dy, r in local]
-                if all(in_free_area(d, cfg) for d in world) and all(
-                    math.hypot(a[0] - b[0], a[1] - b[1]) > a[2] + b[2] + clearance for a in world for b in discs
-                ):
-                    placed[name] = (float(x), float(y), yaw)
-                    discs.extend(world)
-                    break
-            else:
-                break
-        if len(placed) == len(names):
-            return placed
-    raise MatchError("could not place the parts on the free table area; widen TrialConfig.region_*")
-
-
-def in_free_area(disc: Disc, cfg: TrialConfig) -> bool:
-    """True when ``disc`` lies inside the table region and outside every keep-out disc."""
-    x, y, r = disc
-    if not (cfg.region_x[0] + r <= x <= cfg.region_x[1] - r and cfg.region_y[0] + r <= y <= cfg.region_y[1] - r):
-        return False
-    return all(math.hypot(x - kx, y - ky) > kr + r for kx, ky, kr in cfg.keep_out)
 
 
 class TrialWorld:

@@ -9,15 +9,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from schemas.scene import GearGeometry, PlateGeometry, Scene
-
-if TYPE_CHECKING:
-    from matching.detect import Camera
 
 
 @dataclass(frozen=True)
@@ -67,12 +63,13 @@ def widest_at(surfaces: tuple[Surface, ...], height: float, tolerance: float) ->
     return max(near or [s.span for s in surfaces] or [math.inf])
 
 
-def pixel_areas(points: NDArray[np.float64], camera: Camera) -> NDArray[np.float64]:
-    """Per pixel, the table area (m²) it covers: (range / focal)² over the cosine of the view's incidence."""
-    ray = points - np.asarray(camera.position, float)
+def pixel_areas(points: NDArray[np.float64], eye: tuple[float, float, float], focal: float) -> NDArray[np.float64]:
+    """Per pixel, the table area (m²) it covers, seen from ``eye`` with ``focal`` (px): (range / focal)² over
+    the cosine of the view's incidence."""
+    ray = points - np.asarray(eye, float)
     rng = np.linalg.norm(ray, axis=-1)
     cos = np.abs(ray[..., 2]) / np.maximum(rng, 1e-9)
-    return np.asarray((rng / camera.fy) ** 2 / np.maximum(cos, 0.05), np.float64)
+    return np.asarray((rng / focal) ** 2 / np.maximum(cos, 0.05), np.float64)
 
 
 def xy_span(points: NDArray[np.float64]) -> float:

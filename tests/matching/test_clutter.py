@@ -13,16 +13,8 @@ from matching.base import part_names
 from matching.clutter import HIDDEN_GROUP, PREFIX, SHOWN_GROUP, ClutterConfig, sample_distractors, sample_parts
 from matching.detect import detect
 from matching.errors import MatchError
-from matching.layouts import (
-    DISTRACTOR_LABEL,
-    Capture,
-    TrialConfig,
-    TrialWorld,
-    in_free_area,
-    mask_truth,
-    part_discs,
-    truth,
-)
+from matching.layouts import DISTRACTOR_LABEL, Capture, TrialWorld, mask_truth, truth
+from matching.placement import TrialConfig, in_free_area, part_discs
 from schemas.scene import Scene
 from specs import load_scene
 
