@@ -35,13 +35,17 @@ def match_stages(
     from specs import load_scene
 
     spec = pipeline.stage("match")
+    scene = load_scene(pipeline.scene)
     outcome: MatchOutcome = run_stage(
         ctx, "match", match_stage, pipeline.scene, spec.backend, (), seed, artifacts=_match_artifacts
     )  # fmt: skip
-    verdict = review_point(ctx, "match", _match_markdown(outcome), pipeline, review, 0, poll_interval_s)
+    verdict = review_point(
+        ctx, "match", _match_markdown(outcome), pipeline, review, 0, poll_interval_s,
+        readable=lambda text: parse_feedback(text, scene),
+    )  # fmt: skip
     if verdict.approved or not verdict.feedback:
         return outcome
-    asked = parse_feedback(verdict.feedback, load_scene(pipeline.scene))
+    asked = parse_feedback(verdict.feedback, scene)
     refined: MatchOutcome = run_stage(
         ctx, "rematch", match_stage, pipeline.scene, spec.backend, asked.pairs, seed, None, asked.edits,
         artifacts=_match_artifacts,

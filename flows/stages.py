@@ -16,6 +16,7 @@ from typing import Any, TypeVar
 from prefect import Task
 
 from schemas import PipelineSpec, Review, ReviewPolicy
+from schemas.errors import Video2BTError
 from storage import Store
 from storage.store import ArtifactValue
 
@@ -73,11 +74,15 @@ def review_point(
     poll_interval_s: int | None = None,
     *,
     after_feedback: bool = False,
+    readable: Callable[[str], object] | None = None,
 ) -> Review:
     """One review point under ``policy`` (else the pipeline's for ``stage``), stored with its round.
 
     A review already stored for this run, stage and round is reused, so a rerun asks nobody twice. After
-    feedback the refined result is recorded automatically: there is one correction round.
+    feedback the refined result is recorded automatically: there is one correction round. ``readable``
+    checks feedback before it is stored (it raises a :class:`Video2BTError` saying what is wrong): a person
+    in the UI is asked again with that message; under other policies the error ends the run. Unreadable
+    feedback is never stored, so a rerun does not trip over it again.
     """
     from flows.review import request_review
 
@@ -87,8 +92,19 @@ def review_point(
     chosen = policy or pipeline.stage(stage).review
     if after_feedback and chosen == "ui":
         chosen = "auto"
-    review = request_review(
-        stage, markdown, chosen, timeout_s=pipeline.review_timeout_s, poll_interval_s=poll_interval_s
-    )
+    shown = markdown
+    while True:
+        review = request_review(
+            stage, shown, chosen, timeout_s=pipeline.review_timeout_s, poll_interval_s=poll_interval_s
+        )
+        if readable is None or review.approved or not review.feedback:
+            break
+        try:
+            readable(review.feedback)
+            break
+        except Video2BTError as exc:
+            if chosen != "ui":
+                raise
+            shown = f"**Your feedback could not be used:** {exc}\n\nPlease answer again.\n\n{markdown}"
     ctx.store.save_review(ctx.run_id, review, round_)
     return review

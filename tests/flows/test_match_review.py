@@ -1,5 +1,6 @@
 """The match review fixes detection and names in one round: a real Prefect server, the flow paused at the match
-review, resumed by a second client with feedback that merges two masks and names them (German and English)."""
+review, resumed by a second client: unreadable feedback is asked again (and never stored), then feedback that merges
+two masks and names them (German and English) is applied."""
 
 from __future__ import annotations
 
@@ -61,8 +62,10 @@ def test_feedback_merges_masks_and_names_them_in_one_round(tmp_path: Path) -> No
     result: dict[str, Any] = {}
     worker = threading.Thread(target=lambda: result.update(out=match_review(_pipeline(tmp_path))))
     worker.start()
+    _resume_next({"approved": False, "feedback": "1+2 = the banana"})  # unreadable: asked again, not stored
+    time.sleep(3)  # let the run leave that pause before looking for the next one
     _resume_next({"approved": False, "feedback": "1+2 = das große Zahnrad, 3 is the small gear"})
-    worker.join(timeout=300)  # the one correction round's result is recorded without a second pause
+    worker.join(timeout=300)  # the one correction round's result is recorded without a further pause
     run_id, outcome = result["out"]
     numbers = [p.mask for p in outcome.result.pairs]
     assert 2 not in numbers  # mask 2 was merged into mask 1
