@@ -159,6 +159,12 @@ def _execution(reports: list[ExecutionReport], metrics: dict[str, tuple[float, s
             f"<p>TS <b>{r.ts:.0f}</b> · CR <b>{r.cr:.0%}</b> · DRR <b>{drr}</b> · disturbance {r.disturbance} · "
             f"{r.sim_time_s:.1f} s simulated in {r.wall_time_s:.1f} s · {html.escape(r.reason)}</p>"
         )
+        if r.match is not None:  # which masks perception started from: the reviewed answer, not the spec
+            pairs = ", ".join(f"{p.name} = mask {p.mask}" for p in r.match.pairs)
+            out.append(
+                f"<p>Started from the match by <b>{html.escape(r.match.matcher)}</b> "
+                f"(round {r.match.round}): {html.escape(pairs)}</p>"
+            )
         out.append(_timeline_png(r))
         kinds = ("disturbance", "recovery", "replan", "rollback", "stage", "failure")
         events = [

@@ -18,6 +18,7 @@ import httpx
 import pytest
 import yaml
 
+from cli.report import write_report
 from flows.pipelines import assemble_flow
 from flows.rerun import rerun
 from schemas import MatchResult
@@ -45,7 +46,7 @@ def assembled(demo_video: Path, pipeline: str, tmp_path_factory: pytest.TempPath
     return assemble_flow(str(demo_video), pipeline=pipeline, execution_video=str(video))
 
 
-def test_assemble_plans_matches_executes_and_stores_it_all(assembled: dict[str, Any]) -> None:
+def test_assemble_plans_matches_executes_and_stores_it_all(assembled: dict[str, Any], tmp_path: Path) -> None:
     assert list(assembled["stages"]) == [
         "transcribe",
         "keyframes",
@@ -73,6 +74,8 @@ def test_assemble_plans_matches_executes_and_stores_it_all(assembled: dict[str, 
         assert {"match", "execute"} <= stages
         assert store.artifact(run.id, "match", "annotated_png").blob[:4] == b"\x89PNG"  # type: ignore[index]
         assert [r.stage for _n, r in store.reviews(run.id)] == ["interpret", "synthesize", "match"]
+        page = write_report(store, run.id, tmp_path).read_text()
+    assert "Started from the match by <b>descriptor</b> (round 0): " in page
     assert Path(report["video"] or "").is_file()
 
 
