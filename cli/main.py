@@ -15,6 +15,7 @@ from cli import bt as bt_commands
 from cli import demo as demo_commands
 from cli import evaluate as evaluate_commands
 from cli import execute as execute_commands
+from cli import franka as franka_commands
 from cli import match as match_commands
 from cli import media as media_commands
 from cli import pipeline as pipeline_commands
@@ -33,6 +34,7 @@ COMMAND_GROUPS = (
     bt_commands,
     execute_commands,
     sim_commands,
+    franka_commands,
     match_commands,
     media_commands,
     evaluate_commands,
