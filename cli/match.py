@@ -69,7 +69,7 @@ def _match(args: argparse.Namespace) -> int:
     import time
 
     from matching.detect import detect
-    from matching.edits import apply_edits
+    from matching.edits import apply_feedback
     from matching.feedback import MatchFeedback, parse_feedback
     from matching.layouts import TrialWorld, truth
     from matching.summary import annotated_png, match_summary_markdown
@@ -86,8 +86,7 @@ def _match(args: argparse.Namespace) -> int:
     if args.manual:
         text = _manual_annotation(args, det, text)
     asked = parse_feedback(text, scene) if text.strip() else MatchFeedback()
-    det, named = apply_edits(det, asked.edits, scene)
-    fixed = {m: n for m, n in asked.pairs if n not in named.values()} | named
+    det, fixed = apply_feedback(det, asked, scene)
     matcher = _matcher("manual" if args.manual else args.matcher, scene, args)
     gt = truth(tuple((m.number, m.pixels) for m in det.masks), cap)
     t0 = time.perf_counter()

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from matching.base import part_names
 from matching.errors import MatchError
-from matching.placement import Disc, TrialConfig, footprint_discs, in_free_area, part_discs
+from matching.placement import Disc, TrialConfig, apart, in_free_area, part_discs, place_rest
 from schemas.scene import PlateGeometry, Scene, SceneObject
 
 if TYPE_CHECKING:
@@ -189,32 +189,18 @@ def sample_parts(
     """Random (x, y, yaw) per part, footprints apart by a small clearance (0: touching), sometimes one
     pair side by side in contact. Footprints never overlap."""
     names = part_names(scene)
-    order = sorted(names, key=lambda n: -sum(r for _, _, r in footprint_discs(scene, n)))
     for _ in range(200):
         clearance = float(rng.uniform(*clutter.clearance))
         placed: dict[str, tuple[float, float, float]] = {}
-        discs: list[Disc] = []
         if len(names) >= 2 and rng.random() < clutter.touch_probability:
             a, b = (names[int(i)] for i in rng.choice(len(names), 2, replace=False))
             pair = _touching_pair(scene, rng, cfg, a, b)
             if pair is None:
                 continue
-            placed.update(pair)
-            discs.extend(d for n, p in pair.items() for d in part_discs(scene, n, p))
-        for name in order:
-            if name in placed:
-                continue
-            for _ in range(300):
-                pose = (float(rng.uniform(*cfg.region_x)), float(rng.uniform(*cfg.region_y)), _yaw(rng))
-                world = part_discs(scene, name, pose)
-                if all(in_free_area(d, cfg) for d in world) and _apart(world, discs, clearance):
-                    placed[name] = pose
-                    discs.extend(world)
-                    break
-            else:
-                break
-        if len(placed) == len(names):
-            return placed
+            placed = pair
+        layout = place_rest(scene, rng, cfg, placed, clearance)
+        if layout is not None:
+            return layout
     raise MatchError("could not place the parts on the free table area; widen TrialConfig.region_*")
 
 
@@ -237,8 +223,8 @@ def sample_distractors(
         disc = (d.x, d.y, d.radius)
         if (
             in_free_area(disc, cfg)
-            and _apart([disc], taken, clutter.part_clearance)
-            and _apart([disc], [(o.x, o.y, o.radius) for o in out], 0.0)
+            and apart([disc], taken, clutter.part_clearance)
+            and apart([disc], [(o.x, o.y, o.radius) for o in out], 0.0)
             and all(_off_plate(disc, o, clutter.part_clearance) for o in plates)
         ):
             out.append(d)
@@ -309,10 +295,6 @@ def _random_distractor(rng: np.random.Generator, cfg: TrialConfig, clutter: Clut
 
 def _yaw(rng: np.random.Generator) -> float:
     return float(rng.uniform(-math.pi, math.pi))
-
-
-def _apart(new: Sequence[Disc], old: Sequence[Disc], clearance: float) -> bool:
-    return all(math.hypot(a[0] - b[0], a[1] - b[1]) > a[2] + b[2] + clearance for a in new for b in old)
 
 
 def _off_plate(disc: Disc, plate: SceneObject, margin: float) -> bool:

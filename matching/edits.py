@@ -14,7 +14,7 @@ pieces of a split) take the next free numbers.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 
 import cv2
@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from matching.detect import DetectConfig, Detection, DetectionError, Mask, candidates
+from matching.feedback import MatchFeedback
 from schemas.match import DetectionEdit
 from schemas.scene import Scene
 
@@ -53,6 +54,21 @@ def apply_edits(
                 named[number] = edit.name
     named = {m: n for m, n in named.items() if m in masks}
     return _rebuild(detection, masks), named
+
+
+def apply_feedback(
+    detection: Detection, feedback: MatchFeedback, scene: Scene, fixed: Mapping[int, str] | None = None
+) -> tuple[Detection, dict[int, str]]:
+    """One round of feedback: the detection after its edits, and the constraints the matcher must keep.
+
+    The round's pairs and the names its edits gave join ``fixed`` (earlier constraints); where they name the
+    same mask or part the newer word wins, and within the round an edit's name wins over a pair. Earlier
+    constraints on masks an edit removed are dropped.
+    """
+    detection, named = apply_edits(detection, feedback.edits, scene)
+    new = {m: n for m, n in feedback.pairs if n not in named.values()} | named
+    kept = {m: n for m, n in (fixed or {}).items() if m in detection.numbers and m not in new and n not in new.values()}
+    return detection, kept | new
 
 
 def _check(masks: dict[int, NDArray[np.bool_]], numbers: Sequence[int]) -> None:

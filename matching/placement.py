@@ -6,6 +6,7 @@ Shared by the plain views (:mod:`.layouts`) and the cluttered ones (:mod:`.clutt
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -66,29 +67,44 @@ def part_discs(scene: Scene, name: str, pose: tuple[float, float, float]) -> lis
 
 def sample_layout(scene: Scene, rng: np.random.Generator, cfg: TrialConfig) -> dict[str, tuple[float, float, float]]:
     """Random (x, y, yaw) per part on the free table area, footprints apart by a random clearance."""
-    names = part_names(scene)
     for _ in range(200):
-        placed: dict[str, tuple[float, float, float]] = {}
-        discs: list[tuple[float, float, float]] = []
         clearance = float(rng.uniform(*cfg.clearance))
-        for name in sorted(names, key=lambda n: -sum(r for _, _, r in footprint_discs(scene, n))):
-            local = footprint_discs(scene, name)
-            for _ in range(300):
-                x, y = rng.uniform(*cfg.region_x), rng.uniform(*cfg.region_y)
-                yaw = float(rng.uniform(-math.pi, math.pi))
-                c, s = math.cos(yaw), math.sin(yaw)
-                world = [(x + c * dx - s * dy, y + s * dx + c * dy, r) for dx, dy, r in local]
-                if all(in_free_area(d, cfg) for d in world) and all(
-                    math.hypot(a[0] - b[0], a[1] - b[1]) > a[2] + b[2] + clearance for a in world for b in discs
-                ):
-                    placed[name] = (float(x), float(y), yaw)
-                    discs.extend(world)
-                    break
-            else:
-                break
-        if len(placed) == len(names):
-            return placed
+        layout = place_rest(scene, rng, cfg, {}, clearance)
+        if layout is not None:
+            return layout
     raise MatchError("could not place the parts on the free table area; widen TrialConfig.region_*")
+
+
+def place_rest(
+    scene: Scene,
+    rng: np.random.Generator,
+    cfg: TrialConfig,
+    placed: dict[str, tuple[float, float, float]],
+    clearance: float,
+) -> dict[str, tuple[float, float, float]] | None:
+    """``placed`` completed with a random (x, y, yaw) for every other part, largest first, each footprint
+    ``clearance`` apart from the others (300 tries a part); ``None`` when one finds no spot."""
+    out = dict(placed)
+    discs = [d for n, p in placed.items() for d in part_discs(scene, n, p)]
+    for name in sorted(part_names(scene), key=lambda n: -sum(r for _, _, r in footprint_discs(scene, n))):
+        if name in out:
+            continue
+        for _ in range(300):
+            x, y = float(rng.uniform(*cfg.region_x)), float(rng.uniform(*cfg.region_y))
+            pose = (x, y, float(rng.uniform(-math.pi, math.pi)))  # drawn in this order: x, y, then yaw
+            world = part_discs(scene, name, pose)
+            if all(in_free_area(d, cfg) for d in world) and apart(world, discs, clearance):
+                out[name] = pose
+                discs.extend(world)
+                break
+        else:
+            return None
+    return out
+
+
+def apart(new: Sequence[Disc], old: Sequence[Disc], clearance: float) -> bool:
+    """True when every disc of ``new`` keeps ``clearance`` from every disc of ``old``."""
+    return all(math.hypot(a[0] - b[0], a[1] - b[1]) > a[2] + b[2] + clearance for a in new for b in old)
 
 
 def in_free_area(disc: Disc, cfg: TrialConfig) -> bool:

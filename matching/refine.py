@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from matching.base import Matcher
 from matching.detect import Detection
-from matching.edits import apply_edits
+from matching.edits import apply_feedback
 from matching.feedback import MatchFeedback
 from matching.layouts import mask_truth
 from schemas.match import DetectionEdit, MatchResult
@@ -68,10 +68,10 @@ class SimulatedReviewer:
     def corrections(self, result: MatchResult, detection: Detection, round: int) -> MatchFeedback:
         """Detection fixes first, then wrong pairs with their true names (at random, seeded by round)."""
         budget = 1 if self.density == "one" else self.multiple_pairs
-        edits = self._edits(detection)[:budget]
+        truth = self.truth(detection)
+        edits = self._edits(truth)[:budget]
         if edits:
             return MatchFeedback(edits=tuple(edits))
-        truth = self.truth(detection)
         got = result.as_dict()
         # a distractor's mask given a part's name is fixed by naming that part's own mask
         wrong = sorted(m for m, n in truth.items() if n is not None and got.get(m) != n)
@@ -82,8 +82,7 @@ class SimulatedReviewer:
         picked = sorted(int(m) for m in rng.choice(wrong, size=k, replace=False))
         return MatchFeedback(pairs=tuple((m, str(truth[m])) for m in picked))
 
-    def _edits(self, detection: Detection) -> list[DetectionEdit]:
-        truth = self.truth(detection)
+    def _edits(self, truth: Mapping[int, str | None]) -> list[DetectionEdit]:
         out: list[DetectionEdit] = []
         for k, name in enumerate(self.names):
             masks = sorted(m for m, n in truth.items() if n == name)
@@ -119,15 +118,8 @@ def refine(
     history = [Round(result, detection)]
     for r in range(1, rounds + 1):
         asked = reviewer.corrections(result, detection, r)
-        if asked:
-            if asked.edits:
-                detection, named = apply_edits(detection, asked.edits, scene)
-                fixed = {m: n for m, n in fixed.items() if m in detection.numbers and n not in named.values()}
-                fixed.update(named)
-            pairs = dict(asked.pairs)
-            # a later correction wins over an earlier pair for the same mask or the same name
-            fixed = {m: n for m, n in fixed.items() if m not in pairs and n not in pairs.values()}
-            fixed.update(pairs)
+        if asked:  # a later correction wins over an earlier pair for the same mask or the same name
+            detection, fixed = apply_feedback(detection, asked, scene, fixed)
             result = matcher.match(detection, scene, fixed)
         history.append(Round(result.model_copy(update={"round": r}), detection))
     return history

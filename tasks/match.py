@@ -31,7 +31,8 @@ def match_stage(
 
     os.environ.setdefault("MUJOCO_GL", "egl")
     from matching.detect import detect
-    from matching.edits import apply_edits
+    from matching.edits import apply_feedback
+    from matching.feedback import MatchFeedback
     from matching.layouts import TrialWorld
     from matching.registry import make_matcher
     from matching.summary import annotated_png, match_summary_markdown
@@ -44,8 +45,8 @@ def match_stage(
         capture = world.shoot(np.random.default_rng(seed))
     finally:
         world.close()
-    detection, named = apply_edits(detect(capture.rgb, capture.depth, capture.camera, scn), edits, scn)
-    fixed = {m: n for m, n in constraints if n not in named.values()} | named
+    asked = MatchFeedback(pairs=constraints, edits=edits)
+    detection, fixed = apply_feedback(detect(capture.rgb, capture.depth, capture.camera, scn), asked, scn)
     result = make_matcher(matcher, scn, model=model).match(detection, scn, fixed)
     where = {m.number: tuple(float(v) for v in np.median(m.points, axis=0)) for m in detection.masks}
     located = result.model_copy(
