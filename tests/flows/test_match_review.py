@@ -15,6 +15,7 @@ import pytest
 import yaml
 from prefect import flow
 from prefect.client.orchestration import get_client
+from prefect.client.schemas.filters import FlowRunFilter, FlowRunFilterState, FlowRunFilterStateName
 from prefect.flow_runs import resume_flow_run
 
 from flows.assemble import match_stages
@@ -46,8 +47,10 @@ def _pipeline(tmp_path: Path) -> str:
 def _resume_next(run_input: dict[str, Any], deadline_s: float = 180) -> None:
     async def paused() -> list[str]:
         async with get_client() as client:
-            runs = await client.read_flow_runs(limit=50)
-        return [str(r.id) for r in runs if r.state and r.state.is_paused() and r.state.name == "Paused"]
+            # the server filters: an unfiltered page of the session's many runs may miss the paused one
+            paused = FlowRunFilter(state=FlowRunFilterState(name=FlowRunFilterStateName(any_=["Paused"])))
+            runs = await client.read_flow_runs(flow_run_filter=paused, limit=50)
+        return [str(r.id) for r in runs if r.state and r.state.is_paused()]
 
     end = time.monotonic() + deadline_s
     while time.monotonic() < end:

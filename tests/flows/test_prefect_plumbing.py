@@ -12,6 +12,12 @@ from typing import Any
 import pytest
 from prefect import flow
 from prefect.client.orchestration import get_client
+from prefect.client.schemas.filters import (
+    FlowRunFilter,
+    FlowRunFilterName,
+    FlowRunFilterState,
+    FlowRunFilterStateName,
+)
 from prefect.settings import PREFECT_API_URL
 from prefect.states import State
 
@@ -20,6 +26,9 @@ from schemas import Review, Subtask, TaskPlan
 from tasks.conventions import stage_task
 
 pytestmark = pytest.mark.usefixtures("prefect_server")
+
+PAUSED = FlowRunFilter(state=FlowRunFilterState(name=FlowRunFilterStateName(any_=["Paused"])))
+"""Asked of the server: the session's server holds many runs, and an unfiltered page may miss a paused one."""
 
 
 @stage_task("double")
@@ -66,7 +75,7 @@ def resume_when_paused(flow_name: str, run_input: dict[str, Any], count: int, de
 
     async def paused() -> list[str]:
         async with get_client() as client:
-            runs = await client.read_flow_runs(limit=50)
+            runs = await client.read_flow_runs(flow_run_filter=PAUSED, limit=50)
             flows = {str(f.id): f.name for f in await client.read_flows(limit=50)}
         return [str(r.id) for r in runs if r.state and r.state.is_paused() and flows.get(str(r.flow_id)) == flow_name]
 
@@ -84,8 +93,10 @@ def resume_when_paused(flow_name: str, run_input: dict[str, Any], count: int, de
 def _paused_run_id(name: str, deadline_s: float = 60) -> str:
     async def find() -> str | None:
         async with get_client() as client:
-            for run in await client.read_flow_runs(limit=20):
-                if run.state and run.state.is_paused() and run.name == name:
+            # by name on the server: the session's server holds many runs, and an unfiltered page may miss this one
+            named = FlowRunFilter(name=FlowRunFilterName(any_=[name]))
+            for run in await client.read_flow_runs(flow_run_filter=named, limit=5):
+                if run.state and run.state.is_paused():
                     return str(run.id)
         return None
 
