@@ -15,7 +15,8 @@ from typing import Any
 
 
 def _frame_breakdown(frames: int) -> dict[str, Any]:
-    from perception.runtime import DepthSegRenderer, PerceptionRuntime
+    from perception.render import DepthSegRenderer
+    from perception.runtime import PerceptionRuntime
     from perception.update_state import update_memory, update_state
     from schemas.bt import Action
     from schemas.world import WorldState
@@ -29,9 +30,10 @@ def _frame_breakdown(frames: int) -> dict[str, Any]:
     for _ in range(frames):
         world.step_physics(50)
         t0 = time.perf_counter()
-        seg, depth = rt.renderer.render(world.data)
+        shot = rt.source.capture()
         t1 = time.perf_counter()
-        frame, _ = rt.segment(seg, depth, world.time)
+        assert shot.segmentation is not None
+        frame, _ = rt.segment(shot.segmentation, shot.depth, shot.t)
         t2 = time.perf_counter()
         m1 = rt.tracker.update(frame)
         t3 = time.perf_counter()

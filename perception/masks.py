@@ -148,6 +148,10 @@ class SegmentationLayout:
     """geom id → True for the robot and the tools (what occludes parts)."""
 
 
+ROBOT_ROOTS = ("link0", "hand", "robot0_base")
+"""Bodies whose kinematic trees are a robot: the Menagerie Panda's arm and hand, franky-sim's first FR3."""
+
+
 def layout_from_model(model: mujoco.MjModel, scene: Scene, kinds: tuple[str, ...] = ("part",)) -> SegmentationLayout:
     """Lookup tables from the model: a geom belongs to the scene object named like its body."""
     ngeom = int(model.ngeom)
@@ -157,7 +161,7 @@ def layout_from_model(model: mujoco.MjModel, scene: Scene, kinds: tuple[str, ...
     objects = tuple(o.id for o in scene.objects if o.kind in kinds and o.id in body_names)
     tools = {o.id for o in scene.objects if o.kind == "tool"}
     index = {name: k for k, name in enumerate(objects)}
-    robot_roots = {int(root_of[i]) for i, n in enumerate(body_names) if n in ("link0", "hand")}
+    robot_roots = {int(root_of[i]) for i, n in enumerate(body_names) if n in ROBOT_ROOTS}
     geom_object = np.full(ngeom + 1, -1, dtype=np.int32)
     geom_occluder = np.zeros(ngeom + 1, dtype=np.bool_)
     for g in range(ngeom):
@@ -166,9 +170,14 @@ def layout_from_model(model: mujoco.MjModel, scene: Scene, kinds: tuple[str, ...
         if name in index:
             geom_object[g] = index[name]
         root_name = body_names[int(root_of[b])]
-        if int(root_of[b]) in robot_roots or name in tools or root_name in tools:
+        if int(root_of[b]) in robot_roots or _tool_body(name, tools) or _tool_body(root_name, tools):
             geom_occluder[g] = True
     return SegmentationLayout(objects=objects, geom_object=geom_object, geom_occluder=geom_occluder)
+
+
+def _tool_body(name: str, tools: set[str]) -> bool:
+    """A tool's own body, or one of its parts named after it (``wide_gripper_left`` in the Franka world)."""
+    return name in tools or any(name.startswith(f"{t}_") for t in tools)
 
 
 class MaskGenerator:

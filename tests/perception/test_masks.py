@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from perception.masks import GEOM_TYPE, MaskConfig, MaskGenerator, PerceptionError, layout_from_model
-from perception.runtime import DepthSegRenderer
+from perception.render import DepthSegRenderer
 from sim.world import SimWorld
 
 PARTS = ("gear1", "compound_gear", "gear2", "gear3", "cover_plate")
