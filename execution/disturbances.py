@@ -15,11 +15,11 @@ from execution.plant import Disturbance, Moment
 from schemas import DisturbanceSpec
 
 if TYPE_CHECKING:
-    from execution.sim_plant import SimPlant
+    from execution.skill_plant import SkillPlant
 
 
 class StudyDisturber:
-    """Adapts :class:`sim.disturb.Disturber` to the executor's :data:`execution.sim_plant.Disturber` calls."""
+    """Adapts :class:`sim.disturb.Disturber` to the executor's :data:`execution.skill_plant.Disturber` calls."""
 
     def __init__(self, spec: DisturbanceSpec, seed: int, n_stages: int) -> None:
         from sim.disturb import Disturber
@@ -27,7 +27,7 @@ class StudyDisturber:
         self.inner = Disturber(spec, seed, n_stages=n_stages)
         self._verified = False
 
-    def __call__(self, moment: Moment, plant: SimPlant) -> tuple[Disturbance, ...]:
+    def __call__(self, moment: Moment, plant: SkillPlant) -> tuple[Disturbance, ...]:
         """Offer the disturber this moment; report what it did."""
         stage, phase = moment.stage, ""
         action = moment.running
@@ -43,7 +43,10 @@ class StudyDisturber:
         else:
             return ()
         current = (action.action, *action.args) if action is not None else None
-        event = self.inner.maybe_apply(plant.sim, stage, current, phase)
+        world = plant.view()
+        if world is None:
+            return ()  # real hardware: a person disturbs it, not this code
+        event = self.inner.maybe_apply(world, stage, current, phase)
         if event is None:
             return ()
         owner = next((i for i, s in enumerate(moment.subtasks) if s.part == event.part), None)

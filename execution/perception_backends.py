@@ -21,10 +21,12 @@ from typing import Protocol
 import numpy as np
 
 from execution.estimates import DEFAULT_NOISE, BeliefPoses, Noise, NoisyObserver, RetrieveSource
+from execution.hand import HandState
 from execution.update_rules import track
 from schemas import Action, Fact, MatchResult, Scene, WorldState
 from sim.poses import PoseSource, PoseTuple
 from sim.robot import Robot
+from sim.view import WorldView
 from sim.world import SimWorld
 
 OCCLUDED_PHASES = frozenset({"descend", "grasp"})
@@ -80,7 +82,7 @@ def _yaw_quat(yaw: float) -> np.ndarray:
     return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
 
 
-def held_pose(robot: Robot) -> PoseTuple | None:
+def held_pose(robot: HandState) -> PoseTuple | None:
     """The held part's pose from the robot's kinematics: tool tcp ∘ the grasp offset measured at grasp time."""
     if robot.held is None or robot.grasp_offset is None:
         return None
@@ -136,20 +138,24 @@ class RuntimePerception:
 
     def __init__(
         self,
-        world: SimWorld,
-        robot: Robot,
+        world: WorldView,
+        robot: HandState,
         scene: Scene,
         seed: int = 0,
         phase: PhaseOf = lambda name: "",
         match: MatchResult | None = None,
+        *,
+        coarse_robot: bool = True,
     ) -> None:
+        """``coarse_robot=False`` renders the world's own model (its geoms may change while it runs)."""
         from perception.runtime import PerceptionConfig, PerceptionRuntime
 
         self.phase = phase
         self.world = world
         self.robot = robot
         self.kinds = {o.id: o.kind for o in scene.objects}
-        self.runtime = PerceptionRuntime(world, scene, match, config=PerceptionConfig(seed=seed))
+        config = PerceptionConfig(seed=seed, coarse_robot=coarse_robot)
+        self.runtime = PerceptionRuntime(world, scene, match, config=config)
         self._poses = _RuntimePoses(self)
         self._retrieve = _RuntimeRetrieve(self)
 

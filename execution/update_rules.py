@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from execution.estimates import BeliefPoses
+from execution.hand import HandState
 from schemas import Fact, Scene
 from sim.robot import Robot
 
@@ -61,7 +62,7 @@ def _with_dependents(lost: list[str], facts: set[Fact]) -> list[str]:
     return out
 
 
-def proprioception(facts: set[Fact], robot: Robot, scene: Scene) -> None:
+def proprioception(facts: set[Fact], robot: HandState, scene: Scene) -> None:
     """The robot knows what it has mounted and whether its tool holds a part (in place; call it between
     actions only: a running skill changes these facts itself and its action unit would see them flip)."""
     for tool in scene.ids("tool"):

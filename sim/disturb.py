@@ -20,7 +20,7 @@ import numpy as np
 from schemas.pipeline import DisturbanceSpec
 from schemas.scene import GearGeometry, PlateGeometry, SceneObject
 from sim.relations import relations
-from sim.world import SimWorld
+from sim.view import WorldView
 
 WORKSPACE_X = (0.25, 0.62)
 WORKSPACE_Y = (-0.40, 0.40)
@@ -74,7 +74,7 @@ class Disturber:
         """The event once the disturbance has happened (it happens at most once)."""
 
     def maybe_apply(
-        self, world: SimWorld, stage: int, current_action: Sequence[str] | None, phase: str
+        self, world: WorldView, stage: int, current_action: Sequence[str] | None, phase: str
     ) -> DisturbanceEvent | None:
         """Apply the disturbance if this is its trigger; returns the event when it fired now.
 
@@ -103,7 +103,7 @@ class Disturber:
         return self._move(world, part, stage)
 
     # ------------------------------------------------------------------ choices
-    def _unused_part(self, world: SimWorld, current_action: Sequence[str] | None) -> str | None:
+    def _unused_part(self, world: WorldView, current_action: Sequence[str] | None) -> str | None:
         facts = relations(world.model, world.data, world.scene)
         used = {f.args[0] for f in facts if f.predicate != "hold"} | {f.args[1] for f in facts if f.predicate == "hold"}
         used |= {f.args[1] for f in facts if f.predicate in ("is_engaged_with", "is_placed_on")}
@@ -111,7 +111,7 @@ class Disturber:
         candidates = [p for p in world.scene.ids("part") if p not in used and p not in busy]
         return str(self._rng.choice(candidates)) if candidates else None
 
-    def _inserted_part(self, world: SimWorld, current_action: Sequence[str] | None) -> str | None:
+    def _inserted_part(self, world: WorldView, current_action: Sequence[str] | None) -> str | None:
         facts = relations(world.model, world.data, world.scene)
         covered = {f.args[1] for f in facts if f.predicate in ("is_engaged_with", "is_placed_on")}
         held = {f.args[1] for f in facts if f.predicate == "hold"}
@@ -122,7 +122,7 @@ class Disturber:
         return str(self._rng.choice(candidates)) if candidates else None
 
     # ------------------------------------------------------------------ moving
-    def _move(self, world: SimWorld, part: str, stage: int) -> DisturbanceEvent | None:
+    def _move(self, world: WorldView, part: str, stage: int) -> DisturbanceEvent | None:
         pos, _quat = world.body_pose(part)
         obj = world.scene.object(part)
         lo, hi = self.spec.displacement_m
@@ -149,7 +149,7 @@ class Disturber:
         self.fired = event
         return event
 
-    def _free(self, world: SimWorld, obj: SceneObject, x: float, y: float) -> bool:
+    def _free(self, world: WorldView, obj: SceneObject, x: float, y: float) -> bool:
         r = _radius(obj)
         if not (WORKSPACE_X[0] <= x <= WORKSPACE_X[1] and WORKSPACE_Y[0] <= y <= WORKSPACE_Y[1]):
             return False
