@@ -8,6 +8,14 @@ has no equivalent of: line-delimited JSON on 127.0.0.1, one request per line, on
 - ``{"pose": NAME}`` → ``{"position": [x, y, z], "quat": [w, x, y, z]}``, the body's pose in the physics;
 - ``{"set_pose": NAME, "position": [...], "quat": [...]}`` → ``{"ok": true}``: a free part is moved there
   (a disturbance, applied between two physics steps);
+- ``{"state": true}`` → ``{"time": t, "qpos": [...], "coupled": bool}``: the whole physics state's positions
+  (and whether the wide gripper's blades are on the fingers), for a mirror of
+  the model to render from (:class:`sim.mirror.MirrorWorld`; a camera in the cell, not a robot sensor);
+- ``{"model": true}`` → ``{"mjb": BASE64}``: the compiled model, once, for that mirror;
+- ``{"couple": true|false}``: lock the wide gripper's blades to the fingers or park them
+  (:class:`sim.franky_tool.ToolChanger`, the tool changer's output line);
+- ``{"reset": true}``: every free part back where the world started, the blades parked (the arm
+  is the client's to move home first: only franky moves it);
 
 anything else → ``{"error": "…"}`` naming what is valid.
 """
@@ -24,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 from schemas.scene import Scene
 from sim.errors import SimError
+from sim.franky_tool import ToolChanger, has_blades, is_coupled, set_coupled
 from sim.franky_world import FRANKA_EXTRA, add_gearset, gearset_elements
 
 if TYPE_CHECKING:
@@ -55,6 +64,8 @@ class ControlChannel:
     """The JSON-lines control socket, polled between physics steps (never blocks the 1 kHz loop)."""
 
     port: int
+    changer: ToolChanger = field(default_factory=ToolChanger)
+    initial: InitialState | None = None
     _listener: socket.socket | None = field(default=None, init=False)
     _clients: dict[socket.socket, bytes] = field(default_factory=dict, init=False)
 
@@ -93,8 +104,8 @@ class ControlChannel:
             self._clients[sock] = rest
             for line in lines:
                 if line.strip():
-                    answer = answer_request(line, model, data)
-                    sock.sendall(json.dumps(answer).encode() + b"\n")
+                    answer = answer_request(line, model, data, self.changer, self.initial)
+                    _send(sock, json.dumps(answer).encode() + b"\n")
 
     def _drop(self, sock: socket.socket) -> None:
         self._clients.pop(sock, None)
@@ -109,7 +120,62 @@ class ControlChannel:
             self._listener = None
 
 
-def answer_request(line: bytes, model: mujoco.MjModel, data: mujoco.MjData) -> dict[str, Any]:
+REQUESTS = (
+    "{'pose': NAME}, {'set_pose': NAME, 'position': [x, y, z], 'quat': [w,x,y,z]}, {'state': true}, "
+    "{'model': true}, {'couple': true|false}, {'reset': true}"
+)
+
+
+def _send(sock: socket.socket, payload: bytes) -> None:
+    """Write a whole answer: blocking for this write only (a model is megabytes; a state line is small)."""
+    sock.settimeout(10.0)
+    try:
+        sock.sendall(payload)
+    finally:
+        sock.setblocking(False)
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """The free bodies' positions and the equality switches when the world started (for ``reset``; the
+    wide gripper's blades go back to the rack)."""
+
+    qpos: tuple[tuple[int, tuple[float, ...]], ...]
+    eq_active: tuple[int, ...]
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel, data: mujoco.MjData) -> InitialState:
+        """Record the free joints' ``qpos`` and ``eq_active`` now."""
+        import mujoco
+
+        free = int(mujoco.mjtJoint.mjJNT_FREE)
+        joints = [j for j in range(model.njnt) if int(model.jnt_type[j]) == free]
+        qpos = tuple(
+            (j, tuple(float(v) for v in data.qpos[model.jnt_qposadr[j] : model.jnt_qposadr[j] + 7])) for j in joints
+        )
+        return cls(qpos=qpos, eq_active=tuple(int(v) for v in data.eq_active))
+
+    def restore(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Put every free body back and the switches as they were."""
+        import mujoco
+
+        for j, q in self.qpos:
+            adr, dof = int(model.jnt_qposadr[j]), int(model.jnt_dofadr[j])
+            data.qpos[adr : adr + 7] = q
+            data.qvel[dof : dof + 6] = 0.0
+        data.eq_active[:] = self.eq_active
+        if has_blades(model):
+            set_coupled(model, False)
+        mujoco.mj_forward(model, data)
+
+
+def answer_request(
+    line: bytes,
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    changer: ToolChanger | None = None,
+    initial: InitialState | None = None,
+) -> dict[str, Any]:
     """One control request → its answer (never raises: a bad request gets ``{"error": …}``)."""
     import mujoco
 
@@ -117,8 +183,22 @@ def answer_request(line: bytes, model: mujoco.MjModel, data: mujoco.MjData) -> d
         request = json.loads(line)
     except ValueError:
         return {"error": f"not JSON: {line[:80]!r}; send one JSON object per line"}
-    if not isinstance(request, dict) or not ({"pose", "set_pose"} & set(request)):
-        return {"error": "requests are {'pose': NAME} or {'set_pose': NAME, 'position': [x, y, z], 'quat': [w,x,y,z]}"}
+    if not isinstance(request, dict) or not ({"pose", "set_pose", "state", "model", "couple", "reset"} & set(request)):
+        return {"error": f"requests are {REQUESTS}"}
+    if "reset" in request:
+        if initial is None:
+            return {"error": "this simulator kept no initial state to reset to"}
+        initial.restore(model, data)
+        return {"ok": True}
+    if "state" in request:
+        coupled = is_coupled(model) if has_blades(model) else False
+        return {"time": float(data.time), "qpos": [float(v) for v in data.qpos], "coupled": coupled}
+    if "model" in request:
+        return {"mjb": model_bytes(model)}
+    if "couple" in request:
+        if changer is None:
+            return {"error": "this simulator has no tool changer"}
+        return changer.couple(model, data, bool(request["couple"]))
     name = str(request.get("pose") or request.get("set_pose"))
     bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
     if bid < 0:
@@ -140,6 +220,18 @@ def answer_request(line: bytes, model: mujoco.MjModel, data: mujoco.MjData) -> d
     data.qvel[vadr : vadr + 6] = 0.0
     mujoco.mj_forward(model, data)
     return {"ok": True}
+
+
+def model_bytes(model: mujoco.MjModel) -> str:
+    """The compiled model as MJB, base64 (meshes included: a client needs no asset files)."""
+    import base64
+
+    import mujoco
+    import numpy as np
+
+    buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, buffer)
+    return base64.b64encode(buffer.tobytes()).decode("ascii")
 
 
 def free_bodies(model: mujoco.MjModel) -> list[str]:
@@ -174,7 +266,10 @@ def serve(
         sim.add_robot()
         add_gearset(sim.scene, sim.worldbody, gearset_elements(scene))
         with SimulationServer(sim, hostname_candidates=[host]) as server:
+            if has_blades(sim.model):
+                set_coupled(sim.model, False)
             port = control.open()
+            control.initial = InitialState.of(sim.model, sim.data)
             try:
                 ready(ServerAddress(host=host, control_port=port))
                 while not stop.is_set():

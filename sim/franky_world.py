@@ -3,9 +3,10 @@
 franky-sim (the optional extra ``franka``) builds its MuJoCo scene as MJCF elements and lets a caller add
 bodies before it starts. This module turns the scene spec's base plate, shafts and parts into such elements,
 from the same :func:`sim.model.build_spec` the MuJoCo plant uses, so both robots meet the same objects.
-The Panda and the tool rack stay out (the simulator brings its own arm and hand), and each body carries an
-explicit ``<inertial>`` from our compiled model: our compiler counts only collision geoms for mass, the
-simulator's counts every geom.
+The Panda and its tools stay out (the simulator brings its own arm and hand; the wide gripper becomes
+blades on the FR3 fingers and a rack, :mod:`sim.franky_tool`); the world's cameras come along, so perception can
+render the simulator's state from where the D435i stands. Each body carries an explicit ``<inertial>``
+from our compiled model: our compiler counts only collision geoms for mass, the simulator's counts every geom.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from typing import TYPE_CHECKING
 
 from schemas.scene import Scene
 from sim.errors import SimError
+from sim.franky_tool import add_blades, rack_body
 
 if TYPE_CHECKING:
     import mujoco
@@ -29,10 +31,12 @@ KINDS_IN_WORLD = ("part", "fixed")
 
 @dataclass(frozen=True)
 class GearsetElements:
-    """What to add to a franky-sim scene: assets (materials, meshes) and top-level bodies."""
+    """What to add to a franky-sim scene: assets (materials, meshes), top-level bodies and cameras."""
 
     assets: tuple[ET.Element, ...]
     bodies: tuple[ET.Element, ...]
+    scene: Scene | None = None
+    """the scene spec, for the wide gripper's blades on the fingers (:func:`sim.franky_tool.add_blades`)"""
 
 
 def gearset_elements(scene: Scene) -> GearsetElements:
@@ -53,7 +57,10 @@ def gearset_elements(scene: Scene) -> GearsetElements:
     bodies = tuple(b for b in worldbody if b.tag == "body" and b.get("name") in wanted)
     for body in bodies:
         _explicit_inertials(body, model)
-    return GearsetElements(assets=tuple(asset), bodies=bodies)
+    cameras = tuple(c for c in worldbody if c.tag == "camera")
+    rack = rack_body(scene)
+    extra = (rack,) if rack is not None else ()
+    return GearsetElements(assets=tuple(asset), bodies=(*bodies, *cameras, *extra), scene=scene)
 
 
 def _explicit_inertials(body: ET.Element, model: mujoco.MjModel) -> None:
@@ -88,3 +95,5 @@ def add_gearset(scene_root: ET.Element, worldbody: ET.Element, elements: Gearset
         asset = ET.SubElement(scene_root, "asset")
     asset.extend(elements.assets)
     worldbody.extend(elements.bodies)
+    if elements.scene is not None:
+        add_blades(scene_root, elements.scene)
