@@ -14,7 +14,7 @@ from execution.disturbances import StudyDisturber
 from execution.errors import ExecutionError
 from execution.executor import execute
 from execution.plant import Profile
-from schemas import BTPlan, ExecutionEvent, ExecutionReport, MatchResult
+from schemas import BTPlan, ExecutionEvent, ExecutionReport, MatchResult, RobotSpec
 
 DISTURBANCE_CHOICES = ("none", "I", "II", "III")
 PERCEPTION_CHOICES = ("runtime", "oracle")
@@ -31,13 +31,16 @@ def run_trial(
     video: Path | None = None,
     profile: Profile | None = None,
     match: MatchResult | None = None,
+    robot: RobotSpec | None = None,
 ) -> ExecutionReport:
-    """Execute ``plan`` once on a fresh simulated cell.
+    """Execute ``plan`` once on a fresh simulated cell (or on the FR3 ``robot`` names).
 
     ``disturbance``: none, I, II or III (``specs/disturbances``); ``recovery=False`` is the ablation
     (no rollback/replan, no world-state update). ``video``: write the robot camera as MP4 there.
     ``match``: the approved match of the matching stage; its named masks seed perception's tracks (by
     3-D position) and the report records it. ``None``: tracks start from the scene spec's initial poses.
+    ``robot``: ``kind="franka"`` runs on an FR3 through franky (:mod:`execution.franka.trial`); the cell
+    is then whatever the robot's world is, reset between trials when it is ``video2bt franka-sim``.
     """
     os.environ.setdefault("MUJOCO_GL", "egl")
     from execution.sim_plant import SimPlant
@@ -50,10 +53,18 @@ def run_trial(
         raise ExecutionError(f"unknown perception {perception!r}; valid: {list(PERCEPTION_CHOICES)}")
     config = (config or ExecutorConfig()).model_copy(update={"recovery": recovery})
     domain, scene = load_domain(plan.domain), load_scene(plan.scene)
+    profile = profile if profile is not None else Profile()
+    if robot is not None and robot.kind == "franka":
+        if perception != "runtime" or video is not None:
+            raise ExecutionError("the FR3 runs with runtime perception and without --video (the camera is the cell's)")
+        from execution.franka.trial import run_franka_trial
+
+        return run_franka_trial(
+            plan, robot, domain, scene, disturbance=disturbance, seed=seed, config=config, profile=profile, match=match
+        )
     n = len(plan.task.subtasks)
     disturber = StudyDisturber(load_disturbance(disturbance), seed, n) if disturbance != "none" else None
     recorder = CameraVideo() if video is not None else None
-    profile = profile if profile is not None else Profile()
     plant = SimPlant(
         domain,
         scene,

@@ -4,7 +4,7 @@ from schemas.base import LANGUAGES, Frozen, Language
 from schemas.bt import Action, BTNode, BTPlan, Condition, Selector, Sequence
 from schemas.domain import OBJECT_KINDS, ActionDef, Domain, ObjectKind, Parameter, PredicateDef, SkillDef
 from schemas.errors import Video2BTError
-from schemas.execution import ExecutionEvent, ExecutionReport
+from schemas.execution import ROBOTS, ExecutionEvent, ExecutionReport, RobotSpec
 from schemas.match import DetectionEdit, MaskMatch, MatchOutcome, MatchResult
 from schemas.media import KeyFrame, Segment, Transcript
 from schemas.pipeline import DisturbanceSpec, PipelineSpec, ReviewPolicy, StageSpec
@@ -16,6 +16,7 @@ from schemas.world import Fact, WorldState
 __all__ = [
     "LANGUAGES",
     "OBJECT_KINDS",
+    "ROBOTS",
     "Action",
     "ActionDef",
     "Appearance",
@@ -43,6 +44,7 @@ __all__ = [
     "PredicateDef",
     "Review",
     "ReviewPolicy",
+    "RobotSpec",
     "Scene",
     "SceneObject",
     "Segment",

@@ -22,8 +22,29 @@ class ExecutionEvent(Frozen):
     stage: int | None = None
 
 
+RobotKind = Literal["mujoco", "franka"]
+ROBOTS: tuple[RobotKind, ...] = ("mujoco", "franka")
+
+
+class RobotSpec(Frozen):
+    """Which robot the execute stage drives: the simulated Panda in MuJoCo, or an FR3 through franky."""
+
+    kind: RobotKind = "mujoco"
+    host: str = Field(default="127.0.0.1", description="the FR3's FCI address (franka)")
+    simulated: bool = Field(
+        default=False, description="the host is `video2bt franka-sim` (real-time checks off, its camera mirrored)"
+    )
+    control_port: int = Field(default=1339, ge=1, le=65535, description="the simulator's control channel port")
+
+    def describe(self) -> str:
+        """One line for the trace and the report."""
+        if self.kind == "mujoco":
+            return "the simulated Panda (MuJoCo)"
+        return f"FR3 at {self.host} over franky" + (" (franka-sim)" if self.simulated else "")
+
+
 class ExecutionReport(Frozen):
-    """The outcome of running a BT plan on the simulated robot."""
+    """The outcome of running a BT plan on a robot (the simulated Panda unless ``robot`` says otherwise)."""
 
     success: bool
     subtasks: int = Field(ge=0)
@@ -42,6 +63,7 @@ class ExecutionReport(Frozen):
     match: MatchResult | None = Field(
         default=None, description="the approved match perception was seeded from (None: the scene spec's poses)"
     )
+    robot: RobotSpec = Field(default_factory=RobotSpec, description="the robot the plan ran on")
 
     @property
     def ts(self) -> float:

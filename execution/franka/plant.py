@@ -1,0 +1,134 @@
+"""An FR3 over the Franka network protocol as a :class:`execution.plant.Plant`: the same BT, real time.
+
+The leaves and ω^t's upkeep are :class:`execution.skill_plant.SkillPlant`'s, the skills
+:data:`execution.franka.skills.FRANKA_SKILLS`. Time is the wall clock: :meth:`FrankaPlant.advance` polls
+the running skill every :data:`POLL_S` until the tick period has passed, while franky moves the arm.
+
+Perception runs the runtime (M1 masks and tracker, M2 poses, the three rules) on frames of the cell's
+camera. On franky-sim the camera is rendered from a mirror of the simulator's own world
+(:class:`sim.mirror.MirrorWorld`, synced before every look), placed like the D435i of the MuJoCo plant;
+the same mirror lets the study's disturber push parts inside the simulator and scores a run by the
+simulator's geometry. On hardware there is no mirror: disturbances come from people, and a run is scored
+by what perception believes.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Generator
+
+from execution.errors import ExecutionError
+from execution.franka.cell import FrankaCell
+from execution.franka.skills import FRANKA_SKILLS, clear_view, in_view
+from execution.perception_backends import Perception, RuntimePerception
+from execution.plant import Moment, Profile
+from execution.skill_plant import Disturber, SkillPlant
+from schemas import Domain, Fact, MatchResult, Scene
+from sim.errors import SimError
+from sim.mirror import MirrorWorld
+from sim.poses import PoseTuple
+from sim.relations import geometric_relations
+
+POLL_S = 0.01
+"""Wall seconds between two polls of the running skill (franky's motion runs on its own 1 kHz loop)."""
+
+
+class FrankaPlant(SkillPlant):
+    """An FR3 cell: franky for the arm, the runtime perception on the cell's camera, an optional disturber."""
+
+    def __init__(
+        self,
+        domain: Domain,
+        scene: Scene,
+        cell: FrankaCell,
+        mirror: MirrorWorld | None,
+        *,
+        seed: int = 0,
+        update_state: bool = True,
+        disturber: Disturber | None = None,
+        profile: Profile | None = None,
+        match: MatchResult | None = None,
+    ) -> None:
+        if mirror is None:
+            raise ExecutionError(
+                "perception on a real FR3 cell needs segmented camera frames, which only the simulator's mirror "
+                "gives today; run against `video2bt franka-sim` (--simulated)"
+            )
+        self.mirror = mirror
+        self.cell = cell
+        self._seed, self._match = seed, match
+        cell.sync = mirror.sync
+        super().__init__(domain, scene, cell, FRANKA_SKILLS, update_state=update_state, disturber=disturber,
+                         profile=profile)  # fmt: skip
+        self._t0 = time.monotonic()
+        self._clearing: Generator[None, None, None] | None = None
+        self._cleared_after = -1
+
+    def _make_perception(self) -> Perception:
+        # the mirror's own model: coupling the wide gripper switches geoms in it, which a render copy would miss
+        return RuntimePerception(
+            self.mirror, self.cell, self.scene, self._seed, self._phase_of, self._match, coarse_robot=False
+        )
+
+    def view(self) -> MirrorWorld:
+        """The simulator's world, mirrored (the disturber pushes parts through it)."""
+        self.mirror.sync()
+        return self.mirror
+
+    # -- Plant protocol ---------------------------------------------------------------------
+    def now(self) -> float:
+        """Wall seconds since the run started: the robot's time."""
+        return time.monotonic() - self._t0
+
+    def perceive(self, moment: Moment) -> None:
+        """A fresh look at the cell, then the update rules."""
+        t0 = time.perf_counter()
+        self.mirror.sync()
+        self.profile.add("mirror", time.perf_counter() - t0)
+        super().perceive(moment)
+
+    def advance(self, dt: float) -> None:
+        """Let ``dt`` wall seconds pass, polling the running skill (or the move out of view)."""
+        end = time.monotonic() + dt
+        t0 = time.perf_counter()
+        while True:
+            bw = self.bt_world
+            if bw.active is not None and (bw.last is None or not bw.last.done):
+                bw.last = bw.active[1].step()
+            elif self._clearing is not None and next(self._clearing, True) is True:
+                self._clearing = None
+            left = end - time.monotonic()
+            if left <= 0:
+                break
+            time.sleep(min(POLL_S, left))
+        self.profile.add("control", time.perf_counter() - t0)
+
+    def clear_view(self) -> bool:
+        """Start (once after each action) or continue moving the hand out of the camera's view."""
+        if self.bt_world.active is not None:
+            return False
+        if self._clearing is None and self._cleared_after != self.bt_world.starts and in_view(self.cell):
+            self._clearing = clear_view(self.cell)
+        self._cleared_after = self.bt_world.starts
+        return self._clearing is not None
+
+    def holds(self, fact: Fact) -> bool:
+        """Ground truth for scoring: relations between objects from the simulator's geometry; what the hand
+        holds from the hand (the FR3 has no tcp sites for :func:`sim.relations.hold_relations`)."""
+        if fact.predicate == "hold":
+            robot, tool = self.scene.robot, self.cell.mounted
+            return fact.args in ((robot, tool), (tool, self.cell.held))
+        self.mirror.sync()
+        return fact in geometric_relations(self.scene, self._true_pose)
+
+    def _true_pose(self, name: str) -> PoseTuple | None:
+        try:
+            return self.mirror.body_pose(name)
+        except SimError:
+            return None
+
+    def close(self) -> None:
+        """Stop the arm, free the renderer, close the control connection."""
+        self.cell.arm.close()
+        self.perception.close()
+        self.mirror.close()

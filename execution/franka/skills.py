@@ -1,0 +1,408 @@
+"""The domain's skills on the FR3: the same actions and checks as :mod:`sim.skills`, as franky motions.
+
+Each skill is a generator program (one yield per executor poll) behind the :class:`execution.skill_plant.
+SkillLike` interface. Motions are Cartesian with the limits of :class:`execution.franka.arm.MotionLimits`
+(slow when descending onto something), the tool change transits through the home joint configuration,
+grasps are force grasps whose acceptance band is the part's width. A robot error inside a skill becomes
+the skill's failure (``unreachable`` for refused motions and reflexes, which franky recovers from first);
+a lost connection is not a skill failure and ends the run (:class:`execution.franka.arm.RobotFault`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Generator
+
+import numpy as np
+
+from execution.franka.arm import HOME_Q, RobotFault, closing_axis
+from execution.franka.cell import PARALLEL, FrankaCell
+from execution.franka.motion import (
+    SETTLE_S,
+    dwell,
+    lifted,
+    move,
+    move_joints,
+    open_to,
+    squeeze,
+    tcp_for_held,
+    tcp_yaw,
+    wrap_hand,
+)
+from schemas.scene import GearGeometry, PlateGeometry
+from sim import relations
+from sim.errors import SimError
+from sim.franky_tool import MOUNT_WIDTH, TOOL, mount_ee
+from sim.parts import bore_clearance, grip, height, shafts, support_top
+from sim.poses import PoseSource, PoseTuple, se3, wrap_half_turn, yaw_of
+from sim.skills.base import RUNNING, SUCCESS, SkillStatus, failure
+from sim.skills.insert import stack_top
+
+Program = Generator[None, None, SkillStatus]
+TIP_BELOW_TCP = {PARALLEL: 0.008, TOOL: 0.009}
+"""How far the fingertips (FR3 pads, or the blades) reach below the tool's tcp (m)."""
+GRASP_FORCE = 40.0
+"""Newtons the hand squeezes with."""
+RETARGET_M = 0.004
+MAX_RETARGETS = 4
+OBSERVE_TCP = (0.30, 0.0, 0.45)
+"""Where the hand waits while the camera looks (out of the workspace)."""
+
+
+class FrankaSkill:
+    """Base class: subclasses write :meth:`program`; the arguments are the domain action's."""
+
+    action = ""
+    timeout_s = 60.0
+    """Wall seconds before the skill fails with ``timeout``."""
+
+    def __init__(self, cell: FrankaCell, poses: PoseSource, *args: str) -> None:
+        self.cell = cell
+        self.poses = poses
+        self.args = args
+        self.phase = "idle"
+        self.result: PoseTuple | None = None
+        self._program: Program | None = None
+        self._status: SkillStatus | None = None
+        self._t0 = 0.0
+
+    def program(self) -> Program:
+        """The skill's motion, one yield per poll."""
+        raise NotImplementedError
+
+    def start(self) -> None:
+        """Begin from where the robot is."""
+        self._program = self.program()
+        self._status = None
+        self._t0 = time.monotonic()
+
+    def step(self) -> SkillStatus:
+        """Advance the program by one poll; RUNNING until done, then its final status (repeated)."""
+        if self._status is not None:
+            return self._status
+        if self._program is None:
+            self.start()
+        assert self._program is not None
+        if time.monotonic() - self._t0 > self.timeout_s:
+            self.halt()
+            self._status = failure("timeout", f"{self.action} did not finish within {self.timeout_s:.0f} s")
+            return self._status
+        try:
+            next(self._program)
+        except StopIteration as stop:
+            self._status = stop.value if isinstance(stop.value, SkillStatus) else SUCCESS
+            return self._status
+        except RobotFault as fault:
+            if fault.kind == "communication":
+                raise
+            self.halt()
+            recovered = self.cell.arm.recover() if fault.kind == "reflex" else True
+            note = "" if recovered else " (automatic error recovery failed)"
+            self._status = failure("unreachable", f"{fault}{note}")
+            return self._status
+        return RUNNING
+
+    def halt(self) -> None:
+        """Stop the arm where it is; a grasp is kept."""
+        if self._program is not None:
+            self._program.close()
+        self._program = None
+        self.cell.arm.stop()
+
+
+class PickUp(FrankaSkill):
+    """Grasp ``part`` with the mounted tool: approach from above, descend, force-grasp, check the width, lift."""
+
+    action = "pick_up"
+
+    def program(self) -> Program:
+        _robot, tool, part = self.args
+        cell = self.cell
+        if cell.mounted != tool:
+            return failure("invalid", f"{tool!r} is not mounted; the robot holds {cell.mounted!r}")
+        if cell.held is not None:
+            return failure("invalid", f"{tool!r} already holds {cell.held!r}")
+        obj = cell.scene.object(part)
+        spec = grip(obj)
+        if spec.max_width + 0.01 > cell.max_opening() + 0.02:
+            return failure(
+                "invalid", f"{part!r} is {spec.max_width:.3f} m wide; {tool!r} opens {cell.max_opening():.3f} m"
+            )
+        opening = min(cell.max_opening(), spec.max_width + 0.02)
+        for _ in range(MAX_RETARGETS):
+            pose = self.poses.pose(part)
+            if pose is None:
+                return failure("pose_unknown", f"no pose estimate for {part!r}")
+            pos = pose[0]
+            z = float(pos[2]) + max(spec.z_low, spec.z_high - 0.010) + TIP_BELOW_TCP[tool]
+            target = np.array([float(pos[0]), float(pos[1]), z])
+            yaw = self._yaw(part, pose, opening, spec.across_x)
+            self.phase = "approach"
+            yield from open_to(cell, opening)
+            yield from move(cell, lifted(target), yaw)
+            again = self.poses.pose(part)
+            if again is not None and np.linalg.norm(again[0] - pos) > RETARGET_M:
+                continue  # it moved while we approached: plan again
+            self.phase = "descend"
+            yield from move(cell, target, yaw, slow=True, settle=SETTLE_S)
+            break
+        else:
+            return failure("grasp_missed", f"{part!r} kept moving during {MAX_RETARGETS} approaches")
+        self.phase = "grasp"
+        band = max(0.2 * spec.width, spec.max_width - spec.width + 0.002)
+        gripped = yield from squeeze(cell, spec.width, band, GRASP_FORCE)
+        if not gripped:
+            width = cell.tool_width()
+            yield from open_to(cell, opening)
+            yield from move(cell, lifted(target), yaw)
+            return failure("grasp_missed", f"fingers closed to {width:.3f} m without {part!r} between them")
+        cell.held = part
+        seen = np.array(pose[0], float)
+        if isinstance(obj.geometry, GearGeometry):  # closing fingers centre a round part on their mid-plane
+            axis = closing_axis(yaw)
+            seen[:2] -= float((seen[:2] - target[:2]) @ axis) * axis
+        cell.grasp_offset = cell.tool_tcp().inverse() @ se3(seen, pose[1])
+        self.phase = "lift"
+        yield from move(cell, lifted(target, 0.1), yaw)
+        if cell.tool_width() < 0.8 * spec.width:
+            cell.held = None
+            return failure("part_slipped", f"{part!r} slipped out of {tool!r} while lifting")
+        return SUCCESS
+
+    def _yaw(self, part: str, pose: PoseTuple, opening: float, across_x: bool) -> float:
+        """Plates are gripped across their x axis; round parts where the fingers have most room."""
+        if across_x:
+            return wrap_hand(yaw_of(pose[1]) - math.pi / 2)
+        xy = np.asarray(pose[0][:2], float)
+        others = []
+        for obj in self.cell.scene.objects:
+            if obj.id == part or obj.kind != "part":
+                continue
+            p = self.poses.pose(obj.id)
+            g = obj.geometry
+            if p is None:
+                continue
+            radius = (
+                g.radius
+                if isinstance(g, GearGeometry)
+                else 0.5 * math.hypot(*g.size[:2])
+                if isinstance(g, PlateGeometry)
+                else 0.03
+            )
+            others.append((np.asarray(p[0][:2], float), radius))
+        best, best_room = 0.0, -math.inf
+        for k in (0, 1, -1, 2, -2, 3, -3, 4):
+            yaw = wrap_hand(k * math.pi / 8)
+            fingers = [xy + sign * (0.5 * opening + 0.012) * closing_axis(yaw) for sign in (-1, 1)]
+            room = min([float(np.linalg.norm(f - c)) - r for f in fingers for c, r in others] + [1.0])
+            if room > best_room + 1e-9:
+                best, best_room = yaw, room
+            if k == 0 and room > 0.015:
+                break
+        return best
+
+
+def _footprint_radius(geometry: object) -> float:
+    if isinstance(geometry, GearGeometry):
+        return geometry.radius
+    if isinstance(geometry, PlateGeometry):
+        return 0.5 * math.hypot(geometry.size[0], geometry.size[1])
+    return 0.03
+
+
+def carry_and_release(
+    skill: FrankaSkill, goal_xy: tuple[float, float], rest_z: float, clear_z: float, part_yaw: float | None
+) -> Program:
+    """Carry the held part over ``goal_xy`` at ``clear_z`` (its bottom), lower it to ``rest_z``, let go."""
+    cell = skill.cell
+    if cell.held is None or cell.grasp_offset is None:
+        return failure("invalid", "nothing is held")
+    x, y = goal_xy
+    above, yaw = tcp_for_held(cell, (x, y, clear_z + 0.03), part_yaw)
+    over, _ = tcp_for_held(cell, (x, y, clear_z), part_yaw)
+    down, _ = tcp_for_held(cell, (x, y, rest_z + 0.002), part_yaw)
+    part = cell.held
+    skill.phase = "transfer"
+    yield from move(cell, above, yaw)
+    yield from move(cell, over, yaw, slow=True, settle=SETTLE_S)
+    if cell.tool_width() < 0.8 * grip(cell.scene.object(part)).width:
+        cell.held, cell.grasp_offset = None, None
+        return failure("part_slipped", f"{part!r} slipped out of {cell.mounted!r} on the way")
+    skill.phase = "lower"
+    yield from move(cell, down, yaw, slow=True, settle=2 * SETTLE_S)
+    skill.phase = "release"
+    opening = min(cell.max_opening(), cell.tool_width() + 0.02)
+    cell.held, cell.grasp_offset = None, None
+    yield from open_to(cell, opening)
+    yield from dwell(0.1)
+    skill.phase = "retreat"
+    yield from move(cell, lifted(cell.tool_tcp().translation()), tcp_yaw(cell.tool_tcp()))
+    return SUCCESS
+
+
+def _holds(skill: FrankaSkill, predicate: str, part: str, target: str) -> SkillStatus:
+    facts = relations.geometric_relations(skill.cell.scene, skill.poses.pose)
+    if relations.fact(predicate, part, target) in facts:
+        return SUCCESS
+    return failure("misaligned_insertion", f"{part!r} is not {predicate.removeprefix('is_')} {target!r} after release")
+
+
+class Insert(FrankaSkill):
+    """Lower the held part's bore over the shaft until it rests on the plate or the stack."""
+
+    action = "insert"
+
+    def program(self) -> Program:
+        tool, part, target = self.args
+        cell, scene = self.cell, self.cell.scene
+        if cell.held != part or cell.mounted != tool:
+            return failure("invalid", f"{tool!r} does not hold {part!r} (holds {cell.held!r})")
+        shaft_pose = self.poses.pose(target)
+        if shaft_pose is None:
+            return failure("pose_unknown", f"no pose for {target!r}")
+        if bore_clearance(scene.object(part), scene.object(target)) <= 0:
+            return failure("invalid", f"the bore of {part!r} does not fit {target!r}")
+        rest = stack_top(self.poses, list(scene.ids("part")), scene, target, part)
+        clear = float(shaft_pose[0][2]) + height(scene.object(target)) + 0.012
+        xy = (float(shaft_pose[0][0]), float(shaft_pose[0][1]))
+        status = yield from carry_and_release(self, xy, rest, clear, None)
+        return status if status.reason is not None else _holds(self, "is_inserted_to", part, target)
+
+
+class Engage(FrankaSkill):
+    """Stack the held gear coaxially onto the target gear, on the target's shaft."""
+
+    action = "engage"
+
+    def program(self) -> Program:
+        tool, part, target, shaft = self.args
+        cell, scene = self.cell, self.cell.scene
+        if cell.held != part or cell.mounted != tool:
+            return failure("invalid", f"{tool!r} does not hold {part!r} (holds {cell.held!r})")
+        target_pose, shaft_pose = self.poses.pose(target), self.poses.pose(shaft)
+        if target_pose is None or shaft_pose is None:
+            return failure("pose_unknown", f"no pose for {target if target_pose is None else shaft!r}")
+        rest = float(target_pose[0][2]) + height(scene.object(target))
+        clear = float(shaft_pose[0][2]) + height(scene.object(shaft)) + 0.012
+        xy = (float(shaft_pose[0][0]), float(shaft_pose[0][1]))
+        status = yield from carry_and_release(self, xy, rest, clear, None)
+        return status if status.reason is not None else _holds(self, "is_engaged_with", part, target)
+
+
+class Place(FrankaSkill):
+    """Lay the held part onto the target's support surface, aligned with the target."""
+
+    action = "place"
+
+    def program(self) -> Program:
+        tool, part, target = self.args
+        cell, scene = self.cell, self.cell.scene
+        if cell.held != part or cell.mounted != tool:
+            return failure("invalid", f"{tool!r} does not hold {part!r} (holds {cell.held!r})")
+        target_pose, part_pose = self.poses.pose(target), self.poses.pose(part)
+        if target_pose is None or part_pose is None:
+            return failure("pose_unknown", f"no pose for {target if target_pose is None else part!r}")
+        tobj = scene.object(target)
+        rest = float(target_pose[0][2]) + support_top(tobj)
+        highest = max([rest] + [float(target_pose[0][2]) + height(s) for s in shafts(scene) if s.parent == target])
+        yaw = wrap_half_turn(yaw_of(target_pose[1]), yaw_of(part_pose[1]))
+        xy = (float(target_pose[0][0]), float(target_pose[0][1]))
+        status = yield from carry_and_release(self, xy, rest, highest + 0.015, yaw)
+        return status if status.reason is not None else _holds(self, "is_placed_on", part, target)
+
+
+class PutDown(FrankaSkill):
+    """Set the held part down at its spot from the scene spec."""
+
+    action = "put_down"
+
+    def program(self) -> Program:
+        tool, part = self.args
+        if self.cell.held != part or self.cell.mounted != tool:
+            return failure("invalid", f"{tool!r} does not hold {part!r} (holds {self.cell.held!r})")
+        x, y, z = self.cell.scene.object(part).pose.position
+        status = yield from carry_and_release(self, (x, y), z, z + 0.03, None)
+        return status
+
+
+def in_view(cell: FrankaCell) -> bool:
+    """True when the hand is over the workspace or low, where it may hide parts from the camera."""
+    pos = cell.tool_tcp().translation()
+    return bool(pos[0] > 0.4 or pos[2] < 0.3)
+
+
+def clear_view(cell: FrankaCell) -> Generator[None, None, None]:
+    """Move the hand to the observation pose if it may be in the camera's way."""
+    if in_view(cell):
+        yield from move(cell, np.array(OBSERVE_TCP), 0.0)
+
+
+class RetrievePose(FrankaSkill):
+    """Move out of the camera's way, look again, estimate ``obj``'s pose."""
+
+    action = "retrieve_pose"
+
+    def program(self) -> Program:
+        (obj,) = self.args
+        self.phase = "observe"
+        yield from clear_view(self.cell)
+        yield from dwell(0.1)
+        self.cell.sync()
+        self.result = self.poses.pose(obj)
+        if self.result is None:
+            return failure("pose_unknown", f"the camera cannot locate {obj!r}")
+        return SUCCESS
+
+
+class ChangeTool(FrankaSkill):
+    """Swap the FR3 hand's own fingers (``parallel_gripper``) and the wide gripper's blades at their rack."""
+
+    action = "change_tool"
+    timeout_s = 90.0
+
+    def program(self) -> Program:
+        _robot, old, new = self.args
+        cell = self.cell
+        if cell.mounted != old:
+            return failure("invalid", f"{old!r} is not mounted; the robot holds {cell.mounted!r}")
+        if cell.held is not None:
+            return failure("invalid", f"{old!r} still holds {cell.held!r}")
+        if old == new:
+            return SUCCESS
+        if TOOL not in (old, new) or {old, new} != {PARALLEL, TOOL}:
+            return failure("invalid", f"this cell changes {PARALLEL!r} <-> {TOOL!r} only, not {old!r} -> {new!r}")
+        if cell.coupler is None:
+            return failure("invalid", "this cell has no tool changer configured; plan with the hand's own fingers")
+        (x, y, z), yaw = mount_ee(cell.scene)  # the rack's yaw exactly: each blade belongs to one finger
+        mount = np.array([x, y, z]) - np.array([0.0, 0.0, cell.tcp_below_ee()])
+        self.phase = "approach"
+        yield from move_joints(cell, HOME_Q)  # a known transit: no wrist flips on the way to the rack
+        yield from open_to(cell, MOUNT_WIDTH + cell.tool_extra())
+        yield from move(cell, lifted(mount, 0.1), yaw)
+        self.phase = "descend"
+        yield from move(cell, mount, yaw, slow=True, settle=SETTLE_S)
+        self.phase = "grasp"
+        try:
+            cell.coupler(new == TOOL)
+        except SimError as exc:
+            yield from move(cell, lifted(mount, 0.1), yaw)
+            return failure("grasp_missed", str(exc))
+        cell.mounted = new
+        yield from dwell(0.2)
+        self.phase = "lift"
+        yield from move(cell, lifted(cell.tool_tcp().translation(), 0.12), yaw)
+        yield from move_joints(cell, HOME_Q)
+        return SUCCESS
+
+
+FRANKA_SKILLS: dict[str, type[FrankaSkill]] = {
+    "change_tool": ChangeTool,
+    "retrieve_pose": RetrievePose,
+    "pick_up": PickUp,
+    "put_down": PutDown,
+    "insert": Insert,
+    "engage": Engage,
+    "place": Place,
+}
+"""Domain action name → Franka skill class."""
