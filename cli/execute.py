@@ -16,11 +16,41 @@ from cli.preflight import require_robot
 
 DISTURBANCES = ("none", "I", "II", "III")
 PERCEPTIONS = ("runtime", "oracle")
+ROBOT_KINDS = ("mujoco", "franka")
+
+
+def add_robot_arguments(p: argparse.ArgumentParser, *, host_help: str) -> None:
+    """``--robot``, ``--host``, ``--simulated``, ``--control-port``: which robot the plan runs on."""
+    p.add_argument(
+        "--robot", choices=ROBOT_KINDS, help="mujoco: the simulated Panda (default); franka: an FR3 via franky"
+    )
+    p.add_argument("--host", help=host_help)
+    p.add_argument(
+        "--simulated", action="store_true", help="the host is `video2bt franka-sim` (real-time checks off, its camera)"
+    )
+    p.add_argument("--control-port", type=int, default=1339, help="franka-sim's control channel (default: 1339)")
+
+
+def robot_from(args: argparse.Namespace, *, host_required: bool = True) -> Any:
+    """The :class:`schemas.RobotSpec` the arguments name (None: the simulated Panda, or the pipeline spec's)."""
+    from execution.errors import ExecutionError
+    from schemas import RobotSpec
+
+    if args.robot != "franka":
+        if args.host or args.simulated:
+            raise ExecutionError("--host and --simulated are for --robot franka")
+        return None
+    if not args.host and host_required:
+        raise ExecutionError(
+            "--robot franka needs --host: the FR3's FCI address, or 127.0.0.1 --simulated for `video2bt franka-sim`"
+        )
+    return RobotSpec(kind="franka", host=args.host or "127.0.0.1", simulated=args.simulated or not args.host,
+                     control_port=args.control_port)  # fmt: skip
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``execute``."""
-    ex = sub.add_parser("execute", help="run a BT plan on the simulated Panda with reactive recovery")
+    ex = sub.add_parser("execute", help="run a BT plan on the simulated Panda (or an FR3) with reactive recovery")
     ex.add_argument("plan", type=Path, help="BT plan JSON (from `video2bt bt synthesize`), or an assembly name/YAML")
     ex.add_argument("--disturbance", choices=DISTURBANCES, default="none", help="disturbance type (default: none)")
     ex.add_argument("--seed", type=int, default=0, help="trial seed: perception noise and disturbance (default: 0)")
@@ -29,6 +59,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     ex.add_argument("--perception", choices=PERCEPTIONS, default="runtime", help="perception backend")
     ex.add_argument("--tick-hz", type=float, default=10.0, help="BT tick rate f (default: 10)")
     ex.add_argument("--json", action="store_true", help="print the report as JSON")
+    add_robot_arguments(ex, host_help="--robot franka: the FR3's address (127.0.0.1 with --simulated for franka-sim)")
     ex.set_defaults(handler=_execute)
 
 
@@ -43,6 +74,15 @@ def register_eval(eval_sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, default=Path("execution_study"), help="folder for the JSON and the figure")
     p.add_argument("--fresh", action="store_true", help="ignore cached trial results")
     p.add_argument("--json", action="store_true", help='print {"cells": [...], "figure": "...png"}')
+    p.add_argument("--disturbances", default="none,I,II,III", help="cells to run, comma-separated (default: all)")
+    p.add_argument(
+        "--ablation", action=argparse.BooleanOptionalAction, default=None,
+        help="add the ablation without recovery (default: on for mujoco, off for franka)",
+    )  # fmt: skip
+    add_robot_arguments(
+        p, host_help="--robot franka: a running `video2bt franka-sim` (default: start one in a private network "
+        "namespace, which needs root)",
+    )  # fmt: skip
     p.set_defaults(handler=_eval_execution)
 
 
@@ -65,7 +105,13 @@ def _load_plan(arg: Path) -> Any:
 
 
 def _execute(args: argparse.Namespace) -> int:
-    require_robot()
+    from execution.errors import ExecutionError
+
+    robot = robot_from(args)
+    if robot is not None and (args.video or args.perception != "runtime"):
+        raise ExecutionError("--video and --perception oracle are the MuJoCo plant's; the FR3 has its own camera")
+    if robot is None:
+        require_robot()
     from flows.prefect_env import configure
 
     configure()
@@ -82,6 +128,7 @@ def _execute(args: argparse.Namespace) -> int:
         "seed": args.seed,
         "recovery": not args.no_recovery,
         "perception": args.perception,
+        "robot": robot.model_dump() if robot is not None else "mujoco",
     }
 
     @flow(name="execute")
@@ -94,6 +141,7 @@ def _execute(args: argparse.Namespace) -> int:
             video=str(args.video) if args.video else None,
             perception=args.perception,
             tick_hz=args.tick_hz,
+            robot=robot,
         )
 
     with Store() as store:
@@ -129,12 +177,37 @@ def _print_report(report: Any, run_id: str) -> None:
 
 
 def _eval_execution(args: argparse.Namespace) -> int:
-    require_robot()
+    from execution.errors import ExecutionError
+
+    robot = robot_from(args, host_required=False)
+    if robot is None:
+        require_robot()
+        return _study(args, None)
+    if args.host:
+        return _study(args, robot)
+    from sim import netns
+
+    if not netns.inside():
+        why = netns.can_isolate()
+        if why is not None:
+            raise ExecutionError(
+                f"--robot franka without --host starts the simulator in a private network namespace, but {why}; "
+                "start `video2bt franka-sim` yourself and pass --host 127.0.0.1 --simulated"
+            )
+        print("video2bt: running the study in a private network namespace with its own franka-sim", file=sys.stderr)
+        return netns.run_isolated(args.argv)
+    netns.loopback_up()
+    with netns.simulator(control_port=args.control_port) as ready:
+        print(f"video2bt: {ready}", file=sys.stderr, flush=True)
+        return _study(args, robot)
+
+
+def _study(args: argparse.Namespace, robot: Any) -> int:
     from flows.prefect_env import configure
 
     configure()
     from execution.errors import ExecutionError
-    from execution.study import ASSEMBLIES
+    from execution.study import ASSEMBLIES, DISTURBANCES
 
     try:
         sizes = tuple(int(x) for x in args.subtasks.split(",") if x.strip())
@@ -143,17 +216,25 @@ def _eval_execution(args: argparse.Namespace) -> int:
     bad = [n for n in sizes if n not in ASSEMBLIES]
     if bad or args.trials < 1:
         raise ExecutionError(f"--subtasks {bad} unknown (valid: {sorted(ASSEMBLIES)}) or --trials < 1")
+    cells = tuple(d.strip() for d in args.disturbances.split(",") if d.strip())
+    unknown = [d for d in cells if d not in DISTURBANCES]
+    if unknown or not cells:
+        raise ExecutionError(f"--disturbances {unknown or args.disturbances!r}: valid are {list(DISTURBANCES)}")
+    ablation = args.ablation if args.ablation is not None else robot is None
     from execution import study
     from flows.execution_study import run_study
     from storage import Store
 
-    inputs = {"trials": args.trials, "seed": args.seed, "subtasks": list(sizes), "perception": args.perception}
+    inputs = {
+        "trials": args.trials, "seed": args.seed, "subtasks": list(sizes), "perception": args.perception,
+        "disturbances": list(cells), "ablation": ablation, "robot": robot.model_dump() if robot else "mujoco",
+    }  # fmt: skip
     with Store() as store:
         run_id = store.start_run("eval-execution", inputs)
         try:
             results, wall = run_study(
                 args.trials, first_seed=args.seed, subtasks=sizes, workers=args.workers,
-                perception=args.perception, fresh=args.fresh,
+                perception=args.perception, fresh=args.fresh, disturbances=cells, ablation=ablation, robot=robot,
             )  # fmt: skip
         except BaseException as exc:
             store.finish_run(run_id, "failed", str(exc))
@@ -167,7 +248,9 @@ def _eval_execution(args: argparse.Namespace) -> int:
         store.save_metrics(run_id, {"wall_time_s": (wall, "s"), "trials": (float(len(results)), "count")})
         store.finish_run(run_id, "completed")
     if args.json:
-        print(json.dumps({"cells": [c.model_dump() for c in rows], "figure": str(png)}))
+        robot_name = robot.describe() if robot is not None else "the simulated Panda (MuJoCo)"
+        print(json.dumps({"robot": robot_name, "cells": [c.model_dump() for c in rows], "figure": str(png),
+                          "wall_time_s": round(wall, 1)}))  # fmt: skip
         return 0
     print(study.table(rows))
     print(f"\n{len(results)} trials in {wall / 60:.1f} min wall; every trial: {json_path}; figure: {png}")

@@ -59,6 +59,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # a command may run itself again (cli.execute)
     if args.db:
         os.environ["VIDEO2BT_DB"] = args.db
     from flows.prefect_env import configure

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from cli.execute import add_robot_arguments, robot_from
 from cli.preflight import require_robot
 
 
@@ -42,6 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     run.add_argument("--disturbance", choices=("none", "I", "II", "III"), default="none", help="default: none")
     run.add_argument("--seed", type=int, default=0, help="disturbance seed (default 0)")
     run.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_robot_arguments(run, host_help="--robot franka: the FR3's address (127.0.0.1 with --simulated for franka-sim)")
     run.set_defaults(handler=_run)
     rerun = sub.add_parser(
         "rerun", help="run a failed (or any) run again with the same inputs; finished stages are cached"
@@ -128,11 +130,13 @@ def _run(args: argparse.Namespace) -> int:
     from flows.pipelines import assemble_flow
 
     _require_file(args.video)
-    require_robot()
+    robot = robot_from(args)
+    require_robot()  # the match stage renders the MuJoCo cell whichever robot executes
     args.out.mkdir(parents=True, exist_ok=True)
     result = assemble_flow(
         str(args.video), pipeline=args.pipeline, review=args.review, model=args.model, language=args.language,
         disturbance=args.disturbance, seed=args.seed, execution_video=str((args.out / "execution.mp4").resolve()),
+        robot=robot,
     )  # fmt: skip
     _print_outcome(result, args.out, args.json)
     return 0

@@ -51,20 +51,28 @@ class Cell(Frozen):
     DRR: float | None = Field(default=None, ge=0, le=1)
 
 
-def grid(trials: int, *, first_seed: int = 0, subtasks: Sequence[int] = (1, 3, 5)) -> list[TrialSpec]:
-    """Every trial of the study, the ablation's last; the same seeds in every cell."""
+def grid(
+    trials: int,
+    *,
+    first_seed: int = 0,
+    subtasks: Sequence[int] = (1, 3, 5),
+    disturbances: Sequence[str] = DISTURBANCES,
+    ablation: bool = True,
+) -> list[TrialSpec]:
+    """Every trial of the study (the ``disturbances`` cells), the ablation's last; the same seeds in every cell."""
     seeds = range(first_seed, first_seed + trials)
+    cells = [d for d in DISTURBANCES if d in disturbances]
     out = [
         TrialSpec(subtasks=n, assembly=ASSEMBLIES[n], disturbance=d, seed=s)
         for n in subtasks
-        for d in DISTURBANCES
+        for d in cells
         for s in seeds
     ]
-    if ABLATION_SUBTASKS in subtasks:
+    if ablation and ABLATION_SUBTASKS in subtasks:
         n = ABLATION_SUBTASKS
         out += [
             TrialSpec(subtasks=n, assembly=ASSEMBLIES[n], disturbance=d, seed=s, recovery=False)
-            for d in DISTURBANCES
+            for d in cells
             for s in seeds
         ]
     return out

@@ -11,7 +11,7 @@ from typing import Any
 
 from flows.plan import PlanOptions, plan_stages
 from flows.stages import RunContext, review_point, run_stage
-from schemas import BTPlan, ExecutionReport, MatchOutcome, MatchResult, PipelineSpec, ReviewPolicy
+from schemas import BTPlan, ExecutionReport, MatchOutcome, MatchResult, PipelineSpec, ReviewPolicy, RobotSpec
 from tasks.execute import execute_stage
 from tasks.match import match_stage
 
@@ -24,6 +24,8 @@ class ExecuteOptions:
     seed: int = 0
     video: str | None = None
     recovery: bool = True
+    robot: RobotSpec | None = None
+    """the robot to drive; None: the pipeline spec's execute stage says (default the simulated Panda)"""
 
 
 def match_stages(
@@ -62,14 +64,18 @@ def execute_stages(
     spec = pipeline.stage("execute")
     tick_hz = float(spec.options.get("tick_hz", 10))
     perception = str(spec.options.get("perception", "runtime"))
+    robot = opts.robot or spec.robot()
+    franka = robot.kind == "franka"
+    video = None if franka else opts.video  # the robot-camera video is the MuJoCo plant's
+    task = execute_stage.with_options(refresh_cache=True) if franka else execute_stage  # a real world: never cached
     report: ExecutionReport = run_stage(
-        ctx, "execute", execute_stage, plan, opts.disturbance, opts.seed, opts.recovery, opts.video, perception,
-        tick_hz, match, artifacts=lambda r: {"report": r},
+        ctx, "execute", task, plan, opts.disturbance, opts.seed, opts.recovery, video, perception,
+        tick_hz, match, robot, artifacts=lambda r: {"report": r},
     )  # fmt: skip
-    if opts.video and not Path(opts.video).is_file():
+    if video and not Path(video).is_file():
         # the cached report's video was deleted since: run once more to write it
         report = execute_stage.with_options(refresh_cache=True)(
-            plan, opts.disturbance, opts.seed, opts.recovery, opts.video, perception, tick_hz, match
+            plan, opts.disturbance, opts.seed, opts.recovery, video, perception, tick_hz, match, robot
         )
         ctx.record("execute", {"report": report})
     ctx.store.save_execution(ctx.run_id, "execute", report)

@@ -11,8 +11,8 @@ import sys
 import time
 from collections.abc import Sequence
 
-from execution.study import ASSEMBLIES, TrialSpec, grid
-from schemas import BTPlan, ExecutionReport
+from execution.study import ASSEMBLIES, DISTURBANCES, TrialSpec, grid
+from schemas import BTPlan, ExecutionReport, RobotSpec
 
 
 def run_study(
@@ -23,8 +23,14 @@ def run_study(
     workers: int = 2,
     perception: str = "runtime",
     fresh: bool = False,
+    disturbances: Sequence[str] = DISTURBANCES,
+    ablation: bool = True,
+    robot: RobotSpec | None = None,
 ) -> tuple[list[tuple[TrialSpec, ExecutionReport]], float]:
-    """Run the grid; returns (spec, report) per trial in grid order and the wall time in seconds."""
+    """Run the grid; returns (spec, report) per trial in grid order and the wall time in seconds.
+
+    On an FR3 (``robot``) the trials run one after another in this process: one robot, one arm at a time.
+    """
     from prefect import flow
     from prefect.futures import as_completed
 
@@ -35,12 +41,13 @@ def run_study(
 
     domain, scene = load_domain(), load_scene()
     plans: dict[int, BTPlan] = {n: synthesize_plan(load_assembly(ASSEMBLIES[n]).steps, domain, scene) for n in subtasks}
-    specs = grid(trials, first_seed=first_seed, subtasks=subtasks)
+    specs = grid(trials, first_seed=first_seed, subtasks=subtasks, disturbances=disturbances, ablation=ablation)
     trial = execution_trial.with_options(refresh_cache=fresh)
+    runner = task_runner("processes", workers=workers) if robot is None else task_runner("threads", workers=1)
 
-    @flow(name="eval-execution", task_runner=task_runner("processes", workers=workers))
+    @flow(name="eval-execution", task_runner=runner)
     def study() -> list[ExecutionReport]:
-        futures = [trial.submit(plans[s.subtasks], s.disturbance, s.seed, s.recovery, perception) for s in specs]
+        futures = [trial.submit(plans[s.subtasks], s.disturbance, s.seed, s.recovery, perception, robot) for s in specs]
         index = {id(f): k for k, f in enumerate(futures)}
         for done, future in enumerate(as_completed(futures), 1):
             spec, report = specs[index[id(future)]], future.result()

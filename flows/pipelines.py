@@ -14,6 +14,7 @@ from prefect import flow
 from flows.plan import PlanOptions, plan_stages
 from flows.provenance import file_sha256
 from flows.recorded import recorded_run
+from schemas import RobotSpec
 from schemas.errors import ExitCode, Video2BTError
 from specs import load_pipeline, loader
 
@@ -99,8 +100,10 @@ def assemble_flow(
     execution_video: str | None = None,
     poll_interval_s: int | None = None,
     run_id: str | None = None,
+    robot: RobotSpec | None = None,
 ) -> dict[str, Any]:
-    """plan → match → execute for one video, every stage cached and stored."""
+    """plan → match → execute for one video, every stage cached and stored (``robot``: the FR3 to execute
+    on instead of the pipeline spec's robot)."""
     from flows.assemble import ExecuteOptions, assemble_stages
 
     pipeline = _pipeline(pipeline)
@@ -110,9 +113,9 @@ def assemble_flow(
     path, sha = _video(video)
     inputs = _plan_inputs(path, sha, pipeline, review, model, language) | {
         "disturbance": disturbance, "seed": seed, "execution_video": execution_video,
-    }  # fmt: skip
+    } | ({"robot": robot.model_dump()} if robot is not None else {})  # fmt: skip
     plan_opts = PlanOptions(review=review, model=model, language=language, poll_interval_s=poll_interval_s)  # type: ignore[arg-type]
-    exec_opts = ExecuteOptions(disturbance=disturbance, seed=seed, video=execution_video)
+    exec_opts = ExecuteOptions(disturbance=disturbance, seed=seed, video=execution_video, robot=robot)
     with recorded_run("assemble", inputs, run_id=run_id, video_sha256=sha, model=model or "offline") as ctx:
         plan, outcome, report = assemble_stages(ctx, path, sha, spec, plan_opts, exec_opts)
         return {

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from schemas.base import Frozen
+from schemas.execution import RobotSpec
 
 ReviewPolicy = Literal["auto", "ui", "none"]
 StageName = Literal["decode", "transcribe", "keyframes", "interpret", "synthesize", "match", "execute"]
@@ -19,6 +20,26 @@ class StageSpec(Frozen):
     backend: str = Field(default="offline", description="offline, or a litellm model name for model stages")
     review: ReviewPolicy = "none"
     options: dict[str, str | int | float | bool] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _robot_options(self) -> StageSpec:
+        if self.name == "execute":
+            from pydantic import ValidationError
+
+            try:
+                self.robot()
+            except ValidationError as exc:
+                problems = "; ".join(f"{e['loc'][0]}: {e['msg']}" for e in exc.errors())
+                raise ValueError(
+                    f"execute options robot/host/simulated/control_port: {problems} (robot: mujoco or franka)"
+                ) from None
+        return self
+
+    def robot(self) -> RobotSpec:
+        """The robot an execute stage names (options ``robot``: mujoco or franka, ``host``, ``simulated``,
+        ``control_port``); the simulated Panda when it names none."""
+        fields = {"robot": "kind", "host": "host", "simulated": "simulated", "control_port": "control_port"}
+        return RobotSpec.model_validate({f: self.options[k] for k, f in fields.items() if k in self.options})
 
 
 class PipelineSpec(Frozen):

@@ -114,7 +114,8 @@ def add_blades(scene_root: ET.Element, scene: Scene, robot_prefix: str = "robot0
             raise SimError(f"the simulator's robot has no body {robot_prefix}{side}_finger to carry a blade")
         ET.SubElement(finger, "geom", name=f"{TOOL}_{side}", type="box", size=" ".join(map(str, BLADE_HALF)),
                       pos=" ".join(map(str, blade_in_finger())), rgba=BLADE_RGBA, group=str(HIDDEN_GROUP),
-                      mass="0.03", friction="1.5 0.01 0.001", priority="1", solref=BLADE_SOLREF, solimp=BLADE_SOLIMP)  # fmt: skip
+                      mass="0.03", friction="1.5 0.01 0.001", priority="1", solref=BLADE_SOLREF,
+                      solimp=BLADE_SOLIMP)  # fmt: skip
 
 
 def set_coupled(model: mujoco.MjModel, on: bool) -> None:

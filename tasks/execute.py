@@ -1,4 +1,4 @@
-"""Stage ``execute``: run a BT plan on the simulated Panda (Algorithm 1 with recovery) → ExecutionReport.
+"""Stage ``execute``: run a BT plan on the simulated Panda or an FR3 (Algorithm 1 with recovery) → ExecutionReport.
 
 Thin wrappers over :func:`execution.trial.run_trial` (the approved match, when given, seeds perception);
 cached on their inputs and source like every stage (pass ``refresh_cache=True`` through ``.with_options``
@@ -7,7 +7,7 @@ to force a fresh run). The flow process stores the returned reports (``storage.S
 
 from __future__ import annotations
 
-from schemas import BTPlan, ExecutionReport, MatchResult
+from schemas import BTPlan, ExecutionReport, MatchResult, RobotSpec
 from tasks.conventions import stage_task
 from tasks.spec_contents import PlanSpecs
 
@@ -22,10 +22,12 @@ def execute_stage(
     perception: str = "runtime",
     tick_hz: float = 10.0,
     match: MatchResult | None = None,
+    robot: RobotSpec | None = None,
 ) -> ExecutionReport:
     """Execute ``plan`` once on a fresh simulated cell; ``video``: write the robot camera MP4 there.
 
     ``match``: the approved match; its named masks seed perception (``None``: the scene spec's poses).
+    ``robot``: the FR3 to drive instead (``kind="franka"``); callers refresh its cache, the world is real.
     """
     from pathlib import Path
 
@@ -41,14 +43,20 @@ def execute_stage(
         perception=perception,
         video=Path(video) if video else None,
         match=match,
+        robot=robot,
     )
 
 
 @stage_task("execution-trial", reads=(PlanSpecs("plan"),), timeout_seconds=1800)
 def execution_trial(
-    plan: BTPlan, disturbance: str, seed: int, recovery: bool, perception: str = "runtime"
+    plan: BTPlan,
+    disturbance: str,
+    seed: int,
+    recovery: bool,
+    perception: str = "runtime",
+    robot: RobotSpec | None = None,
 ) -> ExecutionReport:
-    """One trial of the execution study (no video)."""
+    """One trial of the execution study (no video), on the simulated Panda or the FR3 ``robot`` names."""
     from execution.trial import run_trial
 
-    return run_trial(plan, disturbance=disturbance, seed=seed, recovery=recovery, perception=perception)
+    return run_trial(plan, disturbance=disturbance, seed=seed, recovery=recovery, perception=perception, robot=robot)

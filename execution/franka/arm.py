@@ -183,8 +183,16 @@ class FrankaArm:
         return RobotFault("other", text)
 
     # ------------------------------------------------------------------ gripper
+    def _free_gripper(self) -> None:
+        """A new hand command while the last still runs is refused by libfranka: stop that one first."""
+        if self.gripper_busy():
+            with contextlib.suppress(Exception):
+                self.gripper.stop()
+        self._gripper_job, self._band = None, None
+
     def open_hand(self, width: float, speed: float = 0.05) -> None:
         """Start opening (or closing without force) to ``width``."""
+        self._free_gripper()
         self._gripper_job = self.gripper.move_async(min(max(width, 0.0), HAND_MAX_OPENING), speed)
 
     def grasp(self, width: float, tolerance: float, force: float, speed: float = 0.04) -> None:
@@ -195,6 +203,7 @@ class FrankaArm:
         the same test as libfranka's epsilons on a real hand, and a firm squeeze on franky-sim, whose fingers
         push only as hard as they are short of their target.
         """
+        self._free_gripper()
         self._band = (width - tolerance, width + tolerance)
         self._gripper_job = self.gripper.grasp_async(
             0.0, speed, force, epsilon_inner=0.0, epsilon_outer=width + tolerance

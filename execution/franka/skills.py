@@ -46,6 +46,11 @@ GRASP_FORCE = 40.0
 """Newtons the hand squeezes with."""
 RETARGET_M = 0.004
 MAX_RETARGETS = 4
+TABLE_SNAP_M = 0.008
+"""A part whose estimated bottom lies this close to the table plane (z = 0, calibrated) rests on it: the grasp
+height then comes from the table, not from depth noise (a 6 mm plate gripped 3 mm too high slips out)."""
+JAM_M = 0.004
+"""A lowering that ends this far above its goal is jammed (a bore that missed its shaft)."""
 OBSERVE_TCP = (0.30, 0.0, 0.45)
 """Where the hand waits while the camera looks (out of the workspace)."""
 
@@ -135,7 +140,8 @@ class PickUp(FrankaSkill):
             if pose is None:
                 return failure("pose_unknown", f"no pose estimate for {part!r}")
             pos = pose[0]
-            z = float(pos[2]) + max(spec.z_low, spec.z_high - 0.010) + TIP_BELOW_TCP[tool]
+            bottom = 0.0 if abs(float(pos[2])) < TABLE_SNAP_M else float(pos[2])
+            z = bottom + max(spec.z_low, spec.z_high - 0.010) + TIP_BELOW_TCP[tool]
             target = np.array([float(pos[0]), float(pos[1]), z])
             yaw = self._yaw(part, pose, opening, spec.across_x)
             self.phase = "approach"
@@ -158,7 +164,7 @@ class PickUp(FrankaSkill):
             yield from move(cell, lifted(target), yaw)
             return failure("grasp_missed", f"fingers closed to {width:.3f} m without {part!r} between them")
         cell.held = part
-        seen = np.array(pose[0], float)
+        seen = np.array([*pose[0][:2], bottom], float)
         if isinstance(obj.geometry, GearGeometry):  # closing fingers centre a round part on their mid-plane
             axis = closing_axis(yaw)
             seen[:2] -= float((seen[:2] - target[:2]) @ axis) * axis
@@ -231,6 +237,10 @@ def carry_and_release(
         return failure("part_slipped", f"{part!r} slipped out of {cell.mounted!r} on the way")
     skill.phase = "lower"
     yield from move(cell, down, yaw, slow=True, settle=2 * SETTLE_S)
+    low = skill.poses.pose(part)  # where the hand put it: the pose the release check and perception start from
+    if low is not None and float(low[0][2]) > rest_z + 0.002 + JAM_M:
+        yield from move(cell, above, yaw, slow=True)
+        return failure("misaligned_insertion", f"{part!r} stuck {float(low[0][2]) - rest_z:.4f} m above its goal")
     skill.phase = "release"
     opening = min(cell.max_opening(), cell.tool_width() + 0.02)
     cell.held, cell.grasp_offset = None, None
