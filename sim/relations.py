@@ -71,14 +71,16 @@ def geometric_relations(scene: Scene, pose: PoseFn) -> set[Fact]:
 
 
 def relations(model: mujoco.MjModel, data: mujoco.MjData, scene: Scene) -> set[Fact]:
-    """Every relation that holds in the simulation now (geometry + finger contacts)."""
+    """Every relation that holds in the simulation now (geometry + finger contacts; the grasp relations only
+    in the MuJoCo plant's world, whose Panda has the ``tcp`` site they are measured from)."""
 
     def pose(name: str) -> PoseTuple | None:
         b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
         return None if b < 0 else (data.xpos[b].copy(), data.xquat[b].copy())
 
     out = geometric_relations(scene, pose)
-    out |= hold_relations(model, data, scene)
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tcp") >= 0:
+        out |= hold_relations(model, data, scene)
     return out
 
 
