@@ -29,6 +29,12 @@ def add_robot_arguments(p: argparse.ArgumentParser, *, host_help: str) -> None:
         "--simulated", action="store_true", help="the host is `video2bt franka-sim` (real-time checks off, its camera)"
     )
     p.add_argument("--control-port", type=int, default=1339, help="franka-sim's control channel (default: 1339)")
+    p.add_argument("--camera-calibration", type=Path, help="a real FR3 cell: the RealSense's pose file (README)")
+    p.add_argument(
+        "--camera-only",
+        action="store_true",
+        help="franka-sim: perception's masks from depth alone, as on a real camera",
+    )
 
 
 def robot_from(args: argparse.Namespace, *, host_required: bool = True) -> Any:
@@ -37,15 +43,21 @@ def robot_from(args: argparse.Namespace, *, host_required: bool = True) -> Any:
     from schemas import RobotSpec
 
     if args.robot != "franka":
-        if args.host or args.simulated:
-            raise ExecutionError("--host and --simulated are for --robot franka")
+        if args.host or args.simulated or args.camera_calibration or args.camera_only:
+            raise ExecutionError("--host, --simulated, --camera-calibration and --camera-only are for --robot franka")
         return None
+    calibration = args.camera_calibration
+    if calibration is not None and not calibration.is_file():
+        raise ExecutionError(f"--camera-calibration {calibration}: no such file")
     if not args.host and host_required:
         raise ExecutionError(
             "--robot franka needs --host: the FR3's FCI address, or 127.0.0.1 --simulated for `video2bt franka-sim`"
         )
-    return RobotSpec(kind="franka", host=args.host or "127.0.0.1", simulated=args.simulated or not args.host,
-                     control_port=args.control_port)  # fmt: skip
+    return RobotSpec(
+        kind="franka", host=args.host or "127.0.0.1", simulated=args.simulated or not args.host,
+        control_port=args.control_port, segmented=not args.camera_only,
+        camera_calibration=str(calibration.resolve()) if calibration is not None else None,
+    )  # fmt: skip
 
 
 def register(sub: argparse._SubParsersAction) -> None:

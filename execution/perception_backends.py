@@ -23,6 +23,7 @@ import numpy as np
 from execution.estimates import DEFAULT_NOISE, BeliefPoses, Noise, NoisyObserver, RetrieveSource
 from execution.hand import HandState
 from execution.update_rules import track
+from perception.camera import CameraSource
 from schemas import Action, Fact, MatchResult, Scene, WorldState
 from sim.poses import PoseSource, PoseTuple
 from sim.robot import Robot
@@ -105,7 +106,7 @@ class _RuntimePoses:
         o = self.owner
         kind = o.kinds.get(name)
         if kind == "tool":
-            return o.world.body_pose(name)  # the tool station is calibrated
+            return o.tool_pose(name)
         if name == o.robot.held:
             pose = held_pose(o.robot)
             if pose is not None:
@@ -127,7 +128,7 @@ class _RuntimeRetrieve:
 
     def pose(self, name: str) -> PoseTuple | None:
         if self.owner.kinds.get(name) == "tool":
-            return self.owner.world.body_pose(name)
+            return self.owner.tool_pose(name)
         self.owner.runtime.observe()  # a fresh frame for the re-estimation
         pose = self.owner.runtime.retrieve_pose(name)
         return None if pose is None else (np.asarray(pose.position, float), _yaw_quat(pose.yaw))
@@ -138,7 +139,7 @@ class RuntimePerception:
 
     def __init__(
         self,
-        world: WorldView,
+        world: WorldView | None,
         robot: HandState,
         scene: Scene,
         seed: int = 0,
@@ -146,8 +147,10 @@ class RuntimePerception:
         match: MatchResult | None = None,
         *,
         coarse_robot: bool = True,
+        camera: CameraSource | None = None,
     ) -> None:
-        """``coarse_robot=False`` renders the world's own model (its geoms may change while it runs)."""
+        """``coarse_robot=False`` renders the world's own model (its geoms may change while it runs);
+        ``camera``: another frame source than the world's rendered camera (``world`` None: a real cell)."""
         from perception.runtime import PerceptionConfig, PerceptionRuntime
 
         self.phase = phase
@@ -155,7 +158,7 @@ class RuntimePerception:
         self.robot = robot
         self.kinds = {o.id: o.kind for o in scene.objects}
         config = PerceptionConfig(seed=seed, coarse_robot=coarse_robot)
-        self.runtime = PerceptionRuntime(world, scene, match, config=config)
+        self.runtime = PerceptionRuntime(world, scene, match, config=config, camera=camera)
         self._poses = _RuntimePoses(self)
         self._retrieve = _RuntimeRetrieve(self)
 
@@ -163,6 +166,10 @@ class RuntimePerception:
     def poses(self) -> PoseSource:
         """Skills' pose source."""
         return self._poses
+
+    def tool_pose(self, name: str) -> PoseTuple | None:
+        """A tool's pose: the tool station is calibrated (the simulated world's body; none without a world)."""
+        return self.world.body_pose(name) if self.world is not None else None
 
     def seeding(self) -> str:
         """Which mask each part's track started from, and where (for the trace)."""

@@ -78,3 +78,20 @@ class RenderedCamera:
     def close(self) -> None:
         """Free the GL context."""
         self.renderer.close()
+
+
+class DepthOnly:
+    """Another source's frames without their segmentation: what a real RGB-D camera gives, so perception
+    takes its masks from depth (:mod:`perception.detected`) while the frames still come from a simulator."""
+
+    def __init__(self, source: CameraSource) -> None:
+        self.source = source
+
+    def capture(self) -> CameraFrame:
+        """The wrapped source's frame, segmentation dropped."""
+        shot = self.source.capture()
+        return CameraFrame(t=shot.t, depth=shot.depth, camera=shot.camera, rgb=shot.rgb)
+
+    def close(self) -> None:
+        """Close the wrapped source."""
+        self.source.close()

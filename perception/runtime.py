@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 from scipy.optimize import linear_sum_assignment
 
 from perception.camera import CameraSource, RenderedCamera
+from perception.detected import detected_frame
 from perception.masks import InstanceFrame, MaskConfig, MaskGenerator, MaskTruth, PerceptionError, layout_from_model
 from perception.pose import DepthNoise, PoseConfig, PoseEstimate, PoseEstimates, PoseEstimator
 from perception.render import coarse_robot
@@ -85,7 +86,7 @@ class PerceptionRuntime:
 
     def __init__(
         self,
-        world: WorldView,
+        world: WorldView | None,
         scene: Scene | None = None,
         match: MatchResult | None = None,
         config: PerceptionConfig | None = None,
@@ -93,18 +94,24 @@ class PerceptionRuntime:
         first_frame: InstanceFrame | None = None,
         camera: CameraSource | None = None,
     ) -> None:
-        """``camera``: where frames come from (default: the world's own RGB-D camera, rendered)."""
+        """``camera``: where frames come from (default: the world's own RGB-D camera, rendered). Without a
+        world (a real cell) give ``scene`` and ``camera``; frames without segmentation get detector masks."""
+        if world is None and (scene is None or camera is None):
+            raise PerceptionError("perception without a simulated world needs the scene spec and a camera source")
         self.world = world
-        self.scene = scene or world.scene
+        self.scene = scene or world.scene  # type: ignore[union-attr]
         self.config = config or PerceptionConfig()
         cfg = self.config
         if camera is None:
+            assert world is not None
             model = coarse_robot(world.model) if cfg.coarse_robot else world.model
             camera = RenderedCamera(world, model, cfg.camera, cfg.width, cfg.height)
         self.source = camera
         self._rng = np.random.default_rng(cfg.seed)
-        layout = layout_from_model(world.model, self.scene, cfg.masks.kinds)
-        self._masks = MaskGenerator(layout, cfg.masks, seed=cfg.seed + 1)
+        self._masks: MaskGenerator | None = None
+        if world is not None:
+            layout = layout_from_model(world.model, self.scene, cfg.masks.kinds)
+            self._masks = MaskGenerator(layout, cfg.masks, seed=cfg.seed + 1)
         self.camera = camera.capture().camera
         self.estimator = PoseEstimator(self.scene, self.camera, cfg.pose)
         if first_frame is None:
@@ -129,17 +136,16 @@ class PerceptionRuntime:
     def frame(self, *, errors: bool = True) -> tuple[InstanceFrame, MaskTruth]:
         """Take and segment one frame at the world's current time (no tracking)."""
         shot = self.source.capture()
-        if shot.segmentation is None:
-            raise PerceptionError(
-                "this camera gives no segmentation, and the runtime's masks come from the rendered segmentation; "
-                "run perception on a rendered or mirrored camera (see perception.camera)"
-            )
+        if shot.segmentation is None or self._masks is None:
+            return detected_frame(shot, self.scene)  # a real camera's frame: masks from depth
         return self.segment(shot.segmentation, shot.depth, shot.t, errors=errors)
 
     def segment(
         self, seg: NDArray[np.int32], depth: NDArray[np.float32], t: float, *, errors: bool = True
     ) -> tuple[InstanceFrame, MaskTruth]:
         """Masks of a rendered (segmentation, depth) pair, and the depth with sensor noise."""
+        if self._masks is None:
+            raise PerceptionError("segmenting a rendered frame needs the simulated world's model")
         frame, truth = self._masks.generate(seg, depth, t, errors=errors)
         # depth noise only where perception reads depth (the masks' pixels)
         width = depth.shape[1]

@@ -35,6 +35,13 @@ class RobotSpec(Frozen):
         default=False, description="the host is `video2bt franka-sim` (real-time checks off, its camera mirrored)"
     )
     control_port: int = Field(default=1339, ge=1, le=65535, description="the simulator's control channel port")
+    camera_calibration: str | None = Field(
+        default=None, description="a real cell's RealSense pose file (perception.realsense.load_calibration)"
+    )
+    segmented: bool = Field(
+        default=True,
+        description="franka-sim: masks from the rendered segmentation; False: from depth alone, as on a real camera",
+    )
 
     def describe(self) -> str:
         """One line for the trace and the report."""

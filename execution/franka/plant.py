@@ -6,10 +6,12 @@ the running skill every :data:`POLL_S` until the tick period has passed, while f
 
 Perception runs the runtime (M1 masks and tracker, M2 poses, the three rules) on frames of the cell's
 camera. On franky-sim the camera is rendered from a mirror of the simulator's own world
-(:class:`sim.mirror.MirrorWorld`, synced before every look), placed like the D435i of the MuJoCo plant;
+(:class:`sim.mirror.MirrorWorld`, synced before every look), placed like the D435i of the MuJoCo plant —
+with its segmentation as M1's input, or without it (``camera_only``: masks from depth, as on hardware);
 the same mirror lets the study's disturber push parts inside the simulator and scores a run by the
-simulator's geometry. On hardware there is no mirror: disturbances come from people, and a run is scored
-by what perception believes.
+simulator's geometry. On hardware there is no mirror: the camera is a RealSense
+(:class:`perception.realsense.RealSenseCamera`), disturbances come from people, and a run is scored by
+what perception believes.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from execution.franka.skills import FRANKA_SKILLS, clear_view, in_view
 from execution.perception_backends import Perception, RuntimePerception
 from execution.plant import Moment, Profile
 from execution.skill_plant import Disturber, SkillPlant
+from perception.camera import CameraSource, DepthOnly, RenderedCamera
 from schemas import Domain, Fact, MatchResult, Scene
 from sim.errors import SimError
 from sim.mirror import MirrorWorld
@@ -43,21 +46,23 @@ class FrankaPlant(SkillPlant):
         cell: FrankaCell,
         mirror: MirrorWorld | None,
         *,
+        camera: CameraSource | None = None,
+        camera_only: bool = False,
         seed: int = 0,
         update_state: bool = True,
         disturber: Disturber | None = None,
         profile: Profile | None = None,
         match: MatchResult | None = None,
     ) -> None:
-        if mirror is None:
-            raise ExecutionError(
-                "perception on a real FR3 cell needs segmented camera frames, which only the simulator's mirror "
-                "gives today; run against `video2bt franka-sim` (--simulated)"
-            )
+        """``mirror``: franky-sim's world (None on hardware, where ``camera`` must be given)."""
+        if mirror is None and camera is None:
+            raise ExecutionError("an FR3 cell without the simulator's mirror needs a camera source (a RealSense)")
         self.mirror = mirror
         self.cell = cell
         self._seed, self._match = seed, match
-        cell.sync = mirror.sync
+        self._camera, self._camera_only = camera, camera_only
+        if mirror is not None:
+            cell.sync = mirror.sync
         super().__init__(domain, scene, cell, FRANKA_SKILLS, update_state=update_state, disturber=disturber,
                          profile=profile)  # fmt: skip
         self._t0 = time.monotonic()
@@ -65,13 +70,19 @@ class FrankaPlant(SkillPlant):
         self._cleared_after = -1
 
     def _make_perception(self) -> Perception:
-        # the mirror's own model: coupling the wide gripper switches geoms in it, which a render copy would miss
+        camera = self._camera
+        if self.mirror is not None and self._camera_only:
+            # the mirror's own model: coupling the wide gripper switches geoms in it, which a render copy would miss
+            camera = DepthOnly(RenderedCamera(self.mirror, self.mirror.model, "realsense", 320, 240))
         return RuntimePerception(
-            self.mirror, self.cell, self.scene, self._seed, self._phase_of, self._match, coarse_robot=False
-        )
+            self.mirror, self.cell, self.scene, self._seed, self._phase_of, self._match, coarse_robot=False,
+            camera=camera,
+        )  # fmt: skip
 
-    def view(self) -> MirrorWorld:
-        """The simulator's world, mirrored (the disturber pushes parts through it)."""
+    def view(self) -> MirrorWorld | None:
+        """The simulator's world, mirrored (the disturber pushes parts through it); None on hardware."""
+        if self.mirror is None:
+            return None
         self.mirror.sync()
         return self.mirror
 
@@ -83,7 +94,7 @@ class FrankaPlant(SkillPlant):
     def perceive(self, moment: Moment) -> None:
         """A fresh look at the cell, then the update rules."""
         t0 = time.perf_counter()
-        self.mirror.sync()
+        self.cell.sync()
         self.profile.add("mirror", time.perf_counter() - t0)
         super().perceive(moment)
 
@@ -118,10 +129,13 @@ class FrankaPlant(SkillPlant):
         if fact.predicate == "hold":
             robot, tool = self.scene.robot, self.cell.mounted
             return fact.args in ((robot, tool), (tool, self.cell.held))
+        if self.mirror is None:
+            return fact in self.facts  # hardware has no ground truth: what perception believes
         self.mirror.sync()
         return fact in geometric_relations(self.scene, self._true_pose)
 
     def _true_pose(self, name: str) -> PoseTuple | None:
+        assert self.mirror is not None
         try:
             return self.mirror.body_pose(name)
         except SimError:
@@ -131,4 +145,5 @@ class FrankaPlant(SkillPlant):
         """Stop the arm, free the renderer, close the control connection."""
         self.cell.arm.close()
         self.perception.close()
-        self.mirror.close()
+        if self.mirror is not None:
+            self.mirror.close()

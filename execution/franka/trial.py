@@ -9,6 +9,7 @@ and scores by its geometry.
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 from execution.config import ExecutorConfig
 from execution.disturbances import StudyDisturber
@@ -40,12 +41,14 @@ def run_franka_trial(
     from specs import load_disturbance
 
     if not robot.simulated:
-        raise ExecutionError(
-            f"a real FR3 at {robot.host}: perception needs the cell's segmented camera frames, which only "
-            "`video2bt franka-sim` provides today; pass --simulated with a franka-sim host (see the README)"
-        )
+        return _real_cell(plan, robot, domain, scene, disturbance=disturbance, seed=seed, config=config,
+                          profile=profile, match=match)  # fmt: skip
     arm = FrankaArm(robot.host, simulated=True)
-    mirror = MirrorWorld(ControlClient("127.0.0.1", robot.control_port), scene)
+    try:
+        mirror = MirrorWorld(ControlClient("127.0.0.1", robot.control_port), scene)
+    except BaseException:
+        arm.close()
+        raise
     try:
         _home(arm)
         mirror.client.ask({"reset": True})
@@ -58,9 +61,70 @@ def run_franka_trial(
     n = len(plan.task.subtasks)
     disturber = StudyDisturber(load_disturbance(disturbance), seed, n) if disturbance != "none" else None
     plant = FrankaPlant(
-        domain, scene, cell, mirror, seed=seed, update_state=config.recovery, disturber=disturber, profile=profile,
-        match=match,
+        domain, scene, cell, mirror, camera_only=not robot.segmented, seed=seed, update_state=config.recovery,
+        disturber=disturber, profile=profile, match=match,
     )  # fmt: skip
+    return _run(plan, plant, robot, domain, scene, disturbance=disturbance, seed=seed, config=config,
+                profile=profile, match=match)  # fmt: skip
+
+
+def _real_cell(
+    plan: BTPlan,
+    robot: RobotSpec,
+    domain: Domain,
+    scene: Scene,
+    *,
+    disturbance: str,
+    seed: int,
+    config: ExecutorConfig,
+    profile: Profile,
+    match: MatchResult | None,
+) -> ExecutionReport:
+    """A real FR3 and its RealSense: no mirror, no simulated disturbances, no tool changer."""
+    if disturbance != "none":
+        raise ExecutionError(
+            f"disturbance {disturbance} is applied by the simulator; on a real cell, disturb it by hand"
+        )
+    if robot.camera_calibration is None:
+        raise ExecutionError(
+            "a real FR3 cell needs --camera-calibration FILE: the RealSense's pose in the robot's base frame "
+            "(see the README's Franka section)"
+        )
+    from perception.realsense import RealSenseCamera, load_calibration
+
+    camera = RealSenseCamera(load_calibration(Path(robot.camera_calibration)))
+    try:
+        arm = FrankaArm(robot.host, simulated=False)
+    except BaseException:
+        camera.close()
+        raise
+    try:
+        _home(arm)
+    except BaseException:
+        arm.close()
+        camera.close()
+        raise
+    plant = FrankaPlant(
+        domain, scene, FrankaCell(arm, scene), None, camera=camera, seed=seed, update_state=config.recovery,
+        profile=profile, match=match,
+    )  # fmt: skip
+    return _run(plan, plant, robot, domain, scene, disturbance=disturbance, seed=seed, config=config,
+                profile=profile, match=match)  # fmt: skip
+
+
+def _run(
+    plan: BTPlan,
+    plant: FrankaPlant,
+    robot: RobotSpec,
+    domain: Domain,
+    scene: Scene,
+    *,
+    disturbance: str,
+    seed: int,
+    config: ExecutorConfig,
+    profile: Profile,
+    match: MatchResult | None,
+) -> ExecutionReport:
     try:
         events = (
             ExecutionEvent(t=0.0, tick=0, kind="info", detail=f"robot: {robot.describe()}"),

@@ -66,15 +66,17 @@ def test_the_tool_changer_locks_only_with_the_fingers_at_the_rack() -> None:
     assert model.geom(f"{TOOL}_left_parked").group[0] == HIDDEN_GROUP
 
 
-def test_a_real_fr3_is_refused_before_any_connection() -> None:
+def test_a_real_fr3_needs_its_camera_before_any_connection() -> None:
     from bt.synthesize import synthesize_plan
     from execution.trial import run_trial
     from specs import load_assembly, load_domain
 
     assembly = load_assembly("gearset_1")
     plan = synthesize_plan(assembly.steps, load_domain(), load_scene())
-    with pytest.raises(ExecutionError, match="only `video2bt franka-sim` provides today"):
+    with pytest.raises(ExecutionError, match="needs --camera-calibration FILE"):
         run_trial(plan, robot=RobotSpec(kind="franka", host="192.0.2.10"))
+    with pytest.raises(ExecutionError, match="disturb it by hand"):
+        run_trial(plan, robot=RobotSpec(kind="franka", host="192.0.2.10"), disturbance="III")
 
 
 def test_no_robot_at_the_host_is_a_communication_fault_with_a_hint() -> None:
@@ -108,7 +110,8 @@ def test_the_pipeline_spec_names_the_robot_and_refuses_unknown_ones() -> None:
     ("argv", "expected"),
     [
         (["execute", "gearset_1", "--robot", "franka"], "--robot franka needs --host"),
-        (["execute", "gearset_1", "--host", "10.0.0.2"], "--host and --simulated are for --robot franka"),
+        (["execute", "gearset_1", "--host", "10.0.0.2"], "--host, --simulated, --camera-calibration and --camera-only"),
+        (["execute", "gearset_1", "--robot", "franka", "--host", "h", "--camera-calibration", "nope.yaml"], "no such"),
         (["execute", "gearset_1", "--robot", "franka", "--host", "h", "--perception", "oracle"], "the FR3 has its own"),
         (["eval", "execution", "--disturbances", "none,IV"], "--disturbances ['IV']: valid are"),
     ],
