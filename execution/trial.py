@@ -57,11 +57,9 @@ def run_trial(
     if robot is not None and robot.kind == "franka":
         if perception != "runtime" or video is not None:
             raise ExecutionError("the FR3 runs with runtime perception and without --video (the camera is the cell's)")
-        from execution.franka.trial import run_franka_trial
+        from execution.franka.trial import FrankaTrial, run_franka_trial
 
-        return run_franka_trial(
-            plan, robot, domain, scene, disturbance=disturbance, seed=seed, config=config, profile=profile, match=match
-        )
+        return run_franka_trial(FrankaTrial(plan, robot, domain, scene, disturbance, seed, config, profile, match))
     n = len(plan.task.subtasks)
     disturber = StudyDisturber(load_disturbance(disturbance), seed, n) if disturbance != "none" else None
     recorder = CameraVideo() if video is not None else None

@@ -19,6 +19,8 @@ from perception.pose import CameraModel
 if TYPE_CHECKING:
     import mujoco
 
+    from sim.view import WorldView
+
 
 @dataclass(frozen=True, eq=False)
 class CameraFrame:
@@ -44,19 +46,6 @@ class CameraSource(Protocol):
     def close(self) -> None:
         """Release the device or renderer."""
         ...
-
-
-class WorldView(Protocol):
-    """What a rendered camera needs of a world: a MuJoCo model, its state and its clock."""
-
-    @property
-    def model(self) -> mujoco.MjModel: ...
-
-    @property
-    def data(self) -> mujoco.MjData: ...
-
-    @property
-    def time(self) -> float: ...
 
 
 class RenderedCamera:

@@ -36,7 +36,7 @@ from sim.errors import SimError
 from sim.franky_tool import MOUNT_WIDTH, TOOL, mount_ee
 from sim.parts import bore_clearance, grip, height, shafts, support_top
 from sim.poses import PoseSource, PoseTuple, se3, wrap_half_turn, yaw_of
-from sim.skills.base import RUNNING, SUCCESS, SkillStatus, failure
+from sim.skills.base import SUCCESS, SkillStatus, SteppedSkill, failure
 from sim.skills.insert import stack_top
 
 Program = Generator[None, None, SkillStatus]
@@ -55,65 +55,32 @@ OBSERVE_TCP = (0.30, 0.0, 0.45)
 """Where the hand waits while the camera looks (out of the workspace)."""
 
 
-class FrankaSkill:
-    """Base class: subclasses write :meth:`program`; the arguments are the domain action's."""
+class FrankaSkill(SteppedSkill):
+    """A skill of the FR3: one executor poll per ``step()``; subclasses write :meth:`program`."""
 
-    action = ""
     timeout_s = 60.0
     """Wall seconds before the skill fails with ``timeout``."""
 
     def __init__(self, cell: FrankaCell, poses: PoseSource, *args: str) -> None:
+        super().__init__(poses, *args)
         self.cell = cell
-        self.poses = poses
-        self.args = args
-        self.phase = "idle"
-        self.result: PoseTuple | None = None
-        self._program: Program | None = None
-        self._status: SkillStatus | None = None
-        self._t0 = 0.0
 
-    def program(self) -> Program:
-        """The skill's motion, one yield per poll."""
-        raise NotImplementedError
+    def now(self) -> float:
+        """Wall seconds: the robot's time."""
+        return time.monotonic()
 
-    def start(self) -> None:
-        """Begin from where the robot is."""
-        self._program = self.program()
-        self._status = None
-        self._t0 = time.monotonic()
-
-    def step(self) -> SkillStatus:
-        """Advance the program by one poll; RUNNING until done, then its final status (repeated)."""
-        if self._status is not None:
-            return self._status
-        if self._program is None:
-            self.start()
-        assert self._program is not None
-        if time.monotonic() - self._t0 > self.timeout_s:
-            self.halt()
-            self._status = failure("timeout", f"{self.action} did not finish within {self.timeout_s:.0f} s")
-            return self._status
-        try:
-            next(self._program)
-        except StopIteration as stop:
-            self._status = stop.value if isinstance(stop.value, SkillStatus) else SUCCESS
-            return self._status
-        except RobotFault as fault:
-            if fault.kind == "communication":
-                raise
-            self.halt()
-            recovered = self.cell.arm.recover() if fault.kind == "reflex" else True
-            note = "" if recovered else " (automatic error recovery failed)"
-            self._status = failure("unreachable", f"{fault}{note}")
-            return self._status
-        return RUNNING
-
-    def halt(self) -> None:
+    def on_halt(self) -> None:
         """Stop the arm where it is; a grasp is kept."""
-        if self._program is not None:
-            self._program.close()
-        self._program = None
         self.cell.arm.stop()
+
+    def on_error(self, exc: Exception) -> SkillStatus:
+        """A refused motion or a reflex is the skill's failure (franky recovers from a reflex first); a lost
+        connection is not, and ends the run."""
+        if not isinstance(exc, RobotFault) or exc.kind == "communication":
+            raise exc
+        self.halt()
+        recovered = self.cell.arm.recover() if exc.kind == "reflex" else True
+        return failure("unreachable", f"{exc}" + ("" if recovered else " (automatic error recovery failed)"))
 
 
 class PickUp(FrankaSkill):

@@ -3,12 +3,15 @@
 :func:`run_franka_trial` is :func:`execution.trial.run_trial`'s Franka branch. Against ``video2bt
 franka-sim`` (``robot.simulated``) it mirrors the simulator's world for the camera, resets the parts
 between trials (the arm goes home first, by franky), lets the study's disturber act inside the simulator,
-and scores by its geometry.
+and scores by its geometry. On a real cell it opens the RealSense the calibration file describes; there
+is no tool changer and no simulated disturbance.
 """
 
 from __future__ import annotations
 
 import time
+from contextlib import ExitStack
+from dataclasses import dataclass
 from pathlib import Path
 
 from execution.config import ExecutorConfig
@@ -25,66 +28,68 @@ from sim.mirror import ControlClient, MirrorWorld
 HOMING_TIMEOUT_S = 60.0
 
 
-def run_franka_trial(
-    plan: BTPlan,
-    robot: RobotSpec,
-    domain: Domain,
-    scene: Scene,
-    *,
-    disturbance: str,
-    seed: int,
-    config: ExecutorConfig,
-    profile: Profile,
-    match: MatchResult | None,
-) -> ExecutionReport:
-    """Execute ``plan`` once on the FR3 ``robot`` names (see :func:`execution.trial.run_trial`)."""
+@dataclass(frozen=True)
+class FrankaTrial:
+    """What one trial runs: the plan, the robot, and the executor's inputs."""
+
+    plan: BTPlan
+    robot: RobotSpec
+    domain: Domain
+    scene: Scene
+    disturbance: str
+    seed: int
+    config: ExecutorConfig
+    profile: Profile
+    match: MatchResult | None
+
+
+def run_franka_trial(trial: FrankaTrial) -> ExecutionReport:
+    """Execute the trial's plan once on the FR3 its robot names (see :func:`execution.trial.run_trial`)."""
+    plant = _simulated_cell(trial) if trial.robot.simulated else _real_cell(trial)
+    try:
+        events = (
+            ExecutionEvent(t=0.0, tick=0, kind="info", detail=f"robot: {trial.robot.describe()}"),
+            ExecutionEvent(t=0.0, tick=0, kind="info", detail=plant.perception.seeding()),
+        )
+        report = execute(
+            trial.plan, plant, trial.domain, trial.scene, trial.config, seed=trial.seed,
+            disturbance=trial.disturbance, profile=trial.profile,
+        )  # fmt: skip
+    finally:
+        plant.close()
+    update = {"match": trial.match, "robot": trial.robot, "events": (*events, *report.events)}
+    return report.model_copy(update=update)
+
+
+def _simulated_cell(trial: FrankaTrial) -> FrankaPlant:
+    """franky-sim: the arm homed, the parts reset, the camera mirrored, the study's disturber inside."""
     from specs import load_disturbance
 
-    if not robot.simulated:
-        return _real_cell(plan, robot, domain, scene, disturbance=disturbance, seed=seed, config=config,
-                          profile=profile, match=match)  # fmt: skip
-    arm = FrankaArm(robot.host, simulated=True)
-    try:
-        mirror = MirrorWorld(ControlClient("127.0.0.1", robot.control_port), scene)
-    except BaseException:
-        arm.close()
-        raise
-    try:
+    with ExitStack() as undo:  # everything opened so far is closed again if a later step fails
+        arm = FrankaArm(trial.robot.host, simulated=True)
+        undo.callback(arm.close)
+        mirror = MirrorWorld(ControlClient("127.0.0.1", trial.robot.control_port), trial.scene)
+        undo.callback(mirror.close)
         _home(arm)
         mirror.client.ask({"reset": True})
         mirror.sync()
-    except BaseException:
-        arm.close()
-        mirror.close()
-        raise
-    cell = FrankaCell(arm, scene, coupler=mirror.couple)
-    n = len(plan.task.subtasks)
-    disturber = StudyDisturber(load_disturbance(disturbance), seed, n) if disturbance != "none" else None
-    plant = FrankaPlant(
-        domain, scene, cell, mirror, camera_only=not robot.segmented, seed=seed, update_state=config.recovery,
-        disturber=disturber, profile=profile, match=match,
-    )  # fmt: skip
-    return _run(plan, plant, robot, domain, scene, disturbance=disturbance, seed=seed, config=config,
-                profile=profile, match=match)  # fmt: skip
+        n = len(trial.plan.task.subtasks)
+        disturbed = trial.disturbance != "none"
+        disturber = StudyDisturber(load_disturbance(trial.disturbance), trial.seed, n) if disturbed else None
+        plant = FrankaPlant(
+            trial.domain, trial.scene, FrankaCell(arm, trial.scene, coupler=mirror.couple), mirror,
+            camera_only=not trial.robot.segmented, seed=trial.seed, update_state=trial.config.recovery,
+            disturber=disturber, profile=trial.profile, match=trial.match,
+        )  # fmt: skip
+        undo.pop_all()
+    return plant
 
 
-def _real_cell(
-    plan: BTPlan,
-    robot: RobotSpec,
-    domain: Domain,
-    scene: Scene,
-    *,
-    disturbance: str,
-    seed: int,
-    config: ExecutorConfig,
-    profile: Profile,
-    match: MatchResult | None,
-) -> ExecutionReport:
-    """A real FR3 and its RealSense: no mirror, no simulated disturbances, no tool changer."""
-    if disturbance != "none":
-        raise ExecutionError(
-            f"disturbance {disturbance} is applied by the simulator; on a real cell, disturb it by hand"
-        )
+def _real_cell(trial: FrankaTrial) -> FrankaPlant:
+    """A real FR3 and its RealSense: no mirror, no simulated disturbance, no tool changer."""
+    robot = trial.robot
+    if trial.disturbance != "none":
+        raise ExecutionError(f"disturbance {trial.disturbance} is the simulator's; on a real cell, disturb it by hand")
     if robot.camera_calibration is None:
         raise ExecutionError(
             "a real FR3 cell needs --camera-calibration FILE: the RealSense's pose in the robot's base frame "
@@ -92,48 +97,18 @@ def _real_cell(
         )
     from perception.realsense import RealSenseCamera, load_calibration
 
-    camera = RealSenseCamera(load_calibration(Path(robot.camera_calibration)))
-    try:
+    with ExitStack() as undo:
+        camera = RealSenseCamera(load_calibration(Path(robot.camera_calibration)))
+        undo.callback(camera.close)
         arm = FrankaArm(robot.host, simulated=False)
-    except BaseException:
-        camera.close()
-        raise
-    try:
+        undo.callback(arm.close)
         _home(arm)
-    except BaseException:
-        arm.close()
-        camera.close()
-        raise
-    plant = FrankaPlant(
-        domain, scene, FrankaCell(arm, scene), None, camera=camera, seed=seed, update_state=config.recovery,
-        profile=profile, match=match,
-    )  # fmt: skip
-    return _run(plan, plant, robot, domain, scene, disturbance=disturbance, seed=seed, config=config,
-                profile=profile, match=match)  # fmt: skip
-
-
-def _run(
-    plan: BTPlan,
-    plant: FrankaPlant,
-    robot: RobotSpec,
-    domain: Domain,
-    scene: Scene,
-    *,
-    disturbance: str,
-    seed: int,
-    config: ExecutorConfig,
-    profile: Profile,
-    match: MatchResult | None,
-) -> ExecutionReport:
-    try:
-        events = (
-            ExecutionEvent(t=0.0, tick=0, kind="info", detail=f"robot: {robot.describe()}"),
-            ExecutionEvent(t=0.0, tick=0, kind="info", detail=plant.perception.seeding()),
-        )
-        report = execute(plan, plant, domain, scene, config, seed=seed, disturbance=disturbance, profile=profile)
-    finally:
-        plant.close()
-    return report.model_copy(update={"match": match, "robot": robot, "events": (*events, *report.events)})
+        plant = FrankaPlant(
+            trial.domain, trial.scene, FrankaCell(arm, trial.scene), None, camera=camera, seed=trial.seed,
+            update_state=trial.config.recovery, profile=trial.profile, match=trial.match,
+        )  # fmt: skip
+        undo.pop_all()
+    return plant
 
 
 def _home(arm: FrankaArm) -> None:

@@ -56,15 +56,19 @@ Program = Generator[None, None, SkillStatus]
 """A skill body: yields once per control period, returns the final status."""
 
 
-class Skill:
-    """Base class: subclasses implement :meth:`program`; the arguments are the domain action's."""
+class SteppedSkill:
+    """The lifecycle every skill shares, whatever moves the arm: ``start()``, ``step()``, ``halt()`` over a
+    generator :meth:`program`, a timeout on the subclass's clock, the final status repeated once done.
+
+    Subclasses give the clock (:meth:`now`), what starting and halting do to the robot, and may turn an
+    exception of the program into a status (:meth:`on_error`).
+    """
 
     action: str = ""
     timeout_s: float = 30.0
-    """Simulated seconds before the skill fails with ``timeout``."""
+    """Seconds on :meth:`now`'s clock before the skill fails with ``timeout``."""
 
-    def __init__(self, robot: Robot, poses: PoseSource, *args: str) -> None:
-        self.robot = robot
+    def __init__(self, poses: PoseSource, *args: str) -> None:
         self.poses = poses
         self.args = args
         self._program: Program | None = None
@@ -76,24 +80,38 @@ class Skill:
         """Where the skill is (approach, descend, grasp, lift, insert, release, retreat…), for the disturber."""
 
     def program(self) -> Program:
-        """The skill's motion, one yield per control period."""
+        """The skill's motion, one yield per step."""
         raise NotImplementedError
+
+    def now(self) -> float:
+        """The clock the timeout runs on."""
+        raise NotImplementedError
+
+    def on_start(self) -> None:
+        """Before the program begins (e.g. take the robot's current state as the command)."""
+
+    def on_halt(self) -> None:
+        """After the program was stopped (e.g. hold the arm where it is)."""
+
+    def on_error(self, exc: Exception) -> SkillStatus:
+        """A status for an exception the program raised; the default lets it propagate."""
+        raise exc
 
     def start(self) -> None:
         """Begin (or restart) the skill from the robot's current state."""
-        self.robot.sync()
+        self.on_start()
         self._program = self.program()
         self._status = None
-        self._t0 = self.robot.world.time
+        self._t0 = self.now()
 
     def step(self) -> SkillStatus:
-        """Run one control period; RUNNING until done, then the final status (repeated)."""
+        """Run one step; RUNNING until done, then the final status (repeated)."""
         if self._status is not None:
             return self._status
         if self._program is None:
             self.start()
         assert self._program is not None
-        if self.robot.world.time - self._t0 > self.timeout_s:
+        if self.now() - self._t0 > self.timeout_s:
             self.halt()
             self._status = failure("timeout", f"{self.action} did not finish within {self.timeout_s:.0f} s")
             return self._status
@@ -102,6 +120,9 @@ class Skill:
         except StopIteration as stop:
             self._status = stop.value if isinstance(stop.value, SkillStatus) else SUCCESS
             return self._status
+        except Exception as exc:
+            self._status = self.on_error(exc)
+            return self._status
         return RUNNING
 
     def halt(self) -> None:
@@ -109,6 +130,29 @@ class Skill:
         if self._program is not None:
             self._program.close()
         self._program = None
+        self.on_halt()
+
+
+class Skill(SteppedSkill):
+    """A skill of the simulated Panda: one control period (an IK step and its physics) per ``step()``."""
+
+    timeout_s: float = 30.0
+    """Simulated seconds before the skill fails with ``timeout``."""
+
+    def __init__(self, robot: Robot, poses: PoseSource, *args: str) -> None:
+        super().__init__(poses, *args)
+        self.robot = robot
+
+    def now(self) -> float:
+        """Simulated seconds."""
+        return self.robot.world.time
+
+    def on_start(self) -> None:
+        """The current joint state becomes the command."""
+        self.robot.sync()
+
+    def on_halt(self) -> None:
+        """Hold the arm where it is."""
         self.robot.sync()
 
     def run(self, max_steps: int = 100_000) -> SkillStatus:
