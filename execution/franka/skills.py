@@ -34,10 +34,10 @@ from schemas.scene import GearGeometry, PlateGeometry
 from sim import relations
 from sim.errors import SimError
 from sim.franky_tool import MOUNT_WIDTH, TOOL, mount_ee
-from sim.parts import bore_clearance, grip, height, shafts, support_top
-from sim.poses import PoseSource, PoseTuple, se3, wrap_half_turn, yaw_of
+from sim.parts import bore_clearance, grip
+from sim.poses import PoseSource, PoseTuple, se3, yaw_of
 from sim.skills.base import SUCCESS, SkillStatus, SteppedSkill, failure
-from sim.skills.insert import stack_top
+from sim.skills.goals import ReleaseGoal, engage_goal, insert_goal, place_goal
 
 Program = Generator[None, None, SkillStatus]
 TIP_BELOW_TCP = {PARALLEL: 0.008, TOOL: 0.009}
@@ -184,14 +184,13 @@ def _footprint_radius(geometry: object) -> float:
     return 0.03
 
 
-def carry_and_release(
-    skill: FrankaSkill, goal_xy: tuple[float, float], rest_z: float, clear_z: float, part_yaw: float | None
-) -> Program:
-    """Carry the held part over ``goal_xy`` at ``clear_z`` (its bottom), lower it to ``rest_z``, let go."""
+def carry_and_release(skill: FrankaSkill, goal: ReleaseGoal) -> Program:
+    """Carry the held part over the goal at its clearance height (the part's bottom), lower it to its rest
+    height, let go."""
     cell = skill.cell
     if cell.held is None or cell.grasp_offset is None:
         return failure("invalid", "nothing is held")
-    x, y = goal_xy
+    (x, y), rest_z, clear_z, part_yaw = goal.xy, goal.rest_z, goal.clear_z, goal.yaw
     above, yaw = tcp_for_held(cell, (x, y, clear_z + 0.03), part_yaw)
     over, _ = tcp_for_held(cell, (x, y, clear_z), part_yaw)
     down, _ = tcp_for_held(cell, (x, y, rest_z + 0.002), part_yaw)
@@ -235,15 +234,12 @@ class Insert(FrankaSkill):
         cell, scene = self.cell, self.cell.scene
         if cell.held != part or cell.mounted != tool:
             return failure("invalid", f"{tool!r} does not hold {part!r} (holds {cell.held!r})")
-        shaft_pose = self.poses.pose(target)
-        if shaft_pose is None:
-            return failure("pose_unknown", f"no pose for {target!r}")
         if bore_clearance(scene.object(part), scene.object(target)) <= 0:
             return failure("invalid", f"the bore of {part!r} does not fit {target!r}")
-        rest = stack_top(self.poses, list(scene.ids("part")), scene, target, part)
-        clear = float(shaft_pose[0][2]) + height(scene.object(target)) + 0.012
-        xy = (float(shaft_pose[0][0]), float(shaft_pose[0][1]))
-        status = yield from carry_and_release(self, xy, rest, clear, None)
+        goal = insert_goal(self.poses, scene, part, target)
+        if isinstance(goal, str):
+            return failure("pose_unknown", f"no pose for {goal!r}")
+        status = yield from carry_and_release(self, goal)
         return status if status.reason is not None else _holds(self, "is_inserted_to", part, target)
 
 
@@ -257,13 +253,10 @@ class Engage(FrankaSkill):
         cell, scene = self.cell, self.cell.scene
         if cell.held != part or cell.mounted != tool:
             return failure("invalid", f"{tool!r} does not hold {part!r} (holds {cell.held!r})")
-        target_pose, shaft_pose = self.poses.pose(target), self.poses.pose(shaft)
-        if target_pose is None or shaft_pose is None:
-            return failure("pose_unknown", f"no pose for {target if target_pose is None else shaft!r}")
-        rest = float(target_pose[0][2]) + height(scene.object(target))
-        clear = float(shaft_pose[0][2]) + height(scene.object(shaft)) + 0.012
-        xy = (float(shaft_pose[0][0]), float(shaft_pose[0][1]))
-        status = yield from carry_and_release(self, xy, rest, clear, None)
+        goal = engage_goal(self.poses, scene, target, shaft)
+        if isinstance(goal, str):
+            return failure("pose_unknown", f"no pose for {goal!r}")
+        status = yield from carry_and_release(self, goal)
         return status if status.reason is not None else _holds(self, "is_engaged_with", part, target)
 
 
@@ -277,15 +270,10 @@ class Place(FrankaSkill):
         cell, scene = self.cell, self.cell.scene
         if cell.held != part or cell.mounted != tool:
             return failure("invalid", f"{tool!r} does not hold {part!r} (holds {cell.held!r})")
-        target_pose, part_pose = self.poses.pose(target), self.poses.pose(part)
-        if target_pose is None or part_pose is None:
-            return failure("pose_unknown", f"no pose for {target if target_pose is None else part!r}")
-        tobj = scene.object(target)
-        rest = float(target_pose[0][2]) + support_top(tobj)
-        highest = max([rest] + [float(target_pose[0][2]) + height(s) for s in shafts(scene) if s.parent == target])
-        yaw = wrap_half_turn(yaw_of(target_pose[1]), yaw_of(part_pose[1]))
-        xy = (float(target_pose[0][0]), float(target_pose[0][1]))
-        status = yield from carry_and_release(self, xy, rest, highest + 0.015, yaw)
+        goal = place_goal(self.poses, scene, part, target)
+        if isinstance(goal, str):
+            return failure("pose_unknown", f"no pose for {goal!r}")
+        status = yield from carry_and_release(self, goal)
         return status if status.reason is not None else _holds(self, "is_placed_on", part, target)
 
 
@@ -299,7 +287,7 @@ class PutDown(FrankaSkill):
         if self.cell.held != part or self.cell.mounted != tool:
             return failure("invalid", f"{tool!r} does not hold {part!r} (holds {self.cell.held!r})")
         x, y, z = self.cell.scene.object(part).pose.position
-        status = yield from carry_and_release(self, (x, y), z, z + 0.03, None)
+        status = yield from carry_and_release(self, ReleaseGoal((x, y), z, z + 0.03))
         return status
 
 

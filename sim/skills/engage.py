@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 from sim import relations
-from sim.parts import bore_clearance, height
+from sim.parts import bore_clearance
 from sim.skills.base import Program, Skill, failure
+from sim.skills.goals import engage_goal
 from sim.skills.release import carry_and_release, check
 
 
@@ -19,15 +20,13 @@ class Engage(Skill):
         scene = robot.world.scene
         if robot.held != part or robot.mounted != tool:
             return failure("invalid", f"{tool!r} does not hold {part!r} (holds {robot.held!r})")
-        target_pose = self.poses.pose(target)
-        shaft_pose = self.poses.pose(shaft)
-        if target_pose is None or shaft_pose is None:
-            return failure("pose_unknown", f"no pose for {target if target_pose is None else shaft!r}")
-        rest = float(target_pose[0][2]) + height(scene.object(target))
-        clear = float(shaft_pose[0][2]) + height(scene.object(shaft)) + 0.012
-        xy = (float(shaft_pose[0][0]), float(shaft_pose[0][1]))
+        goal = engage_goal(self.poses, scene, target, shaft)
+        if isinstance(goal, str):
+            return failure("pose_unknown", f"no pose for {goal!r}")
         tol = bore_clearance(scene.object(part), scene.object(shaft))
-        status = yield from carry_and_release(self, xy, rest, clear, None, align_tol=tol, tcp_yaw=robot.home_yaw())
+        status = yield from carry_and_release(
+            self, goal.xy, goal.rest_z, goal.clear_z, None, align_tol=tol, tcp_yaw=robot.home_yaw()
+        )
         if status.reason is not None:
             return status
         facts = relations.geometric_relations(scene, self.poses.pose)

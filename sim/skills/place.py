@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 from sim import relations
-from sim.parts import height, shafts, support_top
-from sim.poses import wrap_half_turn, yaw_of
 from sim.skills.base import Program, Skill, failure
+from sim.skills.goals import place_goal
 from sim.skills.release import carry_and_release, check
 
 PLACE_TOL = 0.003
@@ -23,17 +22,10 @@ class Place(Skill):
         scene = robot.world.scene
         if robot.held != part or robot.mounted != tool:
             return failure("invalid", f"{tool!r} does not hold {part!r} (holds {robot.held!r})")
-        target_pose = self.poses.pose(target)
-        part_pose = self.poses.pose(part)
-        if target_pose is None or part_pose is None:
-            return failure("pose_unknown", f"no pose for {target if target_pose is None else part!r}")
-        tobj = scene.object(target)
-        rest = float(target_pose[0][2]) + support_top(tobj)
-        highest = max([rest] + [float(target_pose[0][2]) + height(s) for s in shafts(scene) if s.parent == target])
-        # a plate is symmetric under a half turn: take the target's yaw nearest to the part's
-        yaw = wrap_half_turn(yaw_of(target_pose[1]), yaw_of(part_pose[1]))
-        xy = (float(target_pose[0][0]), float(target_pose[0][1]))
-        status = yield from carry_and_release(self, xy, rest, highest + 0.015, yaw, align_tol=PLACE_TOL)
+        goal = place_goal(self.poses, scene, part, target)
+        if isinstance(goal, str):
+            return failure("pose_unknown", f"no pose for {goal!r}")
+        status = yield from carry_and_release(self, goal.xy, goal.rest_z, goal.clear_z, goal.yaw, align_tol=PLACE_TOL)
         if status.reason is not None:
             return status
         facts = relations.geometric_relations(scene, self.poses.pose)
