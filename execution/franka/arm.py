@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import contextlib
 import math
-from collections.abc import Sequence
+import threading
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -26,6 +27,7 @@ from execution.errors import ExecutionError
 if TYPE_CHECKING:
     pass
 
+T = TypeVar("T")
 FRANKA_EXTRA = "pip install 'video2bt[franka]'"
 FaultKind = Literal["reflex", "communication", "unreachable", "gripper", "other"]
 HAND_MAX_OPENING = 0.08
@@ -36,6 +38,36 @@ REACH = (0.25, 0.78)
 """Horizontal distance from the base axis the hand may be commanded to (m): a guard, not the full workspace."""
 TABLE_CLEARANCE = 0.002
 """Lowest end-effector height above the table (z = 0) a motion may ask for (m)."""
+
+
+CONNECT_TIMEOUT_S = 30.0
+"""How long to wait for the robot to accept a connection (it serves one client at a time)."""
+
+
+def _within(seconds: float, connect: Callable[[], T], host: str) -> T:
+    """``connect()`` in a helper thread, given up after ``seconds`` (libfranka waits forever for a robot that
+    is busy with another client)."""
+    done: list[T] = []
+    failed: list[BaseException] = []
+
+    def run() -> None:
+        try:
+            done.append(connect())
+        except BaseException as exc:  # handed to the caller below
+            failed.append(exc)
+
+    worker = threading.Thread(target=run, daemon=True, name="franka-connect")
+    worker.start()
+    worker.join(seconds)
+    if failed:
+        raise failed[0]
+    if not done:
+        raise RobotFault(
+            "communication",
+            f"the Franka at {host} did not take the connection within {seconds:.0f} s: another client "
+            "(franky, Desk, a previous run) holds it",
+        )
+    return done[0]
 
 
 class RobotFault(ExecutionError):
@@ -95,8 +127,10 @@ class FrankaArm:
         self.limits = limits or MotionLimits()
         config = franky.RealtimeConfig.Ignore if simulated else franky.RealtimeConfig.Enforce
         try:
-            self.robot = franky.Robot(host, realtime_config=config)
-            self.gripper = franky.Gripper(host)
+            self.robot = _within(CONNECT_TIMEOUT_S, lambda: franky.Robot(host, realtime_config=config), host)
+            self.gripper = _within(CONNECT_TIMEOUT_S, lambda: franky.Gripper(host), host)
+        except RobotFault:
+            raise
         except Exception as exc:  # franky raises its own classes and RuntimeError alike
             hint = (
                 "is `video2bt franka-sim` running there?"
@@ -228,5 +262,10 @@ class FrankaArm:
         return done and band[0] <= self.width() <= band[1]
 
     def close(self) -> None:
-        """Stop and let go of the connection."""
+        """Stop, and let go of the connection now: the robot serves one client at a time, and libfranka hangs
+        up only when its objects die (a lingering one makes the next connection wait forever)."""
+        if not hasattr(self, "robot"):
+            return
         self.stop()
+        self._gripper_job = None
+        del self.robot, self.gripper
