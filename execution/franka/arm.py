@@ -36,6 +36,8 @@ HOME_Q = (0.0, 0.0, 0.0, -1.571, 0.0, 1.571, 0.785)
 """The FR3's start joint configuration: the hand points down over the table, fingers along world y."""
 REACH = (0.25, 0.78)
 """Horizontal distance from the base axis the hand may be commanded to (m): a guard, not the full workspace."""
+GRIPPER_WAIT_S = 10.0
+"""Longest wait for the hand's previous command before a new one (it settles in well under a second)."""
 TABLE_CLEARANCE = 0.002
 """Lowest end-effector height above the table (z = 0) a motion may ask for (m)."""
 
@@ -218,10 +220,12 @@ class FrankaArm:
 
     # ------------------------------------------------------------------ gripper
     def _free_gripper(self) -> None:
-        """A new hand command while the last still runs is refused by libfranka: stop that one first."""
-        if self.gripper_busy():
-            with contextlib.suppress(Exception):
-                self.gripper.stop()
+        """Let the last hand command finish before the next (the skills wait for it without blocking, see
+        ``execution.franka.motion``). Never ``stop()`` it: franky-sim's gripper then drops the pending answer, and
+        libfranka, which sends one command at a time, waits for it forever."""
+        job = self._gripper_job
+        if job is not None and not job.wait(GRIPPER_WAIT_S):
+            raise RobotFault("gripper", f"the hand did not finish its last command within {GRIPPER_WAIT_S:.0f} s")
         self._gripper_job, self._band = None, None
 
     def open_hand(self, width: float, speed: float = 0.05) -> None:

@@ -7,6 +7,7 @@ below franky's end-effector frame).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from collections.abc import Generator
@@ -15,6 +16,7 @@ import mink
 import numpy as np
 from numpy.typing import NDArray
 
+from execution.franka.arm import RobotFault
 from execution.franka.cell import FrankaCell
 
 Step = Generator[None, None, None]
@@ -49,8 +51,17 @@ def dwell(seconds: float) -> Step:
         yield
 
 
+def hand_idle(cell: FrankaCell) -> Step:
+    """Wait for a hand command a halted skill left running (the hand takes one command at a time)."""
+    while cell.arm.gripper_busy():
+        yield
+    with contextlib.suppress(RobotFault):
+        cell.arm.gripper_result()  # that skill is gone: its outcome is nobody's
+
+
 def open_to(cell: FrankaCell, opening: float) -> Generator[None, None, bool]:
     """Open (or close without force) the mounted tool to ``opening``; whether the hand got there."""
+    yield from hand_idle(cell)
     cell.arm.open_hand(opening - cell.tool_extra())
     yield
     while cell.arm.gripper_busy():
@@ -60,6 +71,7 @@ def open_to(cell: FrankaCell, opening: float) -> Generator[None, None, bool]:
 
 def squeeze(cell: FrankaCell, width: float, tolerance: float, force: float) -> Generator[None, None, bool]:
     """Close the mounted tool on a part ``width`` wide; whether the fingers stopped within ``tolerance``."""
+    yield from hand_idle(cell)
     cell.arm.grasp(width - cell.tool_extra(), tolerance, force)
     yield
     while cell.arm.gripper_busy():
