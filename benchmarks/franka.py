@@ -43,6 +43,17 @@ def _one(plan: Any, robot: Any) -> dict[str, Any]:
     }
 
 
+def _mujoco(assembly: str, n: int) -> dict[str, Any]:
+    """The same plan on the MuJoCo plant, in a process of its own (two GL contexts in one process do not mix)."""
+    script = Path(__file__).resolve().parent / "execution.py"
+    done = subprocess.run([sys.executable, str(script), "--assembly", assembly], capture_output=True, text=True)
+    if done.returncode != 0:
+        sys.exit(f"benchmarks/execution.py failed: {done.stderr[-2000:]}")
+    doc = json.loads(done.stdout.strip().splitlines()[-1])
+    wall = float(doc["wall_time_s"])
+    return {"robot_time_s": doc["sim_time_s"], "wall_time_s": wall, "wall_per_subtask_s": round(wall / n, 2)}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--assembly", default="gearset_5")
@@ -63,7 +74,7 @@ def main() -> None:
     from specs import load_assembly, load_domain, load_scene
 
     plan = synthesize_plan(load_assembly(args.assembly).steps, load_domain(), load_scene())
-    mujoco = _one(plan, None)
+    mujoco = _mujoco(args.assembly, len(plan.task.subtasks))
     robot = RobotSpec(kind="franka", host=args.host or "127.0.0.1", simulated=True, control_port=args.control_port)
     if args.host is None:
         netns.loopback_up()
