@@ -156,12 +156,3 @@ class ToolChanger:
                                  f"locks within {COUPLE_TOLERANCE} m); nothing changed"}  # fmt: skip
         set_coupled(model, on)
         return {"ok": True, "coupled": on}
-
-
-def check_tool_world(scene: Scene) -> None:
-    """The wide gripper's scene pose must leave the rack reachable by the FR3."""
-    if TOOL not in scene.ids("tool"):
-        return
-    (x, y, _), _ = mount_ee(scene)
-    if not 0.25 <= math.hypot(x, y) <= 0.75:
-        raise SimError(f"the {TOOL} rack at ({x:.2f}, {y:.2f}) is out of the FR3's reach (0.25–0.75 m from its base)")

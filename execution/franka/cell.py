@@ -9,7 +9,7 @@ is the blade pair of :mod:`sim.franky_tool`, whose tcp lies :data:`sim.franky_to
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import mink
 import numpy as np
@@ -37,7 +37,6 @@ class FrankaCell:
     mounted: str = PARALLEL
     held: str | None = None
     grasp_offset: mink.SE3 | None = None
-    timers: dict[str, float] = field(default_factory=dict)
 
     def tcp_below_ee(self, tool: str | None = None) -> float:
         """How far below franky's end-effector frame the tool's tcp lies (m)."""
