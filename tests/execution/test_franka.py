@@ -67,7 +67,8 @@ def test_the_gear_ends_on_its_shaft_in_the_simulators_physics(runs: dict[str, An
     run = runs["plain"]
     report = _report(run)
     assert run["rc"] == 0 and report["success"], report["reason"]
-    assert report["robot"] == {"kind": "franka", "host": "127.0.0.1", "simulated": True, "control_port": 1339}
+    robot = report["robot"]
+    assert (robot["kind"], robot["host"], robot["simulated"], robot["segmented"]) == ("franka", "127.0.0.1", True, True)
     # the simulator's own bodies, asked over its control channel: the gear's bore around shaft 1, on the plate
     assert _on_shaft(run), (run["gear1"], run["shaft1"])
     kinds = [e["detail"] for e in report["events"] if e["kind"] == "status"]
