@@ -67,8 +67,7 @@ def main() -> None:
         why = netns.can_isolate()
         if why:
             sys.exit(f"benchmarks/franka.py: {why}; start `video2bt franka-sim` and pass --host 127.0.0.1")
-        env = {**os.environ, netns.NETNS_ENV: "1"}
-        sys.exit(subprocess.run(["unshare", "-n", "--", sys.executable, *sys.argv], env=env).returncode)
+        sys.exit(netns.run_isolated([sys.executable, *sys.argv]))
     from bt.synthesize import synthesize_plan
     from schemas import RobotSpec
     from specs import load_assembly, load_domain, load_scene

@@ -207,7 +207,7 @@ def _eval_execution(args: argparse.Namespace) -> int:
                 "start `video2bt franka-sim` yourself and pass --host 127.0.0.1 --simulated"
             )
         print("video2bt: running the study in a private network namespace with its own franka-sim", file=sys.stderr)
-        return netns.run_isolated(args.argv)
+        return netns.run_isolated([sys.executable, "-m", "cli.main", *args.argv])
     netns.loopback_up()
     with netns.simulator(control_port=args.control_port) as ready:
         print(f"video2bt: {ready}", file=sys.stderr, flush=True)

@@ -44,13 +44,14 @@ def can_isolate() -> str | None:
     return None
 
 
-def run_isolated(argv: Sequence[str]) -> int:
-    """Run ``video2bt ARGV`` inside a new network namespace; returns its exit code (output passes through)."""
+def run_isolated(command: Sequence[str]) -> int:
+    """Run ``command`` (e.g. ``[python, -m, cli.main, ...]``) inside a new network namespace; returns its exit
+    code (output passes through)."""
     why = can_isolate()
     if why is not None:
         raise SimError(why)
     env = {**os.environ, NETNS_ENV: "1"}
-    return subprocess.run(["unshare", "-n", "--", sys.executable, "-m", "cli.main", *argv], env=env).returncode
+    return subprocess.run(["unshare", "-n", "--", *command], env=env).returncode
 
 
 def loopback_up() -> None:

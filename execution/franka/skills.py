@@ -38,6 +38,7 @@ from sim.parts import bore_clearance, grip
 from sim.poses import PoseSource, PoseTuple, se3, yaw_of
 from sim.skills.base import SUCCESS, SkillStatus, SteppedSkill, failure
 from sim.skills.goals import ReleaseGoal, engage_goal, insert_goal, place_goal
+from sim.skills.retrieve_pose import OBSERVE_TCP, tcp_in_view
 
 Program = Generator[None, None, SkillStatus]
 TIP_BELOW_TCP = {PARALLEL: 0.008, TOOL: 0.009}
@@ -51,8 +52,6 @@ TABLE_SNAP_M = 0.008
 height then comes from the table, not from depth noise (a 6 mm plate gripped 3 mm too high slips out)."""
 JAM_M = 0.004
 """A lowering that ends this far above its goal is jammed (a bore that missed its shaft)."""
-OBSERVE_TCP = (0.30, 0.0, 0.45)
-"""Where the hand waits while the camera looks (out of the workspace)."""
 
 
 class FrankaSkill(SteppedSkill):
@@ -224,57 +223,72 @@ def _holds(skill: FrankaSkill, predicate: str, part: str, target: str) -> SkillS
     return failure("misaligned_insertion", f"{part!r} is not {predicate.removeprefix('is_')} {target!r} after release")
 
 
-class Insert(FrankaSkill):
+class _ReleaseSkill(FrankaSkill):
+    """Carry the held part to a goal and let go, then check the relation the action promises."""
+
+    relation = ""
+    """the predicate that holds between the part and the target once released"""
+
+    def goal(self, part: str, target: str) -> ReleaseGoal | str:
+        """Where the part goes, or the name of the pose that is missing."""
+        raise NotImplementedError
+
+    def unfit(self, part: str, target: str) -> str | None:
+        """Why the part can never go there (the scene spec says so), or None."""
+        return None
+
+    def program(self) -> Program:
+        tool, part, target = self.args[:3]
+        cell = self.cell
+        if cell.held != part or cell.mounted != tool:
+            return failure("invalid", f"{tool!r} does not hold {part!r} (holds {cell.held!r})")
+        why = self.unfit(part, target)
+        if why is not None:
+            return failure("invalid", why)
+        goal = self.goal(part, target)
+        if isinstance(goal, str):
+            return failure("pose_unknown", f"no pose for {goal!r}")
+        status = yield from carry_and_release(self, goal)
+        return status if status.reason is not None else _holds(self, self.relation, part, target)
+
+
+class Insert(_ReleaseSkill):
     """Lower the held part's bore over the shaft until it rests on the plate or the stack."""
 
     action = "insert"
+    relation = "is_inserted_to"
 
-    def program(self) -> Program:
-        tool, part, target = self.args
-        cell, scene = self.cell, self.cell.scene
-        if cell.held != part or cell.mounted != tool:
-            return failure("invalid", f"{tool!r} does not hold {part!r} (holds {cell.held!r})")
-        if bore_clearance(scene.object(part), scene.object(target)) <= 0:
-            return failure("invalid", f"the bore of {part!r} does not fit {target!r}")
-        goal = insert_goal(self.poses, scene, part, target)
-        if isinstance(goal, str):
-            return failure("pose_unknown", f"no pose for {goal!r}")
-        status = yield from carry_and_release(self, goal)
-        return status if status.reason is not None else _holds(self, "is_inserted_to", part, target)
+    def unfit(self, part: str, target: str) -> str | None:
+        """A bore narrower than the shaft."""
+        scene = self.cell.scene
+        fits = bore_clearance(scene.object(part), scene.object(target)) > 0
+        return None if fits else f"the bore of {part!r} does not fit {target!r}"
+
+    def goal(self, part: str, target: str) -> ReleaseGoal | str:
+        """Over the shaft's axis, resting on the plate or the stack."""
+        return insert_goal(self.poses, self.cell.scene, part, target)
 
 
-class Engage(FrankaSkill):
+class Engage(_ReleaseSkill):
     """Stack the held gear coaxially onto the target gear, on the target's shaft."""
 
     action = "engage"
+    relation = "is_engaged_with"
 
-    def program(self) -> Program:
-        tool, part, target, shaft = self.args
-        cell, scene = self.cell, self.cell.scene
-        if cell.held != part or cell.mounted != tool:
-            return failure("invalid", f"{tool!r} does not hold {part!r} (holds {cell.held!r})")
-        goal = engage_goal(self.poses, scene, target, shaft)
-        if isinstance(goal, str):
-            return failure("pose_unknown", f"no pose for {goal!r}")
-        status = yield from carry_and_release(self, goal)
-        return status if status.reason is not None else _holds(self, "is_engaged_with", part, target)
+    def goal(self, part: str, target: str) -> ReleaseGoal | str:
+        """On the target gear's top, coaxial with its shaft."""
+        return engage_goal(self.poses, self.cell.scene, target, self.args[3])
 
 
-class Place(FrankaSkill):
+class Place(_ReleaseSkill):
     """Lay the held part onto the target's support surface, aligned with the target."""
 
     action = "place"
+    relation = "is_placed_on"
 
-    def program(self) -> Program:
-        tool, part, target = self.args
-        cell, scene = self.cell, self.cell.scene
-        if cell.held != part or cell.mounted != tool:
-            return failure("invalid", f"{tool!r} does not hold {part!r} (holds {cell.held!r})")
-        goal = place_goal(self.poses, scene, part, target)
-        if isinstance(goal, str):
-            return failure("pose_unknown", f"no pose for {goal!r}")
-        status = yield from carry_and_release(self, goal)
-        return status if status.reason is not None else _holds(self, "is_placed_on", part, target)
+    def goal(self, part: str, target: str) -> ReleaseGoal | str:
+        """On the target's support surface, aligned with it."""
+        return place_goal(self.poses, self.cell.scene, part, target)
 
 
 class PutDown(FrankaSkill):
@@ -292,9 +306,8 @@ class PutDown(FrankaSkill):
 
 
 def in_view(cell: FrankaCell) -> bool:
-    """True when the hand is over the workspace or low, where it may hide parts from the camera."""
-    pos = cell.tool_tcp().translation()
-    return bool(pos[0] > 0.4 or pos[2] < 0.3)
+    """:func:`sim.skills.retrieve_pose.tcp_in_view` for the FR3's mounted tool (the same camera, the same rule)."""
+    return tcp_in_view(cell.tool_tcp().translation())
 
 
 def clear_view(cell: FrankaCell) -> Generator[None, None, None]:

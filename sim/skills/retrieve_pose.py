@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
 from sim.poses import top_down
 from sim.robot import Robot
 from sim.skills.base import SUCCESS, Program, Skill, failure
@@ -11,10 +16,14 @@ OBSERVE_TCP = (0.30, 0.0, 0.45)
 """Where the tool waits while the camera looks (out of the way of the workspace)."""
 
 
-def in_view(robot: Robot) -> bool:
-    """True when the tool is over the workspace or low, where it may hide parts from the camera."""
-    pos = robot.tool_tcp().translation()
+def tcp_in_view(pos: NDArray[np.float64] | Sequence[float]) -> bool:
+    """True when a tool tcp at ``pos`` is over the workspace or low, where it may hide parts from the camera."""
     return bool(pos[0] > 0.4 or pos[2] < 0.3)
+
+
+def in_view(robot: Robot) -> bool:
+    """:func:`tcp_in_view` for the simulated Panda's mounted tool."""
+    return tcp_in_view(robot.tool_tcp().translation())
 
 
 def clear_view(robot: Robot) -> Motion:
