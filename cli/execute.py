@@ -37,6 +37,15 @@ def add_robot_arguments(p: argparse.ArgumentParser, *, host_help: str) -> None:
     )
 
 
+def add_groot2_argument(p: argparse.ArgumentParser) -> None:
+    """``--groot2 [[ADDRESS:]PORT]``: publish the running tree for Groot2 (default 127.0.0.1:1667)."""
+    p.add_argument(
+        "--groot2", nargs="?", const="1667", metavar="PORT",
+        help="watch the running tree live in Groot2: serve it on 127.0.0.1:PORT and PORT+1 (default 1667; "
+        "ADDRESS:PORT binds another address)",
+    )  # fmt: skip
+
+
 def robot_from(args: argparse.Namespace, *, host_required: bool = True) -> Any:
     """The :class:`schemas.RobotSpec` the arguments name (None: the simulated Panda, or the pipeline spec's)."""
     from execution.errors import ExecutionError
@@ -72,6 +81,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     ex.add_argument("--tick-hz", type=float, default=10.0, help="BT tick rate f (default: 10)")
     ex.add_argument("--json", action="store_true", help="print the report as JSON")
     add_robot_arguments(ex, host_help="--robot franka: the FR3's address (127.0.0.1 with --simulated for franka-sim)")
+    add_groot2_argument(ex)
     ex.set_defaults(handler=_execute)
 
 
@@ -124,6 +134,7 @@ def _execute(args: argparse.Namespace) -> int:
         raise ExecutionError("--video and --perception oracle are the MuJoCo plant's; the FR3 has its own camera")
     if robot is None:
         require_robot()
+    groot2 = groot2_from(args)
     from flows.prefect_env import configure
 
     configure()
@@ -154,6 +165,7 @@ def _execute(args: argparse.Namespace) -> int:
             perception=args.perception,
             tick_hz=args.tick_hz,
             robot=robot,
+            groot2=groot2,
         )
 
     with Store() as store:
@@ -170,6 +182,16 @@ def _execute(args: argparse.Namespace) -> int:
         return 0 if report.success else 1
     _print_report(report, run_id)
     return 0 if report.success else 1
+
+
+def groot2_from(args: argparse.Namespace) -> str | None:
+    """``--groot2`` checked before anything heavy starts (a bad port fails at once)."""
+    if getattr(args, "groot2", None) is None:
+        return None
+    from bt.groot2 import parse_address
+
+    address, port = parse_address(args.groot2)
+    return f"{address}:{port}"
 
 
 def _print_report(report: Any, run_id: str) -> None:

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from cli.execute import add_robot_arguments, robot_from
+from cli.execute import add_groot2_argument, add_robot_arguments, groot2_from, robot_from
 from cli.preflight import require_robot
 
 
@@ -32,6 +32,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     demo.add_argument("--seed", type=int, default=0, help="disturbance seed (default 0)")
     demo.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_groot2_argument(demo)
     demo.set_defaults(handler=_demo)
     run = sub.add_parser("run", help="plan, match and execute a user's demonstration video (Prefect flow)")
     run.add_argument("video", type=Path, help="narrated demonstration video")
@@ -44,6 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     run.add_argument("--seed", type=int, default=0, help="disturbance seed (default 0)")
     run.add_argument("--json", action="store_true", help="print the summary as JSON")
     add_robot_arguments(run, host_help="--robot franka: the FR3's address (127.0.0.1 with --simulated for franka-sim)")
+    add_groot2_argument(run)
     run.set_defaults(handler=_run)
     rerun = sub.add_parser(
         "rerun", help="run a failed (or any) run again with the same inputs; finished stages are cached"
@@ -121,7 +123,7 @@ def _demo(args: argparse.Namespace) -> int:
     require_robot()
     from flows.pipelines import demo_flow
 
-    result = demo_flow(str(args.out), disturbance=args.disturbance, seed=args.seed)
+    result = demo_flow(str(args.out), disturbance=args.disturbance, seed=args.seed, groot2=groot2_from(args))
     _print_outcome(result, args.out, args.json)
     return 0
 
@@ -136,7 +138,7 @@ def _run(args: argparse.Namespace) -> int:
     result = assemble_flow(
         str(args.video), pipeline=args.pipeline, review=args.review, model=args.model, language=args.language,
         disturbance=args.disturbance, seed=args.seed, execution_video=str((args.out / "execution.mp4").resolve()),
-        robot=robot,
+        robot=robot, groot2=groot2_from(args),
     )  # fmt: skip
     _print_outcome(result, args.out, args.json)
     return 0

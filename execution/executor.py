@@ -25,7 +25,9 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import Protocol
 
+import py_trees
 from py_trees.common import Status
 
 from bt.build import build, halt_tree
@@ -45,11 +47,33 @@ Synthesizer = Callable[[Subtask, WorldState, Domain, Scene], BTNode]
 """Replans one subtree b_i for τ_i from ω^t (default: :func:`bt.synthesize.synthesize_subtree`)."""
 
 
+class TickObserver(Protocol):
+    """Watches the tick loop (e.g. :class:`bt.groot2.Groot2Publisher`); it runs on the executor's thread, so a
+    call that blocks (a breakpoint) holds the loop, and simulated time, still."""
+
+    def stage(self, tree: py_trees.behaviour.Behaviour, plan: BTPlan, stage: int, domain: Domain) -> None:
+        """A new tree was built for ``stage`` of ``plan`` (each stage, rollback and replan)."""
+        ...
+
+    def ticked(self, belief: Callable[[], WorldState], running: Action | None) -> None:
+        """The tree was ticked once; ``belief()`` is ω^t, ``running`` the running action."""
+        ...
+
+
 class _Run:
     """The mutable state of one execution (kept out of the public API)."""
 
-    def __init__(self, plan: BTPlan, plant: Plant, domain: Domain, config: ExecutorConfig, profile: Profile) -> None:
+    def __init__(
+        self,
+        plan: BTPlan,
+        plant: Plant,
+        domain: Domain,
+        config: ExecutorConfig,
+        profile: Profile,
+        observer: TickObserver | None = None,
+    ) -> None:
         self.plan = plan
+        self.observer = observer
         self.plant = plant
         self.domain = domain
         self.config = config
@@ -114,17 +138,19 @@ def execute(
     seed: int = 0,
     disturbance: str = "none",
     profile: Profile | None = None,
+    observer: TickObserver | None = None,
 ) -> ExecutionReport:
     """Run ``plan`` on ``plant`` stage by stage (Algorithm 1) and score the result by ground truth.
 
     Returns the report (TS, CR, DRR, events); the caller stores it. ``seed`` and ``disturbance`` are
     recorded in the report as given (the plant was built with them). ``profile`` collects wall time
-    spent ticking the tree (``bt``) next to what the plant records.
+    spent ticking the tree (``bt``) next to what the plant records. ``observer`` sees every tree and tick
+    (Groot2); the caller owns it.
     """
     config = config or ExecutorConfig()
     profile = profile if profile is not None else Profile()
     wall0 = time.perf_counter()
-    run = _Run(plan, plant, domain, config, profile)
+    run = _Run(plan, plant, domain, config, profile, observer)
     reason = _stages(run, scene, synthesizer)
     if config.settle_s > 0:
         plant.advance(config.settle_s)
@@ -236,8 +262,12 @@ def _run_stage(run: _Run) -> tuple[str, str]:
     config, plant, i = run.config, run.plant, run.stage
     run.failed_stage = None
     run.resumes = 0
-    node = extend(run.plan.model_copy(update={"subtrees": tuple(run.subtrees)}), i, run.domain)
-    tree = build(node, plant.world, listener=run.listener)
+    current = run.plan.model_copy(update={"subtrees": tuple(run.subtrees)})
+    tree = build(extend(current, i, run.domain), plant.world, listener=run.listener)
+    if run.observer is not None:
+        t0 = time.perf_counter()
+        run.observer.stage(tree, current, i, run.domain)
+        run.profile.add("observer", time.perf_counter() - t0)
     run.trace.add(plant.now(), run.tick, "stage", f"start {i}: {run.subtasks[i]} (attempt {run.attempts[i]})", i)
     run.disturb("stage_start")
     dt = 1.0 / config.tick_hz
@@ -259,6 +289,9 @@ def _run_stage(run: _Run) -> tuple[str, str]:
         t1 = time.perf_counter()
         tree.tick_once()
         t2 = time.perf_counter()
+        if run.observer is not None:
+            run.observer.ticked(plant.belief, run.running)
+            run.profile.add("observer", time.perf_counter() - t2)
         run.profile.add("perceive", t1 - t0)
         run.profile.add("bt", t2 - t1)
         run.tick += 1

@@ -12,7 +12,7 @@ from pathlib import Path
 from execution.config import ExecutorConfig
 from execution.disturbances import StudyDisturber
 from execution.errors import ExecutionError
-from execution.executor import execute
+from execution.executor import TickObserver, execute
 from execution.plant import Profile
 from schemas import BTPlan, ExecutionEvent, ExecutionReport, MatchResult, RobotSpec
 
@@ -32,6 +32,7 @@ def run_trial(
     profile: Profile | None = None,
     match: MatchResult | None = None,
     robot: RobotSpec | None = None,
+    observer: TickObserver | None = None,
 ) -> ExecutionReport:
     """Execute ``plan`` once on a fresh simulated cell (or on the FR3 ``robot`` names).
 
@@ -41,6 +42,7 @@ def run_trial(
     3-D position) and the report records it. ``None``: tracks start from the scene spec's initial poses.
     ``robot``: ``kind="franka"`` runs on an FR3 through franky (:mod:`execution.franka.trial`); the cell
     is then whatever the robot's world is, reset between trials when it is ``video2bt franka-sim``.
+    ``observer``: watches every tree and tick (a :class:`bt.groot2.Groot2Publisher`).
     """
     os.environ.setdefault("MUJOCO_GL", "egl")
     from execution.sim_plant import SimPlant
@@ -59,7 +61,8 @@ def run_trial(
             raise ExecutionError("the FR3 runs with runtime perception and without --video (the camera is the cell's)")
         from execution.franka.trial import FrankaTrial, run_franka_trial
 
-        return run_franka_trial(FrankaTrial(plan, robot, domain, scene, disturbance, seed, config, profile, match))
+        trial = FrankaTrial(plan, robot, domain, scene, disturbance, seed, config, profile, match, observer)
+        return run_franka_trial(trial)
     n = len(plan.task.subtasks)
     disturber = StudyDisturber(load_disturbance(disturbance), seed, n) if disturbance != "none" else None
     recorder = CameraVideo() if video is not None else None
@@ -76,7 +79,9 @@ def run_trial(
     )
     try:
         seeded = ExecutionEvent(t=0.0, tick=0, kind="info", detail=plant.perception.seeding())
-        report = execute(plan, plant, domain, scene, config, seed=seed, disturbance=disturbance, profile=profile)
+        report = execute(
+            plan, plant, domain, scene, config, seed=seed, disturbance=disturbance, profile=profile, observer=observer
+        )
     finally:
         plant.close()
     report = report.model_copy(update={"match": match, "events": (seeded, *report.events)})

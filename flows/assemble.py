@@ -26,6 +26,8 @@ class ExecuteOptions:
     recovery: bool = True
     robot: RobotSpec | None = None
     """the robot to drive; None: the pipeline spec's execute stage says (default the simulated Panda)"""
+    groot2: str | None = None
+    """``[ADDRESS:]PORT`` to publish the running tree on for Groot2 (None: no publisher)"""
 
 
 def match_stages(
@@ -67,10 +69,13 @@ def execute_stages(
     robot = opts.robot or spec.robot()
     franka = robot.kind == "franka"
     video = None if franka else opts.video  # the robot-camera video is the MuJoCo plant's
-    task = execute_stage.with_options(refresh_cache=True) if franka else execute_stage  # a real world: never cached
+    # a real world, or a run someone watches in Groot2: never cached
+    live = franka or opts.groot2 is not None
+    task = execute_stage.with_options(refresh_cache=True) if live else execute_stage
+    watch = {"groot2": opts.groot2} if opts.groot2 is not None else {}
     report: ExecutionReport = run_stage(
         ctx, "execute", task, plan, opts.disturbance, opts.seed, opts.recovery, video, perception,
-        tick_hz, match, robot, artifacts=lambda r: {"report": r},
+        tick_hz, match, robot, artifacts=lambda r: {"report": r}, **watch,
     )  # fmt: skip
     if video and not Path(video).is_file():
         # the cached report's video was deleted since: run once more to write it

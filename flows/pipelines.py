@@ -101,9 +101,10 @@ def assemble_flow(
     poll_interval_s: int | None = None,
     run_id: str | None = None,
     robot: RobotSpec | None = None,
+    groot2: str | None = None,
 ) -> dict[str, Any]:
     """plan → match → execute for one video, every stage cached and stored (``robot``: the FR3 to execute
-    on instead of the pipeline spec's robot)."""
+    on instead of the pipeline spec's robot; ``groot2``: ``[ADDRESS:]PORT`` to watch execution in Groot2)."""
     from flows.assemble import ExecuteOptions, assemble_stages
 
     pipeline = _pipeline(pipeline)
@@ -115,7 +116,7 @@ def assemble_flow(
         "disturbance": disturbance, "seed": seed, "execution_video": execution_video,
     } | ({"robot": robot.model_dump()} if robot is not None else {})  # fmt: skip
     plan_opts = PlanOptions(review=review, model=model, language=language, poll_interval_s=poll_interval_s)  # type: ignore[arg-type]
-    exec_opts = ExecuteOptions(disturbance=disturbance, seed=seed, video=execution_video, robot=robot)
+    exec_opts = ExecuteOptions(disturbance=disturbance, seed=seed, video=execution_video, robot=robot, groot2=groot2)
     with recorded_run("assemble", inputs, run_id=run_id, video_sha256=sha, model=model or "offline") as ctx:
         plan, outcome, report = assemble_stages(ctx, path, sha, spec, plan_opts, exec_opts)
         return {
@@ -128,9 +129,12 @@ def assemble_flow(
 
 
 @flow(name="demo", log_prints=False)
-def demo_flow(out_dir: str, disturbance: str = "III", seed: int = 0, run_id: str | None = None) -> dict[str, Any]:
+def demo_flow(
+    out_dir: str, disturbance: str = "III", seed: int = 0, run_id: str | None = None, groot2: str | None = None
+) -> dict[str, Any]:
     """The main job: narrate and render a demonstration, then plan, match and execute it with one disturbance
-    (default III: a part of a finished stage is pulled off; the executor rolls back and redoes that stage)."""
+    (default III: a part of a finished stage is pulled off; the executor rolls back and redoes that stage).
+    ``groot2``: ``[ADDRESS:]PORT`` to watch the execution live in Groot2."""
     from flows.assemble import ExecuteOptions, assemble_stages
     from flows.stages import run_stage
     from specs import load_assembly
@@ -147,7 +151,7 @@ def demo_flow(out_dir: str, disturbance: str = "III", seed: int = 0, run_id: str
         if not Path(demo).is_file():  # a cached render whose file was deleted since
             render_stage.with_options(refresh_cache=True)(demo, steps, DEMO_SAY)
         sha = file_sha256(demo)
-        exec_opts = ExecuteOptions(disturbance=disturbance, seed=seed, video=str(out / "execution.mp4"))
+        exec_opts = ExecuteOptions(disturbance=disturbance, seed=seed, video=str(out / "execution.mp4"), groot2=groot2)
         plan, outcome, report = assemble_stages(ctx, demo, sha, spec, PlanOptions(review="auto"), exec_opts)
         return {
             "run_id": ctx.run_id,

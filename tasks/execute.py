@@ -23,28 +23,42 @@ def execute_stage(
     tick_hz: float = 10.0,
     match: MatchResult | None = None,
     robot: RobotSpec | None = None,
+    groot2: str | None = None,
 ) -> ExecutionReport:
     """Execute ``plan`` once on a fresh simulated cell; ``video``: write the robot camera MP4 there.
 
     ``match``: the approved match; its named masks seed perception (``None``: the scene spec's poses).
     ``robot``: the FR3 to drive instead (``kind="franka"``); callers refresh its cache, the world is real.
+    ``groot2``: ``[ADDRESS:]PORT`` to publish the running tree on for Groot2 (callers refresh the cache).
     """
+    import sys
+    from contextlib import ExitStack
     from pathlib import Path
 
     from execution.config import ExecutorConfig
     from execution.trial import run_trial
 
-    return run_trial(
-        plan,
-        disturbance=disturbance,
-        seed=seed,
-        recovery=recovery,
-        config=ExecutorConfig(tick_hz=tick_hz),
-        perception=perception,
-        video=Path(video) if video else None,
-        match=match,
-        robot=robot,
-    )
+    with ExitStack() as stack:
+        observer = None
+        if groot2 is not None:
+            from bt.groot2 import Groot2Publisher, parse_address
+            from specs import load_domain
+
+            address, port = parse_address(groot2)
+            observer = stack.enter_context(Groot2Publisher(port, address, domain=load_domain(plan.domain)))
+            print(f"video2bt: Groot2: connect to {observer.url} (Monitor mode)", file=sys.stderr, flush=True)
+        return run_trial(
+            plan,
+            disturbance=disturbance,
+            seed=seed,
+            recovery=recovery,
+            config=ExecutorConfig(tick_hz=tick_hz),
+            perception=perception,
+            video=Path(video) if video else None,
+            match=match,
+            robot=robot,
+            observer=observer,
+        )
 
 
 @stage_task("execution-trial", reads=(PlanSpecs("plan"),), timeout_seconds=1800)

@@ -17,7 +17,7 @@ from pathlib import Path
 from execution.config import ExecutorConfig
 from execution.disturbances import StudyDisturber
 from execution.errors import ExecutionError
-from execution.executor import execute
+from execution.executor import TickObserver, execute
 from execution.franka.arm import HAND_MAX_OPENING, HOME_Q, FrankaArm
 from execution.franka.cell import FrankaCell
 from execution.franka.plant import FrankaPlant
@@ -41,6 +41,9 @@ class FrankaTrial:
     config: ExecutorConfig
     profile: Profile
     match: MatchResult | None
+    observer: TickObserver | None = None
+    """watches every tree and tick (Groot2); a breakpoint holds the tick loop while franky finishes the motion
+    it was given, so the arm comes to rest at that motion's end"""
 
 
 def run_franka_trial(trial: FrankaTrial) -> ExecutionReport:
@@ -53,7 +56,7 @@ def run_franka_trial(trial: FrankaTrial) -> ExecutionReport:
         )
         report = execute(
             trial.plan, plant, trial.domain, trial.scene, trial.config, seed=trial.seed,
-            disturbance=trial.disturbance, profile=trial.profile,
+            disturbance=trial.disturbance, profile=trial.profile, observer=trial.observer,
         )  # fmt: skip
     finally:
         plant.close()
