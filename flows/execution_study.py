@@ -43,6 +43,8 @@ def run_study(
     plans: dict[int, BTPlan] = {n: synthesize_plan(load_assembly(ASSEMBLIES[n]).steps, domain, scene) for n in subtasks}
     specs = grid(trials, first_seed=first_seed, subtasks=subtasks, disturbances=disturbances, ablation=ablation)
     trial = execution_trial.with_options(refresh_cache=fresh)
+    if robot is not None:  # a thread cannot be timed out (Prefect warns each trial); the executor's bounds end it
+        trial = trial.with_options(timeout_seconds=None)
     runner = task_runner("processes", workers=workers) if robot is None else task_runner("threads", workers=1)
 
     @flow(name="eval-execution", task_runner=runner)

@@ -38,13 +38,14 @@ from sim.parts import bore_clearance, grip
 from sim.poses import PoseSource, PoseTuple, se3, yaw_of
 from sim.skills.base import SUCCESS, SkillStatus, SteppedSkill, failure
 from sim.skills.goals import ReleaseGoal, engage_goal, insert_goal, place_goal
-from sim.skills.retrieve_pose import OBSERVE_TCP, tcp_in_view
+from sim.skills.retrieve_pose import LOOK_S, LOOKS, OBSERVE_TCP, tcp_in_view
 
 Program = Generator[None, None, SkillStatus]
 TIP_BELOW_TCP = {PARALLEL: 0.008, TOOL: 0.009}
 """How far the fingertips (FR3 pads, or the blades) reach below the tool's tcp (m)."""
-GRASP_FORCE = 40.0
-"""Newtons the hand squeezes with."""
+GRASP_FORCE = 70.0
+"""Newtons the hand squeezes with: the Franka Hand's continuous force. A friction grasp of a 0.6 kg steel gear by
+its narrow top layer pivots in the fingers at 40 N (seen tilted ~10° over the shaft in franky-sim)."""
 RETARGET_M = 0.004
 MAX_RETARGETS = 4
 TABLE_SNAP_M = 0.008
@@ -246,8 +247,12 @@ class _ReleaseSkill(FrankaSkill):
         if why is not None:
             return failure("invalid", why)
         goal = self.goal(part, target)
-        if isinstance(goal, str):
-            return failure("pose_unknown", f"no pose for {goal!r}")
+        if isinstance(goal, str):  # look again with the view clear before giving up (in-skill recovery)
+            missing = goal
+            found = yield from look_for(cell, self.poses, missing)
+            goal = self.goal(part, target) if found is not None else missing
+            if isinstance(goal, str):
+                return failure("pose_unknown", f"no pose for {goal!r} ({LOOKS} looks over {LOOKS * LOOK_S:.1f} s)")
         status = yield from carry_and_release(self, goal)
         return status if status.reason is not None else _holds(self, self.relation, part, target)
 
@@ -316,6 +321,18 @@ def clear_view(cell: FrankaCell) -> Generator[None, None, None]:
         yield from move(cell, np.array(OBSERVE_TCP), 0.0)
 
 
+def look_for(cell: FrankaCell, poses: PoseSource, name: str) -> Generator[None, None, PoseTuple | None]:
+    """Clear the camera's view and look for ``name`` up to :data:`LOOKS` times, :data:`LOOK_S` apart."""
+    yield from clear_view(cell)
+    for _ in range(LOOKS):
+        yield from dwell(LOOK_S)
+        cell.sync()
+        pose = poses.pose(name)
+        if pose is not None:
+            return pose
+    return None
+
+
 class RetrievePose(FrankaSkill):
     """Move out of the camera's way, look again, estimate ``obj``'s pose."""
 
@@ -324,12 +341,10 @@ class RetrievePose(FrankaSkill):
     def program(self) -> Program:
         (obj,) = self.args
         self.phase = "observe"
-        yield from clear_view(self.cell)
-        yield from dwell(0.1)
-        self.cell.sync()
-        self.result = self.poses.pose(obj)
+        self.result = yield from look_for(self.cell, self.poses, obj)
         if self.result is None:
-            return failure("pose_unknown", f"the camera cannot locate {obj!r}")
+            looks = f"{LOOKS} looks over {LOOKS * LOOK_S:.1f} s"
+            return failure("pose_unknown", f"the camera cannot locate {obj!r} ({looks})")
         return SUCCESS
 
 

@@ -14,6 +14,10 @@ from sim.skills.motion import Motion, hold_still, move
 
 OBSERVE_TCP = (0.30, 0.0, 0.45)
 """Where the tool waits while the camera looks (out of the way of the workspace)."""
+LOOKS = 6
+LOOK_S = 0.2
+"""A part is declared lost only after this many looks this far apart with the view clear: one frame may
+catch a part mid-fall after a push, or a track that the tracker re-detects on the next frame."""
 
 
 def tcp_in_view(pos: NDArray[np.float64] | Sequence[float]) -> bool:
@@ -43,8 +47,9 @@ class RetrievePose(Skill):
         robot = self.robot
         self.phase = "observe"
         yield from clear_view(robot)
-        yield from hold_still(robot, 0.1)
-        self.result = self.poses.pose(obj)
-        if self.result is None:
-            return failure("pose_unknown", f"the camera cannot locate {obj!r}")
-        return SUCCESS
+        for _ in range(LOOKS):
+            yield from hold_still(robot, LOOK_S)
+            self.result = self.poses.pose(obj)
+            if self.result is not None:
+                return SUCCESS
+        return failure("pose_unknown", f"the camera cannot locate {obj!r} ({LOOKS} looks over {LOOKS * LOOK_S:.1f} s)")

@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 import math
+import time
 import xml.etree.ElementTree as ET
+from types import SimpleNamespace
+from typing import Any
 
+import mink
 import mujoco
 import numpy as np
 import pytest
@@ -13,8 +17,11 @@ from scipy.spatial.transform import Rotation
 from cli.main import main
 from execution.errors import ExecutionError
 from execution.franka.arm import check_reachable, closing_axis, down_quat
+from execution.franka.skills import look_for
 from schemas import RobotSpec, StageSpec
 from sim.franky_tool import HIDDEN_GROUP, SHOWN_GROUP, TOOL, ToolChanger, is_coupled, parked_blades, set_coupled
+from sim.poses import PoseTuple
+from sim.skills.retrieve_pose import LOOK_S, LOOKS, OBSERVE_TCP
 from specs import load_scene
 
 
@@ -136,3 +143,36 @@ def test_loopback_comes_up_in_a_fresh_namespace_without_the_ip_tool() -> None:
     )
     out = subprocess.run(["unshare", "-n", sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.stdout.strip() == "connected", out.stderr
+
+
+class _Blind:
+    """A pose source that sees the part only from its ``seen_from``-th look on."""
+
+    def __init__(self, seen_from: int) -> None:
+        self.seen_from, self.looks = seen_from, 0
+
+    def pose(self, name: str) -> PoseTuple | None:
+        self.looks += 1
+        return (np.zeros(3), np.array([1.0, 0, 0, 0])) if self.looks >= self.seen_from else None
+
+
+def _drain(program: Any) -> Any:
+    while True:
+        try:
+            next(program)
+        except StopIteration as stop:
+            return stop.value
+
+
+@pytest.mark.parametrize("seen_from", [LOOKS, 10**6])
+def test_a_part_is_looked_for_with_the_view_clear_before_it_is_called_lost(seen_from: int) -> None:
+    syncs: list[float] = []
+    # the hand already waits out of the camera's way: no motion, only looks
+    cell = SimpleNamespace(tool_tcp=lambda: mink.SE3.from_translation(np.array(OBSERVE_TCP)),
+                           sync=lambda: syncs.append(time.monotonic()))  # fmt: skip
+    poses = _Blind(seen_from)
+    t0 = time.monotonic()
+    found = _drain(look_for(cell, poses, "gear1"))  # type: ignore[arg-type]
+    assert (found is not None) == (seen_from == LOOKS)
+    assert poses.looks == LOOKS and len(syncs) == LOOKS  # a fresh frame for every look
+    assert time.monotonic() - t0 >= LOOKS * LOOK_S - 0.01  # spread over time, not one frame asked six times

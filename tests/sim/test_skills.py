@@ -18,6 +18,7 @@ from sim.poses import GroundTruthPoses, PoseTuple
 from sim.relations import fact, relations
 from sim.robot import Robot
 from sim.skills import SKILLS, SkillState, SkillStatus
+from sim.skills.retrieve_pose import LOOK_S, LOOKS
 from sim.world import SimWorld
 from specs import load_assembly, load_scene
 
@@ -180,6 +181,31 @@ def test_retrieve_pose_clears_the_view_and_reports_the_pose(bench: tuple[SimWorl
     assert skill.run().state is SkillState.SUCCESS
     assert skill.result is not None and np.allclose(skill.result[0], world.body_pose("gear2")[0])
     assert robot.tool_tcp().translation()[2] > 0.3  # the hand waits above the workspace
+
+
+class Unseen:
+    """A pose source that cannot see one object for its first ``misses`` looks."""
+
+    def __init__(self, world: SimWorld, name: str, misses: int) -> None:
+        self.truth, self.name, self.misses, self.looks = GroundTruthPoses(world), name, misses, 0
+
+    def pose(self, name: str) -> PoseTuple | None:
+        if name != self.name:
+            return self.truth.pose(name)
+        self.looks += 1
+        return None if self.looks <= self.misses else self.truth.pose(name)
+
+
+def test_retrieve_pose_looks_again_before_it_calls_a_part_lost(bench: tuple[SimWorld, Robot, GroundTruthPoses]) -> None:
+    world, robot, _poses = bench
+    late = Unseen(world, "gear3", misses=LOOKS - 1)  # seen only on the last look
+    skill = SKILLS["retrieve_pose"](robot, late, "gear3")
+    assert skill.run().state is SkillState.SUCCESS and late.looks == LOOKS
+    never = Unseen(world, "gear3", misses=10**6)
+    t0 = world.time
+    status = SKILLS["retrieve_pose"](robot, never, "gear3").run()
+    assert status.reason == "pose_unknown" and f"{LOOKS} looks" in status.detail, status
+    assert never.looks == LOOKS and world.time - t0 >= LOOKS * LOOK_S - 1e-6  # the looks are spread in time
 
 
 def test_pick_up_fails_unreachable_grasp_missed_and_halts(bench: tuple[SimWorld, Robot, GroundTruthPoses]) -> None:
