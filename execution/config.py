@@ -13,7 +13,11 @@ class ExecutorConfig(Frozen):
     tick_hz: float = Field(default=10.0, gt=0, le=1000, description="BT tick rate f")
     recovery: bool = Field(default=True, description="rollback/replan on FAILURE (off: the ablation)")
     max_replans: int = Field(default=8, ge=0, description="replans + rollbacks per run")
-    max_attempts_per_stage: int = Field(default=5, ge=1, description="times one stage may be (re)planned and run")
+    max_attempts_per_stage: int = Field(
+        default=5, ge=1,
+        description="failed attempts of one stage before the run gives up (a re-entry after a rollback whose goal "
+        "still holds is not one)",
+    )  # fmt: skip
     max_resumes_per_attempt: int = Field(
         default=5, ge=1, description="in-tree recoveries (a halted action resumed) per stage attempt before it fails"
     )

@@ -89,6 +89,9 @@ class _Run:
         self.disturbances: list[Disturbance] = []
         self.replans = 0
         self.attempts = [0] * len(self.subtasks)
+        """times each stage was started (a re-entry after a rollback included)"""
+        self.failures = [0] * len(self.subtasks)
+        """times each stage's own subtree failed: what ``max_attempts_per_stage`` bounds"""
         self.failed_stage: int | None = None
         self.resumes = 0
         """in-tree recoveries in the current stage attempt"""
@@ -203,9 +206,10 @@ def _stages(run: _Run, scene: Scene, synthesizer: Synthesizer) -> str:
                 return ""
             i = n - 1
         else:
-            run.attempts[i] += 1
-            if run.attempts[i] > config.max_attempts_per_stage:
+            # a re-entry after a rollback that finds its goal holding costs nothing: only failed attempts count
+            if run.failures[i] >= config.max_attempts_per_stage:
                 return f"stage {i} ({run.subtasks[i]}) did not succeed in {config.max_attempts_per_stage} attempts"
+            run.attempts[i] += 1
             outcome, why = _run_stage(run)
         if outcome == "success":
             run.trace.add(plant.now(), run.tick, "stage", f"done {i}: {run.subtasks[i]}", i)
@@ -221,6 +225,8 @@ def _stages(run: _Run, scene: Scene, synthesizer: Synthesizer) -> str:
             return f"gave up after {run.replans} replans; last failure at stage {i}: {failure}"
         run.replans += 1
         target = run.failed_stage if run.failed_stage is not None else i
+        if target == i:  # its own subtree failed (not a goal of an earlier stage, which is re-run instead)
+            run.failures[i] += 1
         if target != i or run.stage == n:
             run.trace.add(plant.now(), run.tick, "rollback", f"{run.goals[target]} violated: back to stage {target}", i)
             run.completed = [j for j in run.completed if j < target]

@@ -124,6 +124,26 @@ def test_action_that_always_fails_ends_with_a_reason(plan5: BTPlan, domain: Doma
     assert report.events[-1].kind == "failure"
 
 
+def test_a_rollback_re_entry_whose_goal_holds_is_not_a_failed_attempt(domain: Domain, scene: Scene) -> None:
+    # gear1 is pulled off at every start of stage 2, twice: stage 0 is redone and stage 1 re-entered each time
+    plan = synthesize_plan(load_assembly("gearset_3").steps, domain, scene)
+    pulls: list[int] = []
+
+    def pull_at_stage_2(moment: Moment, world: SymbolicWorld) -> tuple[Disturbance, ...]:
+        if moment.trigger == "stage_start" and moment.stage == 2 and len(pulls) < 2:
+            pulls.append(moment.tick)
+            world.remove("is_inserted_to(gear1, shaft1)", "pose_is_known(gear1)")
+            return (Disturbance(type="III", part="gear1", stage=0, detail="pulled off"),)
+        return ()
+
+    config = ExecutorConfig(max_attempts_per_stage=2)  # stages 0 and 1 are each started 3 times
+    report = execute(plan, SymbolicPlant(domain, scene, disturber=pull_at_stage_2), domain, scene, config)
+    assert len(pulls) == 2 and report.success, report.reason
+    for stage in (0, 1):
+        starts = [e.detail for e in report.events if e.kind == "stage" and e.detail.startswith(f"start {stage}:")]
+        assert len(starts) == 3 and starts[-1].endswith("(attempt 3)")  # redone / re-entered twice, never failed
+
+
 def test_running_action_hits_the_time_bound(plan5: BTPlan, domain: Domain, scene: Scene) -> None:
     plant = SymbolicPlant(domain, scene, durations={"pick_up": 10_000})
     config = ExecutorConfig(max_stage_time_s=5, max_attempts_per_stage=2)
