@@ -80,6 +80,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     ex.add_argument("--perception", choices=PERCEPTIONS, default="runtime", help="perception backend")
     ex.add_argument("--tick-hz", type=float, default=10.0, help="BT tick rate f (default: 10)")
     ex.add_argument("--json", action="store_true", help="print the report as JSON")
+    ex.add_argument(
+        "--unchecked", action="store_true",
+        help="run a plan that fails `bt check` (SVR/LCR) anyway; the stored run records that it was",
+    )  # fmt: skip
     add_robot_arguments(ex, host_help="--robot franka: the FR3's address (127.0.0.1 with --simulated for franka-sim)")
     add_groot2_argument(ex)
     ex.set_defaults(handler=_execute)
@@ -145,8 +149,10 @@ def _execute(args: argparse.Namespace) -> int:
     from tasks.execute import execute_stage
 
     plan = _load_plan(args.plan)
+    checked = _checked(plan, args.plan, unchecked=args.unchecked)
     inputs = {
         "plan": str(args.plan),
+        "checked": checked,
         "disturbance": args.disturbance,
         "seed": args.seed,
         "recovery": not args.no_recovery,
@@ -182,6 +188,27 @@ def _execute(args: argparse.Namespace) -> int:
         return 0 if report.success else 1
     _print_report(report, run_id)
     return 0 if report.success else 1
+
+
+def _checked(plan: Any, source: Path, *, unchecked: bool) -> str:
+    """``bt check`` before a robot moves: a plan that fails its syntax (SVR) or logic (LCR) checks runs only with
+    ``--unchecked``; returns what the stored run records ("ok", or "unchecked: …")."""
+    from bt import check_plan
+    from execution.errors import ExecutionError
+    from specs import load_domain, load_scene
+
+    result = check_plan(plan, load_domain(plan.domain), load_scene(plan.scene))
+    if result.ok:
+        return "ok"
+    found = [str(d) for d in result.diagnostics]
+    shown = "; ".join(found[:3]) + (f"; … {len(found) - 3} more" if len(found) > 3 else "")
+    if not unchecked:
+        raise ExecutionError(
+            f"{source} fails its checks (SVR {result.svr_rate:.0%}, LCR {result.lcr_rate:.0%}): {shown}. "
+            f"See `video2bt bt check {source}`; pass --unchecked to run it anyway"
+        )
+    print(f"video2bt: running an unchecked plan ({len(found)} check failures): {shown}", file=sys.stderr)
+    return f"unchecked: {len(found)} check failures"
 
 
 def groot2_from(args: argparse.Namespace) -> str | None:

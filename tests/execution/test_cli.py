@@ -34,3 +34,39 @@ def test_execute_rejects_a_file_that_is_not_a_plan(tmp_path: Path, capsys: pytes
     code = main(["--db", str(tmp_path / "v.duckdb"), "execute", str(bad)])
     err = capsys.readouterr().err
     assert code == 5 and "is not a BT plan" in err and str(bad) in err
+
+
+def _incoherent_plan(tmp_path: Path) -> Path:
+    """gearset_1 whose b_0 is a bare insert: nothing picks gear1 up first, so its logic check (LCR) fails."""
+    from bt.synthesize import synthesize_plan
+    from schemas import Action
+    from specs import load_assembly, load_domain, load_scene
+
+    plan = synthesize_plan(load_assembly("gearset_1").steps, load_domain(), load_scene())
+    bare = Action(action="insert", args=("wide_gripper", "gear1", "shaft1"))
+    path = tmp_path / "incoherent.json"
+    path.write_text(plan.model_copy(update={"subtrees": (bare,)}).model_dump_json())
+    return path
+
+
+def test_execute_refuses_a_plan_that_fails_its_checks(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    plan = _incoherent_plan(tmp_path)
+    db = tmp_path / "v.duckdb"
+    code = main(["--db", str(db), "execute", str(plan), "--perception", "oracle"])
+    err = capsys.readouterr().err
+    assert code == 5 and "fails its checks" in err and "LCR" in err and "--unchecked" in err, err
+    if db.exists():  # nothing ran, nothing stored
+        with Store(db, read_only=True) as store:
+            assert not store.runs("execute")
+
+
+def test_an_unchecked_run_is_recorded_as_such(
+    tmp_path: Path, prefect_server: None, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan = _incoherent_plan(tmp_path)
+    db = tmp_path / "v.duckdb"
+    main(["--db", str(db), "execute", str(plan), "--perception", "oracle", "--unchecked", "--json"])
+    assert "running an unchecked plan" in capsys.readouterr().err
+    with Store(db, read_only=True) as store:
+        (run,) = store.runs("execute")
+    assert str(run.inputs["checked"]).startswith("unchecked: ")
