@@ -55,3 +55,22 @@ def test_runs_on_a_fresh_machine(tmp_path: Path) -> None:
         [sys.executable, "-m", "cli.main", "show", "abc"], capture_output=True, text=True, env=env, timeout=60
     )
     assert show.returncode == 3 and "nothing has run yet" in show.stderr
+
+
+def test_a_reader_that_stops_early_is_not_an_error(tmp_path: Path) -> None:
+    import os
+
+    from storage import Store
+
+    db = tmp_path / "v.duckdb"
+    with Store(db) as store:
+        for k in range(3):
+            store.start_run("plan", {"video": f"v{k}.mp4"})
+    env = {**os.environ, "VIDEO2BT_DB": str(db)}
+    # `video2bt runs | head -0`: the pipe is closed before the first line is written
+    proc = subprocess.Popen([sys.executable, "-m", "cli.main", "runs"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env=env)  # fmt: skip
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 0 and err == "", err
