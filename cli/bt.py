@@ -83,11 +83,17 @@ def _export(args: argparse.Namespace) -> int:
 
 def _read_json(path: Path) -> Any:
     from bt import BTError
+    from schemas.bt import MAX_JSON_DEPTH, json_depth
 
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise BTError(f"cannot read plan {path}: {exc}") from None
+    depth = json_depth(text)
+    if depth > MAX_JSON_DEPTH:
+        raise BTError(f"{path} nests {depth} levels deep; a plan may nest at most {MAX_JSON_DEPTH}")
+    try:
+        return json.loads(text)
     except json.JSONDecodeError as exc:
         raise BTError(f"{path} is not JSON: {exc}") from None
 

@@ -119,8 +119,14 @@ def _load_plan(arg: Path) -> Any:
     if arg.suffix == ".json":
         if not arg.is_file():
             raise ExecutionError(f"no plan file {arg}")
+        from schemas.bt import MAX_JSON_DEPTH, json_depth
+
+        text = arg.read_text(encoding="utf-8", errors="replace")
+        depth = json_depth(text)
+        if depth > MAX_JSON_DEPTH:
+            raise ExecutionError(f"{arg} nests {depth} levels deep; a plan may nest at most {MAX_JSON_DEPTH}")
         try:
-            return BTPlan.model_validate_json(arg.read_text())
+            return BTPlan.model_validate_json(text)
         except ValueError as exc:
             raise ExecutionError(f"{arg} is not a BT plan: {str(exc).splitlines()[0]}") from None
     from bt.synthesize import synthesize_plan

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from typing import Annotated, Literal
 
 from pydantic import Field
@@ -61,3 +62,21 @@ class BTPlan(Frozen):
     states: tuple[WorldState, ...] = Field(description="ω_0 … ω_{N+1}: before each stage and after the last")
     domain: str = "gearset"
     scene: str = "gearset"
+
+
+MAX_JSON_DEPTH = 100
+"""How deeply a plan's JSON may nest: synthesized plans nest ~15 levels; far deeper text would exhaust the parser's
+recursion (a hostile or broken file), so it is refused before parsing."""
+_STRING = re.compile(r'"(?:[^"\\]|\\.)*"')
+
+
+def json_depth(text: str) -> int:
+    """The deepest nesting of ``[``/``{`` in JSON text (brackets inside strings do not count), without parsing it."""
+    depth = deepest = 0
+    for ch in _STRING.sub("", text):
+        if ch in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif ch in "]}":
+            depth -= 1
+    return deepest

@@ -75,3 +75,24 @@ def test_errors_are_one_line_with_exit_codes(tmp_path: Path, capsys: pytest.Capt
     junk.write_text('{"task": 1}')
     assert main(["bt", "export", str(junk), "--format", "ascii"]) == ExitCode.BT
     assert "is not a BT plan" in capsys.readouterr().err
+
+
+def test_a_plan_nested_absurdly_deep_is_refused_before_parsing(
+    plan_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from schemas.bt import MAX_JSON_DEPTH, json_depth
+
+    text = plan_file.read_text()
+    assert json_depth(text) < MAX_JSON_DEPTH  # a synthesized plan is far below the bound
+    leaf = '{"kind": "action", "action": "insert", "args": ["wide_gripper", "gear1", "shaft1"]}'
+    n = 2000  # deep enough that json.loads itself would raise RecursionError
+    deep = json.loads(text)
+    deep["subtrees"] = ["@"]
+    path = tmp_path / "deep.json"
+    path.write_text(json.dumps(deep).replace('"@"', '{"kind": "sequence", "children": [' * n + leaf + "]}" * n))
+    for argv, code in ((["bt", "check"], ExitCode.BT), (["bt", "export", "--format", "btcpp"], ExitCode.BT),
+                       (["execute"], ExitCode.EXECUTION)):  # fmt: skip
+        assert main([*argv, str(path)]) == code
+        err = capsys.readouterr().err
+        assert f"nests {2 * n + 4} levels deep" in err and f"at most {MAX_JSON_DEPTH}" in err, err
+    assert json_depth('{"a": "[[{{", "b": ["\\"]]"]}') == 2  # brackets inside strings, escaped quotes
