@@ -10,6 +10,7 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Sequence
+from typing import Any
 
 from execution.study import ASSEMBLIES, DISTURBANCES, TrialSpec, grid
 from schemas import BTPlan, ExecutionReport, RobotSpec
@@ -44,20 +45,41 @@ def run_study(
     specs = grid(trials, first_seed=first_seed, subtasks=subtasks, disturbances=disturbances, ablation=ablation)
     trial = execution_trial.with_options(refresh_cache=fresh)
     if robot is not None:  # a thread cannot be timed out (Prefect warns each trial); the executor's bounds end it
-        trial = trial.with_options(timeout_seconds=None)
+        trial = trial.with_options(timeout_seconds=0)  # 0, not None: None means "keep the task's own"
     runner = task_runner("processes", workers=workers) if robot is None else task_runner("threads", workers=1)
 
     @flow(name="eval-execution", task_runner=runner)
     def study() -> list[ExecutionReport]:
         futures = [trial.submit(plans[s.subtasks], s.disturbance, s.seed, s.recovery, perception, robot) for s in specs]
         index = {id(f): k for k, f in enumerate(futures)}
+        reports: dict[int, ExecutionReport] = {}
         for done, future in enumerate(as_completed(futures), 1):
-            spec, report = specs[index[id(future)]], future.result()
+            k = index[id(future)]
+            spec = specs[k]
+            reports[k] = report = trial_result(future, spec, robot)
             outcome = "success" if report.success else f"failed: {report.reason}"
             elapsed = time.perf_counter() - start
             print(f"[{done}/{len(specs)} {elapsed:.0f} s] {spec.name}: {outcome}", file=sys.stderr, flush=True)
-        return [f.result() for f in futures]
+        return [reports[k] for k in range(len(futures))]
 
     start = time.perf_counter()
     reports = study()
     return list(zip(specs, reports, strict=True)), time.perf_counter() - start
+
+
+def trial_result(future: Any, spec: TrialSpec, robot: RobotSpec | None) -> ExecutionReport:
+    """The trial's report; on an FR3, a trial that lost the robot (a dropped connection, a simulator that fell
+    behind) is a failed trial with that reason, and the next trial connects afresh (it is not cached)."""
+    from execution.errors import ExecutionError
+
+    try:
+        report: ExecutionReport = future.result()
+    except ExecutionError as exc:
+        if robot is None:
+            raise
+        return ExecutionReport(
+            success=False, subtasks=spec.subtasks, completed=0, disturbances=0, recovered=0, reason=str(exc),
+            sim_time_s=0.0, wall_time_s=0.0, ticks=0, seed=spec.seed, disturbance=spec.disturbance,
+            recovery=spec.recovery, robot=robot,
+        )  # fmt: skip
+    return report

@@ -5,7 +5,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from execution.study import cells, figure, grid, table, write_json
+import pytest
+
+from execution.study import TrialSpec, cells, figure, grid, table, write_json
 from schemas import ExecutionReport
 
 
@@ -60,3 +62,21 @@ def test_cells_pool_rates_per_cell(tmp_path: Path) -> None:
     assert len(doc["trials"]) == 6 and doc["cells"][0]["DRR"] is None
     png = figure(tmp_path / "s.png", rows, results)
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+
+
+def test_a_trial_that_lost_the_fr3_is_a_failed_trial_and_the_study_goes_on() -> None:
+    from execution.franka.arm import RobotFault
+    from flows.execution_study import trial_result
+    from schemas import RobotSpec
+
+    class Lost:
+        def result(self) -> None:
+            raise RobotFault("communication", "lost the robot at 127.0.0.1: NetworkException: UDP receive: Timeout")
+
+    spec = TrialSpec(subtasks=5, assembly="gearset_5", disturbance="III", seed=3)
+    fr3 = RobotSpec(kind="franka", host="127.0.0.1", simulated=True)
+    report = trial_result(Lost(), spec, fr3)
+    assert not report.success and "lost the robot" in report.reason and report.robot == fr3
+    assert (report.seed, report.disturbance, report.subtasks, report.completed) == (3, "III", 5, 0)
+    with pytest.raises(RobotFault):  # on the simulated Panda an error is a bug, not a lost robot: it stops the study
+        trial_result(Lost(), spec, None)
