@@ -79,10 +79,10 @@ def parse_times(text: str | None) -> list[float]:
 
 def _require_file(path: Path) -> None:
     """Fail before any server starts when the input is not there."""
-    from flows.pipelines import PipelineError
+    from frontend.errors import NotMediaError
 
-    if not path.is_file():
-        raise PipelineError(f"no such video or audio file: {path}")
+    if not path.is_file():  # the code `transcribe` and `keyframes` give a missing file too
+        raise NotMediaError(f"{path}: no such video or audio file")
 
 
 def _plan(args: argparse.Namespace) -> int:

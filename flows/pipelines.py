@@ -27,8 +27,10 @@ class PipelineError(Video2BTError):
 
 def _video(video: str) -> tuple[str, str]:
     path = Path(video)
-    if not path.is_file():
-        raise PipelineError(f"no such video or audio file: {video}")
+    if not path.is_file():  # the media front-end's own error: every command gives a missing input the same code
+        from frontend.errors import NotMediaError
+
+        raise NotMediaError(f"{video}: no such video or audio file")
     return str(path.resolve()), file_sha256(path)
 
 

@@ -35,8 +35,9 @@ def test_demonstration_without_media(tmp_path: Path) -> None:
 
 
 def test_plan_of_a_missing_video_and_a_bad_key_frame_list(tmp_path: Path) -> None:
-    proc = _cli("plan", str(tmp_path / "missing.mp4"))
-    assert proc.returncode == 6 and "no such video" in proc.stderr
+    for command in ("plan", "transcribe", "keyframes", "run"):  # one missing input, one exit code everywhere
+        proc = _cli(command, str(tmp_path / "missing.mp4"))
+        assert proc.returncode == 41 and "missing.mp4: no such" in proc.stderr, (command, proc.stderr)
     video = tmp_path / "x.mp4"
     video.write_bytes(b"not really")
     proc = _cli("plan", str(video), "--at", "1.5,soon")

@@ -13,9 +13,10 @@ import pytest
 import yaml
 
 from cli.report import write_report
-from flows.pipelines import PipelineError, plan_flow
+from flows.pipelines import plan_flow
 from flows.rerun import rerun
 from flows.review import ReviewTimeout
+from frontend.errors import NotMediaError
 from schemas import BTPlan
 from specs import SPECS_ROOT
 from storage import Store
@@ -124,6 +125,6 @@ def test_review_timeout_fails_the_run_and_a_rerun_resumes_after_the_cached_stage
 
 
 def test_missing_video_is_a_clear_error(tmp_path: Path) -> None:
-    with pytest.raises(PipelineError, match="no such video"):
+    with pytest.raises(NotMediaError, match="no such video"):
         plan_flow(str(tmp_path / "nope.mp4"))
     time.sleep(0)
