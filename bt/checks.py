@@ -21,7 +21,7 @@ from bt.svr import check_svr, parse_tree, schema_diagnostics
 from bt.virtual_tick import virtual_tick
 from bt.world import Outcome
 from schemas import BTNode, BTPlan, Domain, Fact, Scene, Subtask, WorldState
-from schemas.bt import MAX_JSON_DEPTH, json_depth
+from schemas.bt import too_deep
 
 __all__ = ["Diagnostic", "LogicCheck", "PlanCheck", "StageCheck", "check_lcr", "check_plan", "check_svr"]
 
@@ -105,9 +105,9 @@ def check_plan(
     plan: BTPlan | Mapping[str, Any] | str, domain: Domain, scene: Scene, *, max_ticks: int = 500
 ) -> PlanCheck:
     """SVR and LCR of every subtree b_i of Π, chaining ω_i through the virtual tick."""
-    if isinstance(plan, str) and json_depth(plan) > MAX_JSON_DEPTH:
-        message = f"the plan nests {json_depth(plan)} levels deep; a plan may nest at most {MAX_JSON_DEPTH}"
-        return PlanCheck(plan=(Diagnostic(path="plan", rule="schema", message=message),))
+    deep = too_deep(plan) if isinstance(plan, str) else None
+    if deep:
+        return PlanCheck(plan=(Diagnostic(path="plan", rule="schema", message=f"the plan {deep}"),))
     if not isinstance(plan, BTPlan):
         try:
             plan = BTPlan.model_validate_json(plan) if isinstance(plan, str) else BTPlan.model_validate(plan)

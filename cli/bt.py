@@ -83,15 +83,15 @@ def _export(args: argparse.Namespace) -> int:
 
 def _read_json(path: Path) -> Any:
     from bt import BTError
-    from schemas.bt import MAX_JSON_DEPTH, json_depth
+    from schemas.bt import too_deep
 
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise BTError(f"cannot read plan {path}: {exc}") from None
-    depth = json_depth(text)
-    if depth > MAX_JSON_DEPTH:
-        raise BTError(f"{path} nests {depth} levels deep; a plan may nest at most {MAX_JSON_DEPTH}")
+    deep = too_deep(text)
+    if deep:
+        raise BTError(f"{path} {deep}")
     try:
         return json.loads(text)
     except json.JSONDecodeError as exc:

@@ -119,12 +119,12 @@ def _load_plan(arg: Path) -> Any:
     if arg.suffix == ".json":
         if not arg.is_file():
             raise ExecutionError(f"no plan file {arg}")
-        from schemas.bt import MAX_JSON_DEPTH, json_depth
+        from schemas.bt import too_deep
 
         text = arg.read_text(encoding="utf-8", errors="replace")
-        depth = json_depth(text)
-        if depth > MAX_JSON_DEPTH:
-            raise ExecutionError(f"{arg} nests {depth} levels deep; a plan may nest at most {MAX_JSON_DEPTH}")
+        deep = too_deep(text)
+        if deep:
+            raise ExecutionError(f"{arg} {deep}")
         try:
             return BTPlan.model_validate_json(text)
         except ValueError as exc:

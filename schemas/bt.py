@@ -80,3 +80,9 @@ def json_depth(text: str) -> int:
         elif ch in "]}":
             depth -= 1
     return deepest
+
+
+def too_deep(text: str) -> str | None:
+    """Why a plan's JSON text must not be parsed (``nests N levels deep; …``), or None when its depth is fine."""
+    depth = json_depth(text)
+    return f"nests {depth} levels deep; a plan may nest at most {MAX_JSON_DEPTH}" if depth > MAX_JSON_DEPTH else None

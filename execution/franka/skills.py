@@ -51,6 +51,8 @@ MAX_RETARGETS = 4
 TABLE_SNAP_M = 0.008
 """A part whose estimated bottom lies this close to the table plane (z = 0, calibrated) rests on it: the grasp
 height then comes from the table, not from depth noise (a 6 mm plate gripped 3 mm too high slips out)."""
+LOOKED = f"{LOOKS} looks over {LOOKS * LOOK_S:.1f} s"
+"""What a failed search for a pose tried (in its failure detail)."""
 JAM_M = 0.004
 """A lowering that ends this far above its goal is jammed (a bore that missed its shaft)."""
 
@@ -247,12 +249,10 @@ class _ReleaseSkill(FrankaSkill):
         if why is not None:
             return failure("invalid", why)
         goal = self.goal(part, target)
-        if isinstance(goal, str):  # look again with the view clear before giving up (in-skill recovery)
-            missing = goal
-            found = yield from look_for(cell, self.poses, missing)
-            goal = self.goal(part, target) if found is not None else missing
-            if isinstance(goal, str):
-                return failure("pose_unknown", f"no pose for {goal!r} ({LOOKS} looks over {LOOKS * LOOK_S:.1f} s)")
+        if isinstance(goal, str) and (yield from look_for(cell, self.poses, goal)) is not None:
+            goal = self.goal(part, target)  # in-skill recovery: seen again with the view clear
+        if isinstance(goal, str):
+            return failure("pose_unknown", f"no pose for {goal!r} ({LOOKED})")
         status = yield from carry_and_release(self, goal)
         return status if status.reason is not None else _holds(self, self.relation, part, target)
 
@@ -343,8 +343,7 @@ class RetrievePose(FrankaSkill):
         self.phase = "observe"
         self.result = yield from look_for(self.cell, self.poses, obj)
         if self.result is None:
-            looks = f"{LOOKS} looks over {LOOKS * LOOK_S:.1f} s"
-            return failure("pose_unknown", f"the camera cannot locate {obj!r} ({looks})")
+            return failure("pose_unknown", f"the camera cannot locate {obj!r} ({LOOKED})")
         return SUCCESS
 
 

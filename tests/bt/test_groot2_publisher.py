@@ -168,6 +168,25 @@ def _gated(pub: Groot2Publisher, first: threading.Event, go: threading.Event) ->
     return Gate()
 
 
+def _run_gated(
+    pub: Groot2Publisher,
+    plan: BTPlan,
+    plant: SymbolicPlant,
+    domain: Domain,
+    scene: Scene,
+    first: threading.Event,
+    go: threading.Event,
+    reports: list[ExecutionReport],
+) -> threading.Thread:
+    """Execute ``plan`` on a thread that waits at its first tree (see :func:`_gated`); returns once it waits there."""
+    runner = threading.Thread(
+        target=lambda: reports.append(execute(plan, plant, domain, scene, observer=_gated(pub, first, go)))
+    )
+    runner.start()
+    assert first.wait(10)
+    return runner
+
+
 def _uid_of(xml: str, name_prefix: str) -> int:
     return next(int(e.get("_uid", 0)) for e in ET.fromstring(xml).iter() if e.get("name", "").startswith(name_prefix))
 
@@ -182,11 +201,7 @@ def test_a_breakpoint_holds_the_executor_and_the_tree_changes_with_each_stage(
     with open_publisher(domain) as pub:
         client = Client(pub.port)
         try:
-            runner = threading.Thread(
-                target=lambda: reports.append(execute(plan, plant, domain, scene, observer=_gated(pub, first, go)))
-            )
-            runner.start()
-            assert first.wait(10)
+            runner = _run_gated(pub, plan, plant, domain, scene, first, go, reports)
             reply = client.ask("T")
             uuid0, xml0 = reply[0][6:], reply[1].decode()
             uid = _uid_of(xml0, "pick_up(")
@@ -224,11 +239,7 @@ def test_without_a_heartbeat_hooks_are_disabled_and_the_run_goes_on(
     with open_publisher(domain, heartbeat_s=0.5) as pub:
         client = Client(pub.port)
         try:
-            runner = threading.Thread(
-                target=lambda: reports.append(execute(plan, plant, domain, scene, observer=_gated(pub, first, go)))
-            )
-            runner.start()
-            assert first.wait(10)
+            runner = _run_gated(pub, plan, plant, domain, scene, first, go, reports)
             uid = _uid_of(client.ask("T")[1].decode(), "insert(")
             hook = {"enabled": True, "uid": uid, "mode": 0, "once": False, "desired_status": "SKIPPED", "position": 0}
             client.ask("I", json.dumps(hook).encode())
