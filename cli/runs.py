@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 from typing import Any
 
 
@@ -26,7 +25,8 @@ def _open() -> Any:
     path = db_path()
     if not path.exists():
         raise StoreError(f"no artifact store at {path}: nothing has run yet (or pass --db PATH)")
-    return Store(path, read_only=True, lock_timeout_s=float(os.environ.get("VIDEO2BT_LOCK_TIMEOUT", "10")))
+    # read-only, one short open per read ($VIDEO2BT_LOCK_TIMEOUT: how long to wait for a writer's transaction)
+    return Store(path, read_only=True)
 
 
 def _runs(args: argparse.Namespace) -> int:
@@ -49,7 +49,7 @@ def _runs(args: argparse.Namespace) -> int:
 
 
 def _show(args: argparse.Namespace) -> int:
-    with _open() as store:
+    with _open() as store, store.session():  # one open for the whole view
         run = store.run(args.run)
         artifacts = store.artifacts(run.id)
         reviews = store.reviews(run.id)

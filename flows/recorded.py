@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from typing import Any
@@ -10,19 +11,27 @@ from flows.provenance import provenance
 from flows.stages import RunContext
 from storage import Store
 
+FLOW_LOCK_TIMEOUT_S = 120.0
+"""How long a stage's write waits for other processes' transactions (``$VIDEO2BT_FLOW_LOCK_TIMEOUT``): longer
+than a command's, because giving up would lose the stage — or hours of waiting for a review."""
+
 
 @contextmanager
 def recorded_run(
     flow: str, inputs: Mapping[str, Any], *, run_id: str | None = None, **extra_provenance: Any
 ) -> Iterator[RunContext]:
-    """Open the store (this process becomes its writer), record the run, yield the stage context.
+    """Record the run (owned by this process, with a heartbeat), yield the stage context, record how it ended.
 
-    A rerun passes the earlier ``run_id``: the same record is set running again and its finished
-    stages come back from Prefect's cache, so nothing is stored twice.
+    The store is opened for each write only (a stage's transaction), so other plans and ``runs`` /
+    ``show`` / ``report`` use it meanwhile. A rerun passes the earlier ``run_id``: the same record is
+    set running again and its finished stages come back from Prefect's cache, so nothing is stored twice.
     """
     from prefect.runtime import flow_run
 
-    store = Store()
+    from flows.server import guard_ephemeral_server
+
+    guard_ephemeral_server()  # Prefect's private server of this process must not outlive it (kill -9)
+    store = Store(lock_timeout_s=float(os.environ.get("VIDEO2BT_FLOW_LOCK_TIMEOUT", FLOW_LOCK_TIMEOUT_S)))
     try:
         flow_run_id = str(flow_run.id or "")
         run_id = store.start_run(
@@ -35,8 +44,16 @@ def recorded_run(
             store.finish_run(run_id, "failed", f"{type(exc).__name__}: {exc}"[:2000])
             raise
         finally:
-            if ctx.stage_states:
-                store.save_metrics(run_id, {f"stage_seconds.{k}": (v, "s") for k, v in ctx.stage_seconds.items()})
+            metrics = {f"stage_seconds.{k}": (v, "s") for k, v in ctx.stage_seconds.items()}
+            waits = store.lock_waits  # how long this run's opens waited for other processes
+            metrics |= {
+                "store.opens": (float(waits.opens), "count"),
+                "store.open_seconds": (waits.open_s, "s"),
+                "store.opens_that_waited": (float(waits.waited), "count"),
+                "store.lock_wait_seconds": (waits.wait_s, "s"),
+                "store.lock_wait_max_seconds": (waits.max_wait_s, "s"),
+            }
+            store.save_metrics(run_id, metrics)
         store.finish_run(run_id, "completed")
     finally:
         store.close()

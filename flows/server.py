@@ -1,17 +1,27 @@
-"""One Prefect server for batch work (several ephemeral servers at once fail on small machines)."""
+"""One Prefect server for batch work (several ephemeral servers at once fail on small machines), and
+servers that die with the process that started them.
+
+A server this process starts (:func:`ensure_server`) gets ``PR_SET_PDEATHSIG`` on Linux, and Prefect's
+own ephemeral server (a ``uvicorn`` child started when ``PREFECT_API_URL`` is unset) gets a watchdog
+(:func:`guard_ephemeral_server`): after a ``kill -9`` of ``video2bt plan`` no server is left on its port.
+"""
 
 from __future__ import annotations
 
+import ctypes
 import os
+import signal
 import socket
 import subprocess
 import sys
 import time
 import urllib.request
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from schemas.errors import ExitCode, Video2BTError
+from storage.liveness import process_start
 
 
 class ServerError(Video2BTError):
@@ -28,13 +38,14 @@ class PrefectServer:
     process: subprocess.Popen[bytes] | None
 
     def stop(self) -> None:
-        """Stop the server if this process started it."""
+        """Stop the server (its whole process group) if this process started it."""
         if self.process is not None and self.process.poll() is None:
-            self.process.terminate()
+            _signal_group(self.process.pid, signal.SIGTERM)
             try:
                 self.process.wait(timeout=20)
             except subprocess.TimeoutExpired:
-                self.process.kill()
+                _signal_group(self.process.pid, signal.SIGKILL)
+                self.process.wait()
 
 
 def healthy(api_url: str, timeout_s: float = 2.0) -> bool:
@@ -71,10 +82,13 @@ def ensure_server(port: int | None = None, log: Path | None = None, timeout_s: f
         "PREFECT_UI_API_URL": url,
         "PREFECT_SERVER_UI_API_URL": url,
     }
+    # its own process group (stop() ends all of it), and on Linux the kernel ends it when this process dies
     proc = subprocess.Popen(
         [sys.executable, "-m", "prefect", "server", "start", "--host", "127.0.0.1", "--port", str(port)],
-        stdout=out, stderr=subprocess.STDOUT, env=env,
+        stdout=out, stderr=subprocess.STDOUT, env=env, start_new_session=True, preexec_fn=_death_signal(),
     )  # fmt: skip
+    if _death_signal() is None:
+        watch(proc.pid)
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if proc.poll() is not None:
@@ -83,5 +97,116 @@ def ensure_server(port: int | None = None, log: Path | None = None, timeout_s: f
             os.environ["PREFECT_API_URL"] = url
             return PrefectServer(url=url, process=proc)
         time.sleep(0.5)
-    proc.kill()
+    _signal_group(proc.pid, signal.SIGKILL)
     raise ServerError(f"prefect server did not answer on {url} within {timeout_s:.0f} s")
+
+
+def _signal_group(pid: int, sig: signal.Signals) -> None:
+    """Signal the process group ``pid`` leads (falls back to the process alone)."""
+    try:
+        os.killpg(pid, sig)
+    except ProcessLookupError:
+        return
+    except PermissionError:
+        os.kill(pid, sig)
+
+
+def _death_signal() -> Callable[[], None] | None:
+    """A ``preexec_fn`` that makes the child get SIGTERM when this process dies (Linux), else None."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        prctl = ctypes.CDLL(None, use_errno=True).prctl  # loaded here: a preexec_fn must not load libraries
+    except (OSError, AttributeError):
+        return None
+
+    def preexec() -> None:
+        prctl(1, int(signal.SIGTERM), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+
+    return preexec
+
+
+_WATCHDOG = r"""
+import os, select, signal, sys, time
+pid, start, parent = int(sys.argv[1]), sys.argv[2], int(sys.argv[3])
+signal.signal(signal.SIGINT, signal.SIG_IGN)
+signal.signal(signal.SIGTERM, signal.SIG_IGN)
+def same():
+    try:
+        os.kill(pid, 0)
+        if start == "-":
+            return True
+        boot = open("/proc/sys/kernel/random/boot_id").read().strip()
+        stat = open(f"/proc/{pid}/stat").read()
+        return f"{boot}:{stat[stat.rfind(')') + 2:].split()[19]}" == start
+    except OSError:
+        return False
+def descendants(root):
+    kids = {}
+    for entry in os.listdir("/proc") if os.path.isdir("/proc") else ():
+        try:
+            stat = open(f"/proc/{entry}/stat").read()
+            kids.setdefault(int(stat[stat.rfind(')') + 2:].split()[1]), []).append(int(entry))
+        except (OSError, ValueError, IndexError):
+            pass
+    out, todo = [], [root]
+    while todo:
+        for kid in kids.get(todo.pop(), []):
+            out.append(kid)
+            todo.append(kid)
+    return out
+while same():
+    ready, _, _ = select.select([0], [], [], 2.0)
+    if (ready and not os.read(0, 1)) or os.getppid() != parent:
+        break
+else:
+    sys.exit(0)
+victims = [pid] + descendants(pid)
+for sig in (signal.SIGTERM, signal.SIGKILL):
+    for victim in victims:
+        try:
+            os.kill(victim, sig)
+        except OSError:
+            pass
+    end = time.monotonic() + 5
+    while time.monotonic() < end and same():
+        time.sleep(0.1)
+    if not same():
+        break
+"""
+
+_WATCHED: dict[int, subprocess.Popen[bytes]] = {}
+
+
+def watch(pid: int) -> None:
+    """Start a watchdog that ends process ``pid`` (and its children) when this process dies, however it dies.
+
+    The watchdog waits on a pipe only this process writes to: the pipe closes when this process exits (or is
+    killed), and then the watchdog ends ``pid`` unless that pid now belongs to another process.
+    """
+    if pid in _WATCHED and _WATCHED[pid].poll() is None:
+        return
+    read, write = os.pipe()  # the write end stays here, not inheritable: its closing is the signal
+    try:
+        _WATCHED[pid] = subprocess.Popen(
+            [sys.executable, "-c", _WATCHDOG, str(pid), process_start(pid) or "-", str(os.getpid())],
+            stdin=read, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+        )  # fmt: skip
+    finally:
+        os.close(read)
+    _KEEP.append(write)
+
+
+_KEEP: list[int] = []  # write ends of the watchdogs' pipes, open for this process's life
+
+
+def guard_ephemeral_server() -> None:
+    """Make Prefect's ephemeral server of this process (if it runs one) die with this process."""
+    try:
+        from prefect.server.api.server import SubprocessASGIServer
+    except ImportError:  # pragma: no cover - a Prefect without the class starts no such child
+        return
+    for server in list(SubprocessASGIServer._instances.values()):
+        proc = getattr(server, "server_process", None)
+        if proc is not None and proc.poll() is None:
+            watch(proc.pid)

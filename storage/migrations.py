@@ -77,6 +77,16 @@ MIGRATIONS: tuple[tuple[int, str, str], ...] = (
         ALTER TABLE runs ADD COLUMN IF NOT EXISTS provenance JSON;
         """,
     ),
+    (
+        3,
+        "owner process and heartbeat of runs: a run whose process died is marked crashed",
+        """
+        ALTER TABLE runs ADD COLUMN IF NOT EXISTS owner_pid INTEGER;
+        ALTER TABLE runs ADD COLUMN IF NOT EXISTS owner_host VARCHAR;
+        ALTER TABLE runs ADD COLUMN IF NOT EXISTS owner_start VARCHAR;
+        ALTER TABLE runs ADD COLUMN IF NOT EXISTS heartbeat TIMESTAMPTZ;
+        """,
+    ),
 )
 """(version, description, SQL). Append new migrations; never edit an applied one."""
 

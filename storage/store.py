@@ -1,154 +1,113 @@
 """The DuckDB artifact store: runs, artifacts, reviews, executions, metrics.
 
-One process (the flow process) writes; a second process that finds the file locked retries with
-jittered backoff and then fails with :class:`StoreLockedError`. Each stage's artifacts land in one
-transaction — all or nothing.
+Many processes share one file: each opens it for one operation — a stage's transaction, a read — and
+closes it again (:mod:`storage.connection`), so plans run side by side and ``runs`` works while a flow
+runs or waits hours for a review. A process that finds the file held retries with jittered backoff and
+then fails with :class:`StoreLockedError`. Each stage's artifacts land in one transaction — all or
+nothing. A running run records its owner process and a heartbeat (:mod:`storage.liveness`); a run
+whose owner died is shown as crashed, and recorded so by the next process that opens the file to write.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
-import random
+import os
 import threading
-import time
 import uuid
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
-from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 import duckdb
-from pydantic import BaseModel
 
 from schemas import ExecutionReport, Review
-from schemas.errors import ExitCode, Video2BTError
+from storage.connection import LockWaits, connect, process_lock
+from storage.errors import StoreError, StoreLockedError, StoreVersionError, store_error
+from storage.liveness import Heartbeat, this_process
 from storage.migrations import LATEST, MIGRATIONS
 from storage.paths import db_path
+from storage.records import (
+    RUN_STATUSES,
+    ArtifactRecord,
+    ArtifactValue,
+    RunRecord,
+    artifact_record,
+    inputs_sha256,
+    run_record,
+    sha256_of,
+)
 
-ArtifactValue = BaseModel | bytes | Mapping[str, Any] | list[Any] | str | int | float | bool | None
-"""What a stage may store: a schema value or plain JSON (stored as JSON), or bytes (stored as a BLOB)."""
-
-RUN_STATUSES = ("running", "completed", "failed", "cancelled")
-
-
-class StoreError(Video2BTError):
-    """The artifact store cannot do what was asked."""
-
-    exit_code = ExitCode.STORE
-
-
-class StoreLockedError(StoreError):
-    """Another process holds the DuckDB file."""
-
-    exit_code = ExitCode.STORE_LOCKED
-
-
-class StoreVersionError(StoreError):
-    """The file has a newer schema version than this video2bt knows: it was written by a newer one."""
-
-    exit_code = ExitCode.STORE_VERSION
-
-
-@dataclass(frozen=True)
-class RunRecord:
-    """One row of ``runs``."""
-
-    id: str
-    flow: str
-    inputs_sha256: str
-    inputs: dict[str, Any]
-    status: str
-    started: datetime
-    finished: datetime | None
-    error: str | None
-    parent: str | None
-    provenance: dict[str, Any]
+__all__ = [
+    "RUN_STATUSES",
+    "ArtifactRecord",
+    "ArtifactValue",
+    "RunRecord",
+    "Store",
+    "StoreError",
+    "StoreLockedError",
+    "StoreVersionError",
+    "inputs_sha256",
+    "sha256_of",
+]
 
 
-@dataclass(frozen=True)
-class ArtifactRecord:
-    """One row of ``artifacts``; exactly one of ``payload`` (JSON text) and ``blob`` is set."""
-
-    run_id: str
-    stage: str
-    name: str
-    kind: str
-    sha256: str
-    created: datetime
-    payload: str | None
-    blob: bytes | None
-
-    def json(self) -> Any:
-        """The payload parsed from JSON."""
-        if self.payload is None:
-            raise StoreError(f"artifact {self.stage}/{self.name} of run {self.run_id} is a blob, not JSON")
-        return json.loads(self.payload)
-
-
-def sha256_of(value: ArtifactValue) -> tuple[str, str | None, bytes | None]:
-    """(sha256, JSON text or None, bytes or None) of a value as it will be stored."""
-    if isinstance(value, bytes):
-        return hashlib.sha256(value).hexdigest(), None, value
-    text = value.model_dump_json() if isinstance(value, BaseModel) else json.dumps(value, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest(), text, None
-
-
-def inputs_sha256(inputs: Mapping[str, Any]) -> str:
-    """A stable hash of a run's inputs (JSON, keys sorted)."""
-    return hashlib.sha256(json.dumps(inputs, sort_keys=True, default=str).encode()).hexdigest()
+def default_lock_timeout_s() -> float:
+    """How long an open waits for another process by default (``$VIDEO2BT_LOCK_TIMEOUT``, 10 s)."""
+    return float(os.environ.get("VIDEO2BT_LOCK_TIMEOUT", "10"))
 
 
 class Store:
-    """A connection to the artifact store. Use as a context manager; one cursor per thread."""
+    """The artifact store at ``path``. Each call opens the file, does its work and closes it again;
+    :meth:`session` keeps one connection for a batch of calls. Use as a context manager."""
 
-    def __init__(self, path: str | Path | None = None, *, read_only: bool = False, lock_timeout_s: float = 10.0):
+    def __init__(self, path: str | Path | None = None, *, read_only: bool = False, lock_timeout_s: float | None = None):
         self.path = Path(path) if path is not None else db_path()
         self.read_only = read_only
-        self._local = threading.local()
-        self._con = self._connect(lock_timeout_s)
-        try:
+        self.lock_timeout_s = default_lock_timeout_s() if lock_timeout_s is None else lock_timeout_s
+        self.lock_waits = LockWaits()
+        self._local = threading.local()  # this thread's open connection, while a call or session runs
+        self._heartbeats: dict[str, Heartbeat] = {}
+        with self._session():
             self.require_current()  # before anything could write to a file of a newer video2bt
             if not read_only:
                 self.migrate()
-        except BaseException:
-            self._con.close()
-            raise
+                self.mark_crashed()
 
     # -- connection -------------------------------------------------------------------------------
 
-    def _connect(self, timeout_s: float) -> duckdb.DuckDBPyConnection:
-        if self.read_only and not self.path.exists():
-            raise StoreError(f"no artifact store at {self.path}: nothing has run yet (or pass --db PATH)")
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        deadline = time.monotonic() + timeout_s
-        delay = 0.05
-        while True:
+    @contextmanager
+    def _session(self) -> Iterator[duckdb.DuckDBPyConnection]:
+        """This thread's connection: the open one, or one opened now and closed at the end. Any DuckDB
+        error inside becomes a :class:`StoreError` naming the file."""
+        with process_lock(self.path):
+            con = getattr(self._local, "con", None)
+            if con is not None:
+                yield con
+                return
+            con = connect(self.path, read_only=self.read_only, timeout_s=self.lock_timeout_s, waits=self.lock_waits)
+            self._local.con = con
             try:
-                return duckdb.connect(str(self.path), read_only=self.read_only)
-            except duckdb.IOException as exc:
-                if "lock" not in str(exc).lower():
-                    raise StoreError(f"cannot open the artifact store {self.path}: {exc}") from None
-                if time.monotonic() >= deadline:
-                    raise StoreLockedError(
-                        f"the artifact store {self.path} is in use by another video2bt process "
-                        f"(waited {timeout_s:.0f} s); wait for it to finish, or use --db to pick another file"
-                    ) from None
-                time.sleep(delay * (0.5 + random.random()))
-                delay = min(delay * 2, 1.0)
+                yield con
+            except duckdb.Error as exc:
+                raise store_error(self.path, exc) from None
+            finally:
+                self._local.con = None
+                _close(self.path, con)
 
-    def _cursor(self) -> duckdb.DuckDBPyConnection:
-        cur = getattr(self._local, "cursor", None)
-        if cur is None:
-            cur = self._con.cursor()
-            self._local.cursor = cur
-        return cur
+    @contextmanager
+    def session(self) -> Iterator[Store]:
+        """Keep one connection open for several calls (a page of reads); other processes wait meanwhile, so
+        keep it short — never across a stage or a review."""
+        with self._session():
+            yield self
 
     def close(self) -> None:
-        """Close the connection (idempotent)."""
-        self._con.close()
+        """Stop this store's heartbeats (idempotent); the file is not held between calls."""
+        for beat in self._heartbeats.values():
+            beat.stop()
+        self._heartbeats.clear()
 
     def __enter__(self) -> Store:
         return self
@@ -158,21 +117,28 @@ class Store:
 
     @contextmanager
     def transaction(self) -> Iterator[duckdb.DuckDBPyConnection]:
-        """A transaction on this thread's cursor: committed on success, rolled back on any error."""
-        cur = self._cursor()
-        cur.execute("BEGIN TRANSACTION")
-        try:
-            yield cur
-        except BaseException:
-            cur.execute("ROLLBACK")
-            raise
-        cur.execute("COMMIT")
+        """A transaction (one open of the file): committed on success, rolled back on any error."""
+        with self._session() as con:
+            con.execute("BEGIN TRANSACTION")
+            try:
+                yield con
+            except BaseException:
+                con.execute("ROLLBACK")
+                raise
+            con.execute("COMMIT")
 
     # -- migrations -------------------------------------------------------------------------------
 
     def migrate(self) -> int:
-        """Apply pending migrations (idempotent); returns the schema version."""
+        """Apply pending migrations (idempotent); returns the schema version. A DuckDB file of another program
+        (tables, but no schema version) is refused, not filled with this store's tables."""
         with self.transaction() as cur:
+            tables = {str(t) for (t,) in cur.execute("SELECT table_name FROM information_schema.tables").fetchall()}
+            if tables and "schema_version" not in tables:
+                raise StoreError(
+                    f"{self.path} is not a video2bt artifact store (it has the tables {sorted(tables)[:5]} of another "
+                    "program); pass --db PATH (or set VIDEO2BT_DB) to use a video2bt store"
+                )
             cur.execute("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER PRIMARY KEY, applied TIMESTAMPTZ)")
             row = cur.execute("SELECT coalesce(max(version), 0) FROM schema_version").fetchone()
             current = int(row[0]) if row else 0
@@ -184,13 +150,13 @@ class Store:
 
     def schema_version(self) -> int:
         """The highest applied migration (0 for an empty file)."""
-        cur = self._cursor()
-        exists = cur.execute(
-            "SELECT count(*) FROM information_schema.tables WHERE table_name = 'schema_version'"
-        ).fetchone()
-        if not exists or not exists[0]:
-            return 0
-        row = cur.execute("SELECT coalesce(max(version), 0) FROM schema_version").fetchone()
+        with self._session() as cur:
+            exists = cur.execute(
+                "SELECT count(*) FROM information_schema.tables WHERE table_name = 'schema_version'"
+            ).fetchone()
+            if not exists or not exists[0]:
+                return 0
+            row = cur.execute("SELECT coalesce(max(version), 0) FROM schema_version").fetchone()
         return int(row[0]) if row else 0
 
     def require_current(self) -> None:
@@ -215,14 +181,19 @@ class Store:
         parent: str | None = None,
         provenance: Mapping[str, Any] | None = None,
     ) -> str:
-        """Record a run as running (a rerun of an existing id sets it running again); returns its id."""
+        """Record a run as running, owned by this process (a rerun of an existing id sets it running again);
+        returns its id. Its heartbeat runs until :meth:`finish_run` or :meth:`close`."""
         run_id = run_id or uuid.uuid4().hex
+        owner = this_process()
         with self.transaction() as cur:
             cur.execute(
-                """INSERT INTO runs (id, flow, inputs_sha256, inputs, status, started, parent, provenance)
-                   VALUES (?, ?, ?, ?, 'running', ?, ?, ?)
+                """INSERT INTO runs (id, flow, inputs_sha256, inputs, status, started, parent, provenance,
+                       owner_pid, owner_host, owner_start, heartbeat)
+                   VALUES (?, ?, ?, ?, 'running', ?, ?, ?, ?, ?, ?, ?)
                    ON CONFLICT (id) DO UPDATE SET status = 'running', started = excluded.started,
-                       finished = NULL, error = NULL""",
+                       finished = NULL, error = NULL, owner_pid = excluded.owner_pid,
+                       owner_host = excluded.owner_host, owner_start = excluded.owner_start,
+                       heartbeat = excluded.heartbeat""",
                 [
                     run_id,
                     flow,
@@ -231,18 +202,58 @@ class Store:
                     _now(),
                     parent,
                     json.dumps(dict(provenance or {}), sort_keys=True, default=str),
+                    owner.pid,
+                    owner.host,
+                    owner.start,
+                    _now(),
                 ],
             )
+        earlier = self._heartbeats.pop(run_id, None)
+        if earlier is not None:
+            earlier.stop()
+        self._heartbeats[run_id] = Heartbeat(lambda: self.heartbeat(run_id))
         return run_id
 
+    def heartbeat(self, run_id: str) -> bool:
+        """Refresh the heartbeat of a run this process owns; False once it is no longer running here
+        (or the file is gone), so the heartbeat thread stops."""
+        if not self.path.exists():
+            return False
+        owner = this_process()
+        with self.transaction() as cur:
+            row = cur.execute(
+                "UPDATE runs SET heartbeat = ? WHERE id = ? AND status = 'running' "
+                "AND owner_pid = ? AND owner_host = ?",
+                [_now(), run_id, owner.pid, owner.host],
+            ).fetchone()
+        return bool(row and row[0])
+
     def finish_run(self, run_id: str, status: str, error: str | None = None) -> None:
-        """Mark a run completed / failed / cancelled."""
-        if status not in RUN_STATUSES:
-            raise StoreError(f"unknown run status {status!r}; valid: {list(RUN_STATUSES)}")
+        """Mark a run completed / failed / cancelled (or crashed); its heartbeat stops."""
+        if status not in RUN_STATUSES or status == "running":
+            raise StoreError(f"unknown run status {status!r}; valid: {[s for s in RUN_STATUSES if s != 'running']}")
+        beat = self._heartbeats.pop(run_id, None)
+        if beat is not None:
+            beat.stop()
         with self.transaction() as cur:
             cur.execute(
                 "UPDATE runs SET status = ?, finished = ?, error = ? WHERE id = ?", [status, _now(), error, run_id]
             )
+
+    def mark_crashed(self) -> list[str]:
+        """Record as crashed every running run whose owner process is gone; returns their ids."""
+        crashed = []
+        with self.transaction() as cur:
+            for row in _dicts(cur.execute("SELECT * FROM runs WHERE status = 'running'")):
+                crashed_row = run_record(row, _now())
+                if crashed_row.status != "crashed":
+                    continue
+                cur.execute(
+                    "UPDATE runs SET status = 'crashed', finished = ?, error = ? WHERE id = ? AND status = 'running'",
+                    [crashed_row.finished or _now(), crashed_row.error, row["id"]],
+                )
+                crashed.append(str(row["id"]))
+        return crashed
 
     def runs(self, flow: str | None = None) -> list[RunRecord]:
         """All runs, newest first."""
@@ -291,7 +302,7 @@ class Store:
     def artifacts(self, run_id: str, stage: str | None = None) -> list[ArtifactRecord]:
         """A run's artifacts (optionally one stage's), in storage order."""
         sql = "SELECT * FROM artifacts WHERE run_id = ?" + (" AND stage = ?" if stage else "") + " ORDER BY id"
-        return [self._artifact(r) for r in self._rows(sql, [run_id, stage] if stage else [run_id])]
+        return [artifact_record(r) for r in self._rows(sql, [run_id, stage] if stage else [run_id])]
 
     def artifact(self, run_id: str, stage: str, name: str) -> ArtifactRecord:
         """One artifact; StoreError names what the stage does have."""
@@ -299,7 +310,7 @@ class Store:
         if not rows:
             have = [a.name for a in self.artifacts(run_id, stage)]
             raise StoreError(f"run {run_id} has no artifact {stage}/{name}; stage {stage!r} has {have}")
-        return self._artifact(rows[0])
+        return artifact_record(rows[0])
 
     # -- reviews, executions, metrics -------------------------------------------------------------
 
@@ -366,38 +377,24 @@ class Store:
     # -- helpers ----------------------------------------------------------------------------------
 
     def _rows(self, sql: str, params: list[Any]) -> list[dict[str, Any]]:
-        cur = self._cursor()
-        result = cur.execute(sql, params)
-        names = [d[0] for d in result.description or []]
-        return [dict(zip(names, row, strict=True)) for row in result.fetchall()]
+        with self._session() as cur:
+            return _dicts(cur.execute(sql, params))
 
     @staticmethod
     def _run(row: dict[str, Any]) -> RunRecord:
-        return RunRecord(
-            id=row["id"],
-            flow=row["flow"],
-            inputs_sha256=row["inputs_sha256"],
-            inputs=json.loads(row["inputs"] or "{}"),
-            status=row["status"],
-            started=row["started"],
-            finished=row["finished"],
-            error=row["error"],
-            parent=row.get("parent"),
-            provenance=json.loads(row.get("provenance") or "{}"),
-        )
+        return run_record(row, _now())
 
-    @staticmethod
-    def _artifact(row: dict[str, Any]) -> ArtifactRecord:
-        return ArtifactRecord(
-            run_id=row["run_id"],
-            stage=row["stage"],
-            name=row["name"],
-            kind=row["kind"],
-            sha256=row["sha256"],
-            created=row["created"],
-            payload=row["payload"],
-            blob=bytes(row["blob"]) if row["blob"] is not None else None,
-        )
+
+def _dicts(result: duckdb.DuckDBPyConnection) -> list[dict[str, Any]]:
+    names = [d[0] for d in result.description or []]
+    return [dict(zip(names, row, strict=True)) for row in result.fetchall()]
+
+
+def _close(path: Path, con: duckdb.DuckDBPyConnection) -> None:
+    try:
+        con.close()  # the last connection of the process checkpoints the file: it can fail like a write
+    except duckdb.Error as exc:
+        raise store_error(path, exc) from None
 
 
 def _now() -> datetime:

@@ -104,8 +104,9 @@ def test_second_process_retries_then_fails_clearly(tmp_path: Path) -> None:
         [
             sys.executable,
             "-c",
-            f"from storage import Store; import time; s = Store({str(db)!r}); print('ready', flush=True); "
-            "time.sleep(30)",
+            # a session holds the file (the store itself holds it only for each call)
+            f"from storage import Store; import time; s = Store({str(db)!r})\n"
+            "with s.session(): print('ready', flush=True); time.sleep(30)",
         ],
         stdout=subprocess.PIPE,
         text=True,
@@ -135,8 +136,8 @@ def test_lock_released_while_waiting_is_picked_up(tmp_path: Path) -> None:
         [
             sys.executable,
             "-c",
-            f"from storage import Store; import time; s = Store({str(db)!r}); print('ready', flush=True); "
-            "time.sleep(1.5)",
+            f"from storage import Store; import time; s = Store({str(db)!r})\n"
+            "with s.session(): print('ready', flush=True); time.sleep(1.5)",
         ],
         stdout=subprocess.PIPE,
         text=True,
