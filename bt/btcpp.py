@@ -116,7 +116,7 @@ def _element(node: BTNode, ports: Ports) -> ET.Element:
     if isinstance(node, Sequence | Selector):
         tag = "ReactiveSequence" if isinstance(node, Sequence) else "ReactiveFallback"
         element = ET.Element(tag, {"name": node.name} if node.name else {})
-        element.extend(_element(child, ports) for child in node.children)
+        element.extend([_element(child, ports) for child in node.children])  # a generator hid a BTError as TypeError
         return element
     if isinstance(node, Action):
         key, text = ("Action", node.action), label(node)
@@ -124,7 +124,8 @@ def _element(node: BTNode, ports: Ports) -> ET.Element:
         key, text = ("Condition", node.predicate), label(node.fact)
     names = ports.get(key)
     if names is None:
-        raise BTError(f"{key[0].lower()} {key[1]!r} is not in the domain; cannot export {text}")
+        valid = sorted(name for kind, name in ports if kind == key[0])
+        raise BTError(f"{key[0].lower()} {key[1]!r} is not in the domain; cannot export {text}; valid: {valid}")
     if len(names) != len(node.args):
         raise BTError(f"{text}: {key[1]} takes {len(names)} arguments ({', '.join(n for n, _ in names)})")
     attrs = {"name": text} | {name: arg for (name, _), arg in zip(names, node.args, strict=True)}

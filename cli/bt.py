@@ -66,13 +66,17 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from bt import to_ascii, to_btcpp_xml, to_dot
+    from bt import BTError, to_ascii, to_btcpp_xml, to_dot
 
     plan = _load_plan(args.plan)
     if args.format == "btcpp":
         from specs import load_domain
 
-        text = to_btcpp_xml(plan, load_domain(plan.domain))
+        domain = load_domain(plan.domain)
+        try:
+            text = to_btcpp_xml(plan, domain)
+        except BTError as exc:
+            raise BTError(f"{args.plan}: {exc}") from None
     elif args.format == "dot":
         text = to_dot(plan)
     else:

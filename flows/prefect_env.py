@@ -12,8 +12,12 @@ from pathlib import Path
 from storage.paths import data_dir
 
 
-def configure(home: Path | None = None) -> Path:
-    """Point Prefect at ``<data_dir>/prefect`` (or ``home``) unless the user configured it; returns the home."""
+def configure(home: Path | None = None, *, capture_logs: bool = False, verbose: bool = False) -> Path:
+    """Point Prefect at ``<data_dir>/prefect`` (or ``home``) unless the user configured it; returns the home.
+
+    ``capture_logs``: Prefect's log lines of this process go to the run's log file (:mod:`flows.run_log`),
+    and to stderr as well only when ``verbose``.
+    """
     prefect_home = Path(os.environ.get("PREFECT_HOME") or home or data_dir() / "prefect")
     prefect_home.mkdir(parents=True, exist_ok=True)
     defaults = {
@@ -28,4 +32,8 @@ def configure(home: Path | None = None) -> Path:
     }
     for key, value in defaults.items():
         os.environ.setdefault(key, value)
+    if capture_logs:
+        from flows.run_log import capture
+
+        capture(verbose)
     return prefect_home

@@ -3,7 +3,7 @@
 The pipeline, for 16 kHz mono audio:
 
 1. reject silence; find the speech regions (energy above the noise floor, pauses ≥ 0.45 s split them);
-2. detect the language (or take the forced one) and refuse anything but en / de / zh;
+2. detect the language (or take the forced one) and refuse anything but en / de / zh, or a doubtful guess;
 3. decode it in chunks of ≤ 28 s cut at pauses, with word timestamps and the initial prompt built from
    the scene's part and shaft names in that language (so "shaft" is not heard as "chaff", 齿轮 not 尺轮);
 4. drop words that fall in no speech region (hallucinated tails), and decode again only the speech
@@ -97,16 +97,32 @@ def check_language(language: str) -> Language:
     raise UnsupportedLanguageError(f"language {language!r} is not supported; valid: {list(LANGUAGES)}")
 
 
+MIN_LANGUAGE_PROBABILITY = 0.5
+"""The least probability Whisper must give the language it detects. Not fitted to examples: 0.5 is
+faster-whisper's own ``language_detection_threshold`` (the bound at which it accepts a detection), and
+below it the other languages together are more likely than the one detected, so the guess is more likely
+wrong than right. Measured: the 15 shared narrations and espeak-ng's en/de get 0.84-1.00; espeak-ng's
+Russian is taken for English at 0.14 (accepted as English before this bound)."""
+
+
 def detect_language(model: Any, audio: npt.NDArray[np.float32]) -> Language:
-    """The spoken language of ``audio`` (first 30 s), refused unless it is en, de or zh."""
+    """The spoken language of ``audio`` (first 30 s), refused unless it is en, de or zh and detected with a
+    probability of at least :data:`MIN_LANGUAGE_PROBABILITY` (a doubtful guess fails now, not after a
+    transcription in the wrong language)."""
     code, probability, _ = model.detect_language(audio)
-    try:
-        return check_language(code)
-    except UnsupportedLanguageError as exc:
+    supported = ", ".join(LANGUAGES)
+    if code not in LANGUAGES:
         raise UnsupportedLanguageError(
-            f"the narration sounds like {code!r} (p={probability:.2f}), which is not supported; "
-            f"valid: {list(LANGUAGES)} (force one with --language)"
-        ) from exc
+            f"the narration sounds like {code!r} (p={probability:.2f}), which is not supported; supported "
+            f"languages: {supported} (if it is one of them, force it with --language)"
+        )
+    if probability < MIN_LANGUAGE_PROBABILITY:
+        raise UnsupportedLanguageError(
+            f"cannot tell the narration's language: it sounds most like {code!r}, but only with "
+            f"p={probability:.2f} (< {MIN_LANGUAGE_PROBABILITY}); supported languages: {supported} "
+            "(if it is one of them, force it with --language)"
+        )
+    return check_language(code)
 
 
 def transcribe_audio(

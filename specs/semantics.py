@@ -6,6 +6,7 @@ Each check returns ``(loc, message)`` pairs; the loader turns the first into a
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 
 from schemas import Assembly, Domain, Fact, PipelineSpec, Scene
@@ -146,14 +147,66 @@ def check_assembly(assembly: Assembly, scene: Scene, domain: Domain) -> list[Pro
     return problems
 
 
+REQUIRED_STAGES = ("interpret", "synthesize", "match", "execute")
+"""Stages every pipeline must name: the flows read their backend and review policy (decode, transcribe and
+key frames have nothing to choose, so they may be left out)."""
+MATCHERS = ("learned", "descriptor", "vlm", "manual")
+"""The match stage's offline matchers (``matching.registry.MATCHERS``; specs may not import matching, so a
+test keeps the two equal)."""
+FIXED_BACKENDS: dict[str, tuple[str, ...]] = {
+    "decode": ("offline",),
+    "transcribe": ("offline", "faster-whisper-base"),
+    "keyframes": ("offline",),
+    "execute": ("offline",),
+}
+"""Stages with no choice of backend: what they may say (``offline``, the default, or the one they use)."""
+_MODEL = re.compile(r"[A-Za-z0-9_.-]+/\S+")
+"""A litellm model name: ``provider/model`` (``openai/gpt-4o``, ``ollama_chat/llama3.1``, ``openai/<name>``)."""
+_MODEL_HINT = "a litellm model name PROVIDER/MODEL (e.g. openai/gpt-4o, ollama_chat/llama3.1)"
+
+
 def check_pipeline(pipeline: PipelineSpec) -> list[Problem]:
-    """No stage appears twice (the loader checks that its domain and scene load)."""
+    """No stage twice, every required stage there, every backend one its stage can run (the loader checks
+    that its domain and scene load)."""
     problems: list[Problem] = []
     stage_names = [s.name for s in pipeline.stages]
     for i, stage_name in enumerate(stage_names):
         if stage_names.index(stage_name) != i:
             problems.append((("stages", i, "name"), f"stage {stage_name!r} appears twice"))
+    missing = [name for name in REQUIRED_STAGES if name not in stage_names]
+    if missing:
+        problems.append(
+            (("stages",), f"no {', '.join(map(repr, missing))} stage; every pipeline names {list(REQUIRED_STAGES)}")
+        )
+    for i, stage in enumerate(pipeline.stages):
+        if not backend_ok(stage.name, stage.backend):
+            valid = backend_choices(stage.name)
+            what = (
+                f"unknown backend {stage.backend!r} for stage {stage.name}"
+                if "backend" in stage.model_fields_set
+                else f"stage {stage.name} needs a backend (the default, {stage.backend!r}, is not one it has)"
+            )
+            problems.append((("stages", i, "backend"), f"{what}; valid: {valid}"))
     return problems
+
+
+def backend_ok(stage: str, backend: str) -> bool:
+    """Whether ``stage`` can run ``backend``."""
+    if stage in FIXED_BACKENDS:
+        return backend in FIXED_BACKENDS[stage]
+    if stage == "match":
+        return backend in MATCHERS or _MODEL.fullmatch(backend) is not None
+    local = backend.removeprefix("local:")
+    return backend == "offline" or _MODEL.fullmatch(backend) is not None or (local != backend and bool(local))
+
+
+def backend_choices(stage: str) -> str:
+    """The backends ``stage`` can run, in words, for error messages."""
+    if stage in FIXED_BACKENDS:
+        return ", ".join(map(repr, FIXED_BACKENDS[stage]))
+    if stage == "match":
+        return f"{', '.join(map(repr, MATCHERS))}, or {_MODEL_HINT}"
+    return f"'offline', {_MODEL_HINT}, or local:PATH.gguf / local:smollm2"
 
 
 def normalise_alias(name: str) -> str:

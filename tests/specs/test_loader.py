@@ -157,7 +157,11 @@ def test_a_pipeline_names_its_scene_file_from_its_own_folder(tmp_path: Path, mon
     specs = tmp_path / "specs"
     specs.mkdir()
     (specs / "my_scene.yaml").write_text((SPECS_ROOT / "scenes" / "gearset.yaml").read_text())
-    (specs / "p.yaml").write_text("name: p\nscene: my_scene.yaml\nstages:\n  - name: transcribe\n")
+    (specs / "p.yaml").write_text(
+        "name: p\nscene: my_scene.yaml\nstages:\n"
+        + "".join(f"  - {{name: {stage}}}\n" for stage in ("interpret", "synthesize", "execute"))
+        + "  - {name: match, backend: learned}\n"
+    )
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     monkeypatch.chdir(elsewhere)
