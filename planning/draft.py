@@ -14,6 +14,9 @@ from dataclasses import dataclass, field
 from planning.grounding import Grounding, Profile, score
 from planning.mention import Mention
 
+OUTSIDE_UNLESS = frozenset({"insert", "engage", "place", "put"})
+"""A removing verb with one of these verbs beside it is no request of its own ("remove the cap and slide it on")."""
+
 
 @dataclass(frozen=True)
 class StepDraft:
@@ -26,6 +29,9 @@ class StepDraft:
     start_s: float = 0.0
     end_s: float = 0.0
     text: str = ""
+    foreign: str = ""
+    """A verb asking for what no skill does ("delete", "entferne", "删除"), said with no placing verb: the words as
+    said. Such a step is outside the domain: it is drafted with that verb as its skill, for the check to drop."""
 
 
 @dataclass
@@ -44,6 +50,7 @@ class Draft:
     later: bool = False  # said in a "before …" clause: done after the rest of its sentence
     sooner: bool = False  # said in an "after …" clause: done before the rest of its sentence
     handled: bool = False  # the part is the object of 把/将: the clause does something to it, even unheard
+    foreign: str = ""  # a removing verb was said ("remove", "lösche", "删除"): no skill of the domain does that
 
     def frozen(self, times: Sequence[tuple[float, float, str]]) -> StepDraft:
         spans = [times[i] for i in sorted(set(self.sentences))] or [(0.0, 0.0, "")]
@@ -55,6 +62,7 @@ class Draft:
             spans[0][0],
             spans[-1][1],
             " ".join(s[2] for s in spans),
+            self.foreign if not self.verbs & OUTSIDE_UNLESS else "",
         )
 
 

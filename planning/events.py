@@ -52,6 +52,7 @@ class Event:
     value: str = ""
     mention: Mention | None = None
     number: int = 0
+    text: str = ""  # the words said, where a diagnostic names them ("delete" …)
 
 
 @dataclass
@@ -187,7 +188,7 @@ def events(tokens: Sequence[Token], language: Language, mode: Mode = "narration"
                 close()  # "auf die mittlere | das Doppelzahnrad": an article starts a new phrase
             continue
         close()
-        out.append(Event(generic.kind, generic.value))  # type: ignore[arg-type]
+        out.append(Event(generic.kind, generic.value, text=tok.text))  # type: ignore[arg-type]
     close()
     return out
 

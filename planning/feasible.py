@@ -7,8 +7,13 @@ task level after interpretation and after refinement, so nothing downstream sees
 
 The rules, in the order they are applied:
 
-1. **A step the scene forbids or no skill can do** (the scene's static constraints forbid the triple;
-   or its skill, part or target is unknown, or the target is of a kind the skill does not take) is
+0. **Outside the domain**: a step whose skill the domain does not have ("delete", "run"), or that names an
+   object the scene does not have, is *dropped* (``no_skill``): it is never read as some other step.
+   **What was shown outranks what was said** (with visual evidence; :mod:`planning.shown`): a step the video
+   contradicts is dropped or replaced by the shown one (``contradicted``: the plan then needs a person's
+   review), a step the video shows and the draft lacks is *added* (``shown``).
+1. **A step the scene forbids or no skill can do** (the scene's static constraints forbid the triple,
+   or the target is of a kind the skill does not take) is
    *replaced* by the best feasible reading that keeps its part, when the part is a movable part of the
    scene that no feasible step of the draft already uses; otherwise it is *dropped*. The part is kept
    because it is what a narration names most reliably ("the cover plate …"); the verb and the target
@@ -49,8 +54,10 @@ from bt.world import Outcome
 from planning.errors import PlanningError
 from planning.grounding import Grounding, build
 from planning.interpret import infer_constraints
+from planning.shown import outside, reconcile
 from schemas import Condition, Domain, Fact, Scene, Subtask, TaskPlan, WorldState
 from schemas import Sequence as SequenceNode
+from schemas.evidence import VisualEvidence
 from schemas.task import DiagnosticAction, DiagnosticKind, TaskDiagnostic
 
 Atom = tuple[str, tuple[str | None, ...]]
@@ -83,6 +90,7 @@ class _Check:
     scene: Scene
     domain: Domain
     grounding: Grounding
+    drafted: list[Subtask] = field(default_factory=list)  # the draft, and the steps the evidence added
     notes: list[_Note] = field(default_factory=list)
 
     def note(self, step: _Step, kind: DiagnosticKind, action: DiagnosticAction, reason: str) -> None:
@@ -90,13 +98,14 @@ class _Check:
         self.notes.append(_Note(step.draft, kind, action, reason, replacement))
 
 
-def make_feasible(plan: TaskPlan, scene: Scene, domain: Domain) -> TaskPlan:
-    """``plan`` with every infeasible step dropped, replaced or moved, and a diagnostic for each change.
+def make_feasible(plan: TaskPlan, scene: Scene, domain: Domain, evidence: VisualEvidence | None = None) -> TaskPlan:
+    """``plan`` with every infeasible step dropped, replaced or moved, and a diagnostic for each change;
+    with ``evidence``, checked against what the video shows too (rule 0).
 
     Diagnostics the plan already carries are kept (so the check is idempotent). Raises
     :class:`PlanningError`, listing the diagnostics, when no plannable step is left.
     """
-    subtasks, found = repair(plan.subtasks, scene, domain)
+    subtasks, found = repair(plan.subtasks, scene, domain, evidence)
     if not subtasks:
         listed = "; ".join(str(d) for d in found)
         raise PlanningError(
@@ -107,21 +116,23 @@ def make_feasible(plan: TaskPlan, scene: Scene, domain: Domain) -> TaskPlan:
     if subtasks == plan.subtasks and not new:
         return plan
     constraints = plan.constraints if subtasks == plan.subtasks else infer_constraints(subtasks, scene, domain)
-    return TaskPlan(
-        subtasks=subtasks,
-        constraints=constraints,
-        language=plan.language,
-        source=plan.source,
-        diagnostics=(*plan.diagnostics, *new),
+    # model_copy: whatever else the plan carries (the model answers it refused …) stays with it
+    return plan.model_copy(
+        update={"subtasks": subtasks, "constraints": constraints, "diagnostics": (*plan.diagnostics, *new)}
     )
 
 
 def repair(
-    subtasks: Sequence[Subtask], scene: Scene, domain: Domain
+    subtasks: Sequence[Subtask], scene: Scene, domain: Domain, evidence: VisualEvidence | None = None
 ) -> tuple[tuple[Subtask, ...], tuple[TaskDiagnostic, ...]]:
-    """The feasible steps of a draft, in a feasible order, and the diagnostics of every change."""
-    check = _Check(scene, domain, build(scene, domain))
+    """The feasible steps of a draft, in a feasible order, and the diagnostics of every change.
+
+    A step the ``evidence`` added has a number after the draft's own (``step`` of its diagnostic).
+    """
+    check = _Check(scene, domain, build(scene, domain), drafted=list(subtasks))
     steps = [_Step(i, s) for i, s in enumerate(subtasks)]
+    steps = _in_domain(check, steps)
+    steps = _shown(check, steps, evidence)
     steps = _feasible_steps(check, steps)
     steps = _ordered(check, steps)
     steps = _reachable(check, steps)
@@ -130,7 +141,7 @@ def repair(
         TaskDiagnostic(
             kind=n.kind,
             step=n.draft + 1,
-            subtask=subtasks[n.draft],
+            subtask=check.drafted[n.draft],
             action=n.action,
             replacement=n.replacement,
             position=None if n.action == "dropped" else position.get(n.draft),
@@ -139,6 +150,37 @@ def repair(
         for n in sorted(check.notes, key=lambda n: n.draft)
     )
     return tuple(s.subtask for s in steps), diagnostics
+
+
+# -- rule 0: outside the domain, and what the video shows -------------------------------------------
+
+
+def _in_domain(check: _Check, steps: list[_Step]) -> list[_Step]:
+    """Rule 0: drop what the domain has no skill for or the scene no object for."""
+    kept: list[_Step] = []
+    for step in steps:
+        why = outside(step.subtask, check.scene, check.domain)
+        if why is None:
+            kept.append(step)
+        else:
+            check.note(step, "no_skill", "dropped", why)
+    return kept
+
+
+def _shown(check: _Check, steps: list[_Step], evidence: VisualEvidence | None) -> list[_Step]:
+    """Rule 0: what the video shows outranks what was said (:func:`planning.shown.reconcile`)."""
+    pairs, findings = reconcile(
+        [(s.draft, s.subtask) for s in steps],
+        evidence,
+        check.grounding.feasible,
+        lambda st: _problem(check, st),
+        len(check.drafted),
+    )
+    for f in findings:
+        if f.action == "added":
+            check.drafted.append(f.subtask)
+        check.notes.append(_Note(f.index, f.kind, f.action, f.reason, f.replacement))
+    return [_Step(i, s) for i, s in pairs]
 
 
 # -- rules 1 and 2: forbidden, unknown and reused ---------------------------------------------------

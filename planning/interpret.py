@@ -17,7 +17,8 @@ from dataclasses import dataclass
 from planning.errors import PlanningError
 from planning.events import events
 from planning.evidence import NOT_SEEN, PART_WEIGHT, TARGET_WEIGHT
-from planning.grounding import Grounding, build, relate, score
+from planning.grounding import Grounding, Profile, build, relate, score
+from planning.mention import Mention
 from planning.parse import Sentence, StepDraft, drafts, referent
 from planning.places import fold
 from planning.text import Token, tokenize
@@ -104,8 +105,10 @@ def candidates(
                 seen_moving = moved is not None and moved.part == part.id
                 if not feasible and named != part and not seen_moving:
                     continue  # the scene forbids it: only a phrase naming this very part may ask for it
-                if clear and named != part and not seen_moving:
-                    continue  # "und jetzt der Deckel" again: a phrase that clearly names a part is never another
+                if clear and named != part:
+                    # "und jetzt der Deckel" again: a phrase that clearly names a part is never another, not even
+                    # one the video shows moving then: that is a disagreement for planning.shown to flag, not to hide
+                    continue
                 s = ps + score(draft.target, target) + relate(draft.target, target, grounding, where)
                 s += VERB if skill in draft.verbs else 0.0
                 s += FEASIBLE if feasible else 0.0
@@ -238,8 +241,10 @@ def _fits(scene: Scene, predicate: str, part: str, target: str) -> bool:
 def subtasks_from(
     sentences: Sequence[Sentence], grounding: Grounding, evidence: VisualEvidence | None = None
 ) -> list[Subtask]:
-    """Decoded subtasks of a narration's sentences."""
-    steps = drafts(sentences, grounding, vague=evidence is not None)
+    """Decoded subtasks of a narration's sentences; a step asking for what no skill does keeps that verb as its
+    skill (:attr:`StepDraft.foreign`), so that the feasibility check drops it with a diagnostic."""
+    every = drafts(sentences, grounding, vague=evidence is not None)
+    steps = [d for d in every if not d.foreign]  # only assembly steps compete for the parts
     chosen = decode([candidates(d, grounding, evidence) for d in steps], grounding)
     for _ in range(3 if any(d.target is not None and d.target.rel is not None for d in steps) else 0):
         wheres = _placed_before(chosen)
@@ -249,7 +254,21 @@ def subtasks_from(
         if again == chosen:
             break
         chosen = again
-    return [s for s in chosen if s is not None]
+    decoded = iter(chosen)
+    out = [_outside(d, grounding) if d.foreign else next(decoded) for d in every]
+    return [s for s in out if s is not None]
+
+
+def _outside(draft: StepDraft, grounding: Grounding) -> Subtask:
+    """A step outside the domain as it was asked for: the verb said, the part (and place) it names best."""
+
+    def best(profiles: Sequence[Profile], mention: Mention | None) -> str:
+        if mention is None or not profiles:
+            return "nothing"
+        return max(profiles, key=lambda p: (score(mention, p), p.id)).id
+
+    targets = [p for p in grounding.profiles if p.kind == "fixed"]
+    return Subtask(skill=draft.foreign, part=best(grounding.parts(), draft.part), target=best(targets, draft.target))
 
 
 def _placed_before(chosen: Sequence[Subtask | None]) -> list[dict[str, str]]:
@@ -287,7 +306,7 @@ def interpret_offline(
         )
     return TaskPlan(
         subtasks=tuple(subtasks),
-        constraints=infer_constraints(subtasks, scene, domain),
+        constraints=infer_constraints([s for s in subtasks if s.skill in grounding.skills], scene, domain),
         language=transcript.language,
         source="offline",
     )

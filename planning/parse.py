@@ -58,7 +58,11 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
             keep = False  # nothing heard for sure: no verb, no particular part, a place only sounding like one
         unsure_place = cur.target is None or cur.target.fuzzy
         passing = cur.part is not None and unsure_place and not cur.verbs and not cur.pron and cur.unknown
-        if passing and not cur.handled and not vague:
+        if cur.part is None and cur.target is not None and cur.target.fuzzy and not vague:
+            keep = (
+                False  # "schreib den Plan nach …" heard as "schieb … Stab": no part, and the place only sounds like one
+            )
+        if passing and not cur.handled and not vague and not cur.foreign:
             # "today we're assembling this little gearbox": a part named in passing. Not so the object of 把:
             # "把中翅轮跌在双层翅轮上面" does something to it, though Whisper misheard the verb (叠 → 跌).
             keep = False
@@ -212,6 +216,12 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
                         corr, neg = True, False
             elif kind == "noise":
                 prep = None
+            elif kind == "edit" and ev.value == "delete":
+                # "remove the big gear", "lösche …", "删除…": asked for, but no skill does it; drafted so that the
+                # feasibility check drops it with a diagnostic instead of the part being read as some other step
+                cur.foreign = cur.foreign or ev.text
+                cur.sentences.append(si)
+                prep = None
             elif kind == "mention" and ev.mention is not None:
                 m = ev.mention
                 if prep in ("source", "of") or (prev_side and sentence_language_genitive(prep)):
@@ -305,7 +315,7 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
                 prep = None
                 negated = None
         # end of sentence
-        if cur.part is not None and cur.target is not None:
+        if cur.part is not None and (cur.target is not None or cur.foreign):
             flush()
         elif cur.part is not None and not cur.pron:
             if cur.verbs & (PLACING - {"put"}):

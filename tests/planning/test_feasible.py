@@ -92,21 +92,22 @@ def test_a_part_used_twice_keeps_its_first_feasible_use(scene: Scene, domain: Do
     assert (other.step, other.action) == (4, "dropped") and "step 2 (insert gear3 shaft3) uses gear3" in other.reason
 
 
-def test_a_step_no_skill_can_do_is_replaced_or_dropped(scene: Scene, domain: Domain) -> None:
+def test_a_step_outside_the_domain_is_dropped_and_a_wrong_target_kind_replaced(scene: Scene, domain: Domain) -> None:
     draft = _draft("screw gear1 shaft1", "insert bolt shaft2", "insert gear3 gear2")
     plan = make_feasible(draft, scene, domain)
-    assert plan.subtasks == _steps("insert gear1 shaft1", "insert gear3 shaft3")
+    assert plan.subtasks == _steps("insert gear3 shaft3")
     verb, part, target = plan.diagnostics
     assert {d.kind for d in plan.diagnostics} == {"no_skill"}
+    # a skill the domain lacks is never read as another step
     assert (
-        verb.action == "replaced"
+        verb.action == "dropped"
         and "no skill 'screw'" in verb.reason
         and "['engage', 'insert', 'place']" in verb.reason
     )
     assert part.action == "dropped" and "'bolt' is no movable part" in part.reason and "gear1" in part.reason
     assert (target.action, target.position) == (
         "replaced",
-        2,
+        1,
     ) and "'gear2' is no target insert can take" in target.reason
     _synthesizes(plan, scene, domain)
 
