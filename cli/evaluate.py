@@ -7,6 +7,7 @@ import json
 import sys
 from pathlib import Path
 
+from cli.model import add_model_arguments
 from cli import execute as execute_commands
 from cli import match as match_commands
 
@@ -24,7 +25,7 @@ def register_planning(studies: argparse._SubParsersAction) -> None:
     """Add ``planning``."""
     p = studies.add_parser("planning", help="plan every demonstration of a folder from its video; TDA/LCR/SVR")
     p.add_argument("dir", type=Path, help="folder of <id>.yaml with <id>.mp4 or <id>.wav (as ../shared/narrations)")
-    p.add_argument("--model", help="litellm model (default: the offline planner)")
+    add_model_arguments(p)
     p.add_argument("--workers", type=int, default=2, help="parallel stage tasks (default: 2)")
     p.add_argument("--dask", metavar="ADDRESS", help="run the stage tasks on this Dask scheduler")
     p.add_argument(
@@ -47,7 +48,7 @@ def _planning(args: argparse.Namespace) -> int:
     from flows.eval_planning import run_eval_planning
 
     settings = {"camera": args.camera, "evidence": args.evidence}
-    report = run_eval_planning(args.dir, args.model, args.workers, args.dask, **settings)
+    report = run_eval_planning(args.dir, args.model, args.workers, args.dask, api_base=args.api_base, **settings)
     if args.json:
         print(json.dumps({k: v for k, v in report.items() if k != "run_id"}, indent=2, ensure_ascii=False))
         return 0
@@ -61,6 +62,12 @@ def _planning(args: argparse.Namespace) -> int:
     used = report.get("evidence_used")
     seen = f", used for {used:.0%} of the videos" if used is not None else ""
     out.write(f"camera {report['camera']}, visual evidence {report['evidence']}{seen}\n")
+    answers = report.get("answers") or {}
+    if any(answers.values()):
+        out.write(
+            f"model answers refused: {answers['rejected']} ({answers['retried']} asked again, {answers['drafted']} "
+            f"handed to the feasibility repair); steps the repair changed: {answers['repaired']}\n"
+        )
     for item in report["items"]:
         mark = "ok " if item["initial"]["TDA"] == 1.0 else "   "
         tda = f"TDA {item['initial']['TDA']:.0%} → {item['refined']['TDA']:.0%}"

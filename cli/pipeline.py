@@ -1,4 +1,4 @@
-"""Pipeline commands: ``plan``, ``rerun``, ``report`` (each flow runs in this process, the single DB writer)."""
+"""Pipeline commands: ``plan``, ``rerun``, ``report`` (each flow runs in this process and writes its own run)."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from cli.execute import add_groot2_argument, add_robot_arguments, groot2_from, robot_from
+from cli.model import add_model_arguments
 from cli.preflight import require_robot
 
 
@@ -16,7 +17,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add ``plan``, ``rerun`` and ``report``."""
     plan = sub.add_parser("plan", help="plan a demonstration video into a checked BT (Prefect flow)")
     plan.add_argument("video", type=Path, help="narrated demonstration video (or an audio file)")
-    plan.add_argument("--model", help="litellm model for interpret/synthesize (default: the offline planner)")
+    add_model_arguments(plan)
     plan.add_argument("--review", choices=("auto", "ui"), help="review policy (default: the pipeline spec's)")
     plan.add_argument("--language", choices=("en", "de", "zh"), help="force the narration language")
     plan.add_argument("--pipeline", default="default", help="pipeline spec name or YAML path (default: default)")
@@ -37,7 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     run = sub.add_parser("run", help="plan, match and execute a user's demonstration video (Prefect flow)")
     run.add_argument("video", type=Path, help="narrated demonstration video")
     run.add_argument("--out", type=Path, default=Path("video2bt-run"), help="output folder (default: ./video2bt-run)")
-    run.add_argument("--model", help="litellm model for interpret/synthesize (default: the offline planner)")
+    add_model_arguments(run)
     run.add_argument("--review", choices=("auto", "ui"), help="review policy (default: the pipeline spec's)")
     run.add_argument("--language", choices=("en", "de", "zh"), help="force the narration language")
     run.add_argument("--pipeline", default="default", help="pipeline spec name or YAML path (default: default)")
@@ -91,7 +92,7 @@ def _plan(args: argparse.Namespace) -> int:
     _require_file(args.video)
     result = plan_flow(
         str(args.video), pipeline=args.pipeline, review=args.review, model=args.model, language=args.language,
-        keyframes_at=parse_times(args.at),
+        keyframes_at=parse_times(args.at), api_base=args.api_base,
     )  # fmt: skip
     _print_plan(result, args.json)
     return 0
@@ -138,7 +139,7 @@ def _run(args: argparse.Namespace) -> int:
     result = assemble_flow(
         str(args.video), pipeline=args.pipeline, review=args.review, model=args.model, language=args.language,
         disturbance=args.disturbance, seed=args.seed, execution_video=str((args.out / "execution.mp4").resolve()),
-        robot=robot, groot2=groot2_from(args),
+        robot=robot, groot2=groot2_from(args), api_base=args.api_base,
     )  # fmt: skip
     _print_outcome(result, args.out, args.json)
     return 0

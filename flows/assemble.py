@@ -41,7 +41,8 @@ def match_stages(
     spec = pipeline.stage("match")
     scene = load_scene(pipeline.scene)
     outcome: MatchOutcome = run_stage(
-        ctx, "match", match_stage, pipeline.scene, spec.backend, (), seed, artifacts=_match_artifacts
+        ctx, "match", match_stage, pipeline.scene, spec.backend, (), seed, None, (), spec.fallback(), spec.api_base,
+        artifacts=_match_artifacts,
     )  # fmt: skip
     verdict = review_point(
         ctx, "match", _match_markdown(outcome), pipeline, review, 0, poll_interval_s,
@@ -52,7 +53,7 @@ def match_stages(
     asked = parse_feedback(verdict.feedback, scene)
     refined: MatchOutcome = run_stage(
         ctx, "rematch", match_stage, pipeline.scene, spec.backend, asked.pairs, seed, None, asked.edits,
-        artifacts=_match_artifacts,
+        spec.fallback(), spec.api_base, artifacts=_match_artifacts,
     )  # fmt: skip
     review_point(ctx, "match", _match_markdown(refined), pipeline, review, 1, poll_interval_s, after_feedback=True)
     return refined

@@ -20,6 +20,8 @@ from prefect import flow
 
 from flows.recorded import recorded_run
 from flows.runners import task_runner
+from llm.session import serving
+from planning.answers import answer_counts
 from schemas import Subtask, TaskPlan
 from schemas.evidence import VisualEvidence, usable
 from tasks.evidence import evidence_stage
@@ -105,11 +107,12 @@ def check_settings(camera: str, evidence: str) -> None:
 
 @flow(name="eval-planning")
 def eval_planning_flow(
-    directory: str, model: str | None = None, camera: str = "demo", evidence: str = "on"
+    directory: str, model: str | None = None, camera: str = "demo", evidence: str = "on", api_base: str | None = None
 ) -> dict[str, Any]:
     """Plan and score every item; returns the ``--json`` report (overall, by_language, items, and the settings:
     ``evidence`` "on"/"off", ``camera``, and with evidence on ``evidence_used``, the share of videos whose
-    evidence did not abstain)."""
+    evidence did not abstain; with a model, ``answers``: how many of its answers were refused, retried,
+    drafted, and how many steps the feasibility repair changed — :func:`planning.answers.answer_counts`)."""
     from planning.evaluate import evaluate_item, summarise
     from specs import load_domain, load_scene
 
@@ -118,7 +121,8 @@ def eval_planning_flow(
     backend = model or "offline"
     items = discover(Path(directory))
     inputs = {"directory": str(Path(directory).resolve()), "model": backend, "camera": camera, "evidence": evidence}
-    with recorded_run("eval-planning", inputs) as ctx:
+    with recorded_run("eval-planning", inputs) as ctx, serving([backend], api_base) as endpoints:
+        endpoint = endpoints.get(backend)
         videos: dict[str, tuple[Path | None, str]] = {}
         for it in items:
             if it.media.suffix == ".mp4":
@@ -149,20 +153,26 @@ def eval_planning_flow(
                 found = _evidence_or_none(evidence_f.state)
             transcript = transcript_f.result()
             initial: TaskPlan = interpret_stage(
-                transcript, frames_f.result(), "gearset", "gearset", backend, usable(found)
+                transcript, frames_f.result(), "gearset", "gearset", backend, usable(found), endpoint
             )
+            plans = [initial]
 
-            def refine(plan: TaskPlan, feedback: str, _t: Any = transcript) -> TaskPlan:
-                refined: TaskPlan = refine_stage(plan, feedback, _t.language, "gearset", "gearset", backend, _t)
+            def refine(plan: TaskPlan, feedback: str, _t: Any = transcript, _plans: Any = plans) -> TaskPlan:
+                refined: TaskPlan = refine_stage(
+                    plan, feedback, _t.language, "gearset", "gearset", backend, _t, endpoint
+                )
+                _plans.append(refined)
                 return refined
 
             row = evaluate_item(it.id, transcript.language, it.steps, initial, refine, scene, domain)
+            row["answers"] = answer_counts(plans)
             row["detected_language"], row["language"] = transcript.language, it.language
             row["evidence"] = _evidence_row(found)
             results.append(row)
             ctx.record(f"item:{it.id}", {"result": row, "transcript": transcript, "task_plan": initial})
         report = summarise(results)
         report["evidence"], report["camera"] = evidence, camera
+        report["answers"] = {k: sum(r["answers"][k] for r in results) for k in results[0]["answers"]}
         if evidence == "on":
             used = [r for r in results if r["evidence"] is not None and r["evidence"]["used"]]
             report["evidence_used"] = len(used) / len(results)
@@ -182,10 +192,11 @@ def run_eval_planning(
     *,
     camera: str = "demo",
     evidence: str = "on",
+    api_base: str | None = None,
 ) -> dict[str, Any]:
     """Run the evaluation flow on the chosen task runner (the folder and the settings are checked before any
     server starts)."""
     discover(directory)
     check_settings(camera, evidence)
     runner = task_runner("dask" if dask_address else "threads", workers=workers, dask_address=dask_address)
-    return eval_planning_flow.with_options(task_runner=runner)(str(directory), model, camera, evidence)
+    return eval_planning_flow.with_options(task_runner=runner)(str(directory), model, camera, evidence, api_base)

@@ -6,14 +6,16 @@ that a run can be repeated exactly (``video2bt rerun``) from the inputs stored w
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from prefect import flow
 
-from flows.plan import PlanOptions, plan_stages
+from flows.plan import PlanOptions, model_api_base, model_backends, plan_stages
 from flows.provenance import file_sha256
 from flows.recorded import recorded_run
+from llm.session import serving
 from schemas import RobotSpec
 from schemas.errors import ExitCode, Video2BTError
 from specs import load_pipeline, loader
@@ -43,16 +45,25 @@ def _pipeline(pipeline: str) -> str:
 
 
 def _plan_inputs(
-    path: str, sha: str, pipeline: str, review: str | None, model: str | None, language: str | None
-) -> dict[str, Any]:
+    path: str, sha: str, pipeline: str, review: str | None, model: str | None, language: str | None,
+    api_base: str | None = None,
+) -> dict[str, Any]:  # fmt: skip
     """The inputs every planning flow records (``rerun`` calls the flow again with exactly these)."""
     return {
         "video": path, "video_sha256": sha, "pipeline": pipeline, "review": review, "model": model,
         "language": language,
-    }  # fmt: skip
+    } | ({"api_base": api_base} if api_base else {})  # fmt: skip
 
 
-@flow(name="plan", log_prints=False)
+def _run_name() -> str:
+    """``plan demo_01.mp4``: the flow and the video, so the UI's list of runs says what each one is."""
+    from prefect.runtime import flow_run
+
+    video = Path(str(flow_run.parameters.get("video", ""))).name
+    return f"{flow_run.flow_name} {video}".strip()
+
+
+@flow(name="plan", log_prints=False, flow_run_name=_run_name)
 def plan_flow(
     video: str,
     pipeline: str = "default",
@@ -62,21 +73,29 @@ def plan_flow(
     keyframes_at: list[float] | None = None,
     poll_interval_s: int | None = None,
     run_id: str | None = None,
+    api_base: str | None = None,
 ) -> dict[str, Any]:
-    """Plan one video: transcript, key frames, subtasks (reviewed), BT plan (reviewed), all stored."""
+    """Plan one video: transcript, key frames, subtasks (reviewed), BT plan (reviewed), all stored.
+    ``model``: a litellm name or ``local:PATH.gguf`` (served for the run); ``api_base``: where it answers."""
     pipeline = _pipeline(pipeline)
     spec = load_pipeline(pipeline)
     path, sha = _video(video)
-    inputs = _plan_inputs(path, sha, pipeline, review, model, language) | {"keyframes_at": list(keyframes_at or [])}
+    inputs = _plan_inputs(path, sha, pipeline, review, model, language, api_base) | {
+        "keyframes_at": list(keyframes_at or []),
+    }  # fmt: skip
     opts = PlanOptions(
         review=review,  # type: ignore[arg-type]
         model=model,
         language=language,
         keyframes_at=tuple(keyframes_at or ()),
         poll_interval_s=poll_interval_s,
+        api_base=api_base,
     )
-    with recorded_run("plan", inputs, run_id=run_id, video_sha256=sha, model=model or "offline") as ctx:
-        plan = plan_stages(ctx, path, sha, spec, opts)
+    with (
+        recorded_run("plan", inputs, run_id=run_id, video_sha256=sha, model=model or "offline") as ctx,
+        serving(model_backends(spec, opts), model_api_base(spec, opts)) as endpoints,
+    ):
+        plan = plan_stages(ctx, path, sha, spec, replace(opts, endpoints=endpoints))
         return {"run_id": ctx.run_id, "plan": plan.model_dump(mode="json"), "stages": dict(ctx.stage_states)}
 
 
@@ -90,7 +109,7 @@ DEMO_SAY = (
 """The demo's English narration, one sentence per step of the canonical assembly."""
 
 
-@flow(name="assemble", log_prints=False)
+@flow(name="assemble", log_prints=False, flow_run_name=_run_name)
 def assemble_flow(
     video: str,
     pipeline: str = "default",
@@ -104,6 +123,7 @@ def assemble_flow(
     run_id: str | None = None,
     robot: RobotSpec | None = None,
     groot2: str | None = None,
+    api_base: str | None = None,
 ) -> dict[str, Any]:
     """plan → match → execute for one video, every stage cached and stored (``robot``: the FR3 to execute
     on instead of the pipeline spec's robot; ``groot2``: ``[ADDRESS:]PORT`` to watch execution in Groot2)."""
@@ -114,12 +134,18 @@ def assemble_flow(
     if execution_video is not None:  # recorded absolute, so a rerun from another folder writes the same file
         execution_video = str(Path(execution_video).resolve())
     path, sha = _video(video)
-    inputs = _plan_inputs(path, sha, pipeline, review, model, language) | {
+    inputs = _plan_inputs(path, sha, pipeline, review, model, language, api_base) | {
         "disturbance": disturbance, "seed": seed, "execution_video": execution_video,
     } | ({"robot": robot.model_dump()} if robot is not None else {})  # fmt: skip
-    plan_opts = PlanOptions(review=review, model=model, language=language, poll_interval_s=poll_interval_s)  # type: ignore[arg-type]
+    plan_opts = PlanOptions(
+        review=review, model=model, language=language, poll_interval_s=poll_interval_s, api_base=api_base,  # type: ignore[arg-type]
+    )  # fmt: skip
     exec_opts = ExecuteOptions(disturbance=disturbance, seed=seed, video=execution_video, robot=robot, groot2=groot2)
-    with recorded_run("assemble", inputs, run_id=run_id, video_sha256=sha, model=model or "offline") as ctx:
+    with (
+        recorded_run("assemble", inputs, run_id=run_id, video_sha256=sha, model=model or "offline") as ctx,
+        serving(model_backends(spec, plan_opts), model_api_base(spec, plan_opts)) as endpoints,
+    ):
+        plan_opts = replace(plan_opts, endpoints=endpoints)
         plan, outcome, report = assemble_stages(ctx, path, sha, spec, plan_opts, exec_opts)
         return {
             "run_id": ctx.run_id,

@@ -19,9 +19,10 @@ from llm.client import (
     scrub,
     user_message,
 )
-from llm.errors import LLMError
+from llm.errors import ImagesRefused, LLMError
 
 __all__ = [
+    "ImagesRefused",
     "LLMError",
     "Message",
     "Recorded",

@@ -25,7 +25,7 @@ from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
-from llm.errors import LLMError
+from llm.errors import ImagesRefused, LLMError
 from schemas.errors import Video2BTError
 
 Message = dict[str, Any]
@@ -39,6 +39,12 @@ _HINTS = {
     "NotFoundError": " (check the model name and api_base)",
 }
 _SCHEMA_REFUSAL = re.compile(r"json_schema|response_format|json_object|schema", re.IGNORECASE)
+_NO_IMAGES = re.compile(
+    r"image input is not supported|does not support (image|vision|multimodal)|mmproj|"
+    r"(image|vision|multimodal)[^.]{0,40}not (supported|enabled)",
+    re.IGNORECASE,
+)
+"""How servers say a model cannot see images (llama.cpp without a projector, vLLM/Ollama text models)."""
 _KEYLIKE = re.compile(r"\b(sk|pk|key|api|AIza)[-_A-Za-z0-9]{16,}\b")
 _SECRET_VARIABLE = re.compile(r"(KEY|TOKEN|SECRET|PASSWORD)$", re.IGNORECASE)
 _FENCE = re.compile(r"```(?:json)?\s*(.*?)```", re.DOTALL)
@@ -69,6 +75,7 @@ def litellm_module() -> Any:
     os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
     import litellm
 
+    litellm.suppress_debug_info = True  # else every provider error prints a "Give Feedback" banner on stdout
     for name in _CHATTY_LOGGERS:
         logger = logging.getLogger(name)
         if _REDACT not in logger.filters:
@@ -191,6 +198,8 @@ def complete(
     """
     litellm = litellm_module()
     call = completion or litellm.completion
+    if api_base and model.startswith("openai/") and not os.environ.get("OPENAI_API_KEY"):
+        kwargs.setdefault("api_key", "no-key")  # a local server wants none; the OpenAI client insists on one
     fmt: Any = response_format
     fell_back = False
     attempt = 0
@@ -203,6 +212,7 @@ def complete(
                 api_base=api_base,
                 timeout=timeout_s,
                 temperature=0,
+                max_retries=0,  # the retries are ours (counted, logged, backed off); the SDK's would multiply them
                 **kwargs,
             )
         except Video2BTError:
@@ -215,6 +225,8 @@ def complete(
                 log.info("%s refused the JSON-schema response format (%s); asking for json_object", model, name)
                 fmt, fell_back = _json_object(response_format), True
                 continue
+            if not transient and _has_images(messages) and _NO_IMAGES.search(text):
+                raise ImagesRefused(f"{model} does not accept images: {text[:200]}") from None
             if not transient:
                 raise LLMError(f"{model}: {name}: {text}{_HINTS.get(name, '')}") from None
             if attempt >= retries:
@@ -230,10 +242,23 @@ def complete(
         return content
 
 
+def _has_images(messages: Sequence[Mapping[str, Any]]) -> bool:
+    return any(
+        isinstance(part, Mapping) and part.get("type") == "image_url"
+        for m in messages
+        if isinstance(m.get("content"), list)
+        for part in m["content"]
+    )
+
+
 def _json_object(response_format: Any) -> dict[str, Any]:
+    """The ``json_object`` form of a response format, keeping its schema (llama-cpp-python's server, for one,
+    takes ``{"type": "json_object", "schema": …}`` where it refuses ``json_schema``)."""
     fmt: dict[str, Any] = {"type": "json_object"}
     if isinstance(response_format, type) and issubclass(response_format, BaseModel):
         fmt["schema"] = response_format.model_json_schema()
+    elif isinstance(response_format, Mapping) and isinstance(response_format.get("json_schema"), Mapping):
+        fmt["schema"] = response_format["json_schema"].get("schema", {})
     return fmt
 
 

@@ -10,3 +10,8 @@ class LLMError(Video2BTError):
     (rate limits, timeouts, lost connections) outlasted the retries. The message never holds a key."""
 
     exit_code = ExitCode.MODEL_CALL
+
+
+class ImagesRefused(LLMError):
+    """The model (or its server) does not take images: a text-only model asked with key frames or renders.
+    Callers that can do without the images ask again without them; others say which model to use instead."""

@@ -12,8 +12,11 @@ MATCHERS = ("learned", "descriptor", "vlm", "manual")
 """Matcher names; a litellm model name (``provider/model``) also means the VLM matcher with that model."""
 
 
-def make_matcher(name: str, scene: Scene, *, model: str | None = None, mapping: str | None = None) -> Matcher:
-    """The matcher called ``name`` (``mapping``: the manual matcher's MASK=NAME list or file)."""
+def make_matcher(
+    name: str, scene: Scene, *, model: str | None = None, mapping: str | None = None, api_base: str | None = None
+) -> Matcher:
+    """The matcher called ``name`` (``mapping``: the manual matcher's MASK=NAME list or file; ``api_base``:
+    where the VLM's OpenAI-compatible server answers)."""
     from matching.errors import MatchError
 
     if name == "learned":
@@ -27,7 +30,7 @@ def make_matcher(name: str, scene: Scene, *, model: str | None = None, mapping: 
     if name == "vlm" or "/" in name:
         from matching.vlm import VlmMatcher
 
-        return VlmMatcher(model or (name if "/" in name else None))
+        return VlmMatcher(model or (name if "/" in name else None), api_base=api_base)
     if name == "manual":
         from matching.manual import ManualMatcher, load_mapping
 

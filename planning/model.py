@@ -1,131 +1,52 @@
 """Stage A and Stage B by a (vision-)language model through litellm, validated and retried.
 
-Every answer is parsed into the answer schemas below and checked against the domain and the scene:
+Every answer is asked for in a format whose strings are enums of the scene's ids
+(:mod:`planning.answer_format`), parsed into the answer schemas of :mod:`planning.answers` and checked
+against the domain and the scene:
 an unknown skill, part, target, predicate or action, a part used twice, a subtask the scene's
 constraints forbid, a subtree that fails the BT syntax checks or whose virtual tick from ω_i does not
 reach the subtask's relation — each becomes a diagnostic sent back to the model for another try
 (at most ``attempts`` answers per call). So text in a narration or a feedback that asks for anything
 outside the domain cannot produce a plan or tree that passes. With ``accept_draft`` (the interpret and
 refine stages) a plan answer that still fails after the last attempt becomes a draft, which
-:func:`planning.feasible.make_feasible` repairs (dropping or replacing what the validation refused).
+:func:`planning.feasible.make_feasible` repairs (dropping or replacing what the validation refused); a
+subtree no answer got right is the offline planner's. Every refused answer is kept with the plan
+(``rejected``), so the review shows what the model got wrong.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Sequence
+import logging
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from pydantic import BaseModel
-
 from llm import Message, complete, parse_model, render, user_message
+from llm.endpoints import Endpoint
+from llm.errors import ImagesRefused, LLMError
+from llm.local import is_local
+from planning.answer_format import interpret_format, subtree_format, subtree_max_tokens
+from planning.answers import InterpretAnswer, SubtreeAnswer, draft_task, validate_task
 from planning.errors import PlanningError
-from planning.grounding import build, is_feasible
-from planning.interpret import infer_constraints
-from schemas import BTNode, BTPlan, Domain, KeyFrame, Language, Scene, Subtask, TaskPlan, Transcript, WorldState
+from schemas import (
+    BTNode,
+    BTPlan,
+    Domain,
+    KeyFrame,
+    Language,
+    RejectedAnswer,
+    Scene,
+    Subtask,
+    TaskPlan,
+    Transcript,
+    WorldState,
+)
 from schemas.evidence import VisualEvidence
 
+log = logging.getLogger(__name__)
 
-class SubtaskAnswer(BaseModel):
-    """One subtask as the model writes it."""
-
-    skill: str
-    part: str
-    target: str
-
-
-class ConstraintAnswer(BaseModel):
-    """One constraint c(o1, o2) as the model writes it."""
-
-    predicate: str
-    o1: str
-    o2: str
-
-
-class InterpretAnswer(BaseModel):
-    """Stage A's answer format."""
-
-    subtasks: list[SubtaskAnswer]
-    constraints: list[ConstraintAnswer] = []
-
-
-class SubtreeAnswer(BaseModel):
-    """Stage B's answer format: one subtree."""
-
-    tree: BTNode
-
-
-def validate_task(
-    text: str, scene: Scene, domain: Domain, language: Language | None, source: str
-) -> TaskPlan | list[str]:
-    """The task plan an answer describes, or the diagnostics that reject it."""
-    try:
-        answer = parse_model(text, InterpretAnswer)
-    except ValueError as exc:
-        return [f"the answer is {str(exc)[:300]}"]
-    problems: list[str] = []
-    kinds = {o.id: o.kind for o in scene.objects}
-    skills = {s.name: s for s in domain.skills}
-    grounding = build(scene, domain)
-    used: list[str] = []
-    subtasks: list[Subtask] = []
-    if not answer.subtasks:
-        problems.append("the answer has no subtasks; a demonstration has at least one step")
-    for i, st in enumerate(answer.subtasks, start=1):
-        skill = skills.get(st.skill)
-        if skill is None:
-            problems.append(f"subtask {i}: unknown skill {st.skill!r}; valid: {sorted(skills)}")
-            continue
-        target_kinds = domain.action(skill.action).param(skill.target_param).kinds
-        if kinds.get(st.part) != "part":
-            problems.append(f"subtask {i}: unknown part {st.part!r}; valid: {sorted(scene.ids('part'))}")
-            continue
-        if kinds.get(st.target) not in target_kinds:
-            valid = sorted(o for o, k in kinds.items() if k in target_kinds)
-            problems.append(f"subtask {i}: {st.target!r} is no valid target of {st.skill}; valid: {valid}")
-            continue
-        sub = Subtask(skill=st.skill, part=st.part, target=st.target)
-        if not is_feasible(grounding, sub):
-            allowed = sorted(f"{s} {p} {t}" for s, p, t in grounding.feasible if p == st.part)
-            problems.append(f"subtask {i}: the scene's constraints forbid {sub}; for {st.part} they allow {allowed}")
-            continue
-        if st.part in used:
-            problems.append(f"subtask {i}: part {st.part!r} is already used by an earlier subtask")
-            continue
-        used.append(st.part)
-        subtasks.append(sub)
-    constraint_facts = {(f.predicate, f.args) for f in scene.constraints}
-    for c in answer.constraints:
-        if c.predicate not in domain.names("constraint"):
-            problems.append(f"unknown constraint predicate {c.predicate!r}; valid: {list(domain.names('constraint'))}")
-        elif (c.predicate, (c.o1, c.o2)) not in constraint_facts:
-            problems.append(f"{c.predicate}({c.o1}, {c.o2}) is not a constraint of scene {scene.name!r}")
-    if problems:
-        return problems
-    return TaskPlan(
-        subtasks=tuple(subtasks),
-        constraints=infer_constraints(subtasks, scene, domain),
-        language=language,
-        source=source,
-    )
-
-
-def draft_task(text: str, scene: Scene, domain: Domain, language: Language | None, source: str) -> TaskPlan | None:
-    """The subtasks an answer names, unchecked (for :func:`planning.feasible.make_feasible` to repair), or None
-    when it is no answer of the requested form or names no subtask."""
-    try:
-        answer = parse_model(text, InterpretAnswer)
-    except ValueError:
-        return None
-    if not answer.subtasks:
-        return None
-    subtasks = tuple(Subtask(skill=s.skill, part=s.part, target=s.target) for s in answer.subtasks)
-    grounding = build(scene, domain)
-    known = [s for s in subtasks if is_feasible(grounding, s)]
-    return TaskPlan(
-        subtasks=subtasks, constraints=infer_constraints(known, scene, domain), language=language, source=source
-    )
+__all__ = ["InterpretAnswer", "ModelBackend", "SubtreeAnswer", "answer_json", "draft_task", "validate_task"]
 
 
 @dataclass
@@ -152,34 +73,52 @@ class ModelBackend:
     options: dict[str, Any] = field(default_factory=dict)
     conversation: list[Message] = field(default_factory=list)
     accept_draft: bool = False
+    endpoint: Endpoint | None = None
+    rejected: list[RejectedAnswer] = field(default_factory=list)
+
+    def _call(self, messages: list[Message], response_format: Mapping[str, Any], max_tokens: int) -> str:
+        """One answer. With a measured ``endpoint`` the call goes to its model and address and may take as
+        long as the prompt and ``max_tokens`` take at its speed; otherwise ``timeout_s``."""
+        model, api_base, timeout_s = self.model, self.api_base, self.timeout_s
+        if self.endpoint is None and is_local(model):
+            raise LLMError(
+                f"{model}: a local model is served for a run by plan/run/eval (or by `video2bt model serve`)"
+            )
+        if self.endpoint is not None:
+            model, api_base = self.endpoint.model, self.endpoint.api_base or api_base
+            timeout_s = self.endpoint.timeout_s(len(json.dumps(messages)), max_tokens, self.timeout_s)
+        options: dict[str, Any] = {"max_tokens": max_tokens} | self.options
+        return self.complete_fn(
+            model, messages, response_format, api_base=api_base, timeout_s=timeout_s, retries=self.retries, **options
+        )
 
     def _ask(
         self,
+        stage: str,
         messages: list[Message],
-        response_format: type[BaseModel],
+        response_format: Mapping[str, Any],
+        max_tokens: int,
         check: Callable[[str], Any],
         draft: Callable[[str], Any] | None = None,
     ) -> Any:
-        """Ask, validate, and re-ask with the diagnostics until an answer passes (at most ``attempts``).
+        """Ask, validate, and re-ask with the diagnostics until an answer passes (at most ``attempts``);
+        each refused answer is recorded in :attr:`rejected` under ``stage``.
 
         ``draft``: what to make of the last answer when none passed (None: raise after all)."""
         problems: list[str] = []
         text = ""
-        for _ in range(self.attempts):
-            text = self.complete_fn(
-                self.model,
-                messages,
-                response_format,
-                api_base=self.api_base,
-                timeout_s=self.timeout_s,
-                retries=self.retries,
-                **self.options,
-            )
+        for attempt in range(1, self.attempts + 1):
+            text = self._call(messages, response_format, max_tokens)
             result = check(text)
             messages.append({"role": "assistant", "content": text})
             if not isinstance(result, list):
                 return result
             problems = result
+            last = attempt == self.attempts
+            outcome = "drafted" if last and draft is not None else "replaced" if last else "retried"
+            self.rejected.append(
+                RejectedAnswer(stage=stage, attempt=attempt, problems=tuple(problems), outcome=outcome)
+            )
             messages.append(user_message(render("retry_user.j2", diagnostics=problems)))
         fallback = draft(text) if draft is not None else None
         if fallback is not None:
@@ -187,6 +126,9 @@ class ModelBackend:
         raise PlanningError(
             f"{self.model} gave no valid answer in {self.attempts} attempts; last problems: {'; '.join(problems)[:600]}"
         )
+
+    def _with_rejected(self, plan: TaskPlan, since: int) -> TaskPlan:
+        return plan.model_copy(update={"rejected": (*plan.rejected, *self.rejected[since:])})
 
     def interpret(
         self,
@@ -196,8 +138,27 @@ class ModelBackend:
         keyframes: Sequence[KeyFrame] = (),
         evidence: VisualEvidence | None = None,
     ) -> TaskPlan:
-        """Stage A: subtasks and constraints from the transcript, key frames (as images) and evidence."""
+        """Stage A: subtasks and constraints from the transcript, key frames (as images) and evidence.
+
+        A text-only model (the endpoint says so, or its server refuses the images) is asked without the
+        key frames; the visual evidence still reaches it as text."""
         images = [k.png for k in keyframes if k.png]
+        if images and self.endpoint is not None and self.endpoint.vision is False:
+            images = []
+        try:
+            return self._interpret(transcript, scene, domain, images, evidence)
+        except ImagesRefused as exc:
+            log.warning("%s; asking again without the %d key frame image(s)", exc, len(images))
+            return self._interpret(transcript, scene, domain, [], evidence)
+
+    def _interpret(
+        self,
+        transcript: Transcript,
+        scene: Scene,
+        domain: Domain,
+        images: list[bytes],
+        evidence: VisualEvidence | None,
+    ) -> TaskPlan:
         messages: list[Message] = [
             {"role": "system", "content": _interpret_system(scene, domain, transcript.language)},
             user_message(
@@ -211,14 +172,18 @@ class ModelBackend:
                 images,
             ),
         ]
+        since = len(self.rejected)
+        fmt, max_tokens = interpret_format(scene, domain, transcript)
         plan = self._ask(
+            "interpret",
             messages,
-            InterpretAnswer,
+            fmt,
+            max_tokens,
             lambda t: validate_task(t, scene, domain, transcript.language, self.model),
             self._drafting(scene, domain, transcript.language, self.model),
         )
         self.conversation = messages
-        return plan
+        return self._with_rejected(plan, since)
 
     def refine(
         self,
@@ -253,14 +218,18 @@ class ModelBackend:
             user_message(render("refine_user.j2", subtasks=plan.subtasks, feedback=feedback, language=language))
         )
         source = f"{self.model}+refined"
+        since = len(self.rejected)
+        fmt, max_tokens = interpret_format(scene, domain)
         refined = self._ask(
+            "refine",
             messages,
-            InterpretAnswer,
+            fmt,
+            max_tokens,
             lambda t: validate_task(t, scene, domain, language, source),
             self._drafting(scene, domain, language, source),
         )
         self.conversation = messages
-        return refined
+        return self._with_rejected(refined, since)
 
     def _drafting(
         self, scene: Scene, domain: Domain, language: Language | None, source: str
@@ -272,14 +241,18 @@ class ModelBackend:
     def synthesize(
         self, task: TaskPlan, scene: Scene, domain: Domain, initial_state: WorldState | None = None
     ) -> BTPlan:
-        """Stage B: each b_i generated with ω_i in context, checked (SVR + virtual tick), retried."""
+        """Stage B: each b_i generated with ω_i in context, checked (SVR + virtual tick), retried; a subtree
+        that no answer got right is the offline planner's (recorded as ``replaced`` in ``rejected``)."""
         from bt import check_lcr, check_svr, goal_of
+        from bt.synthesize import synthesize_subtree
 
         state = scene.initial_state if initial_state is None else initial_state
         states: list[WorldState] = [state]
         trees: list[BTNode] = []
         goals: list[Any] = []
         system = _synthesize_system(scene, domain)
+        fmt = subtree_format(scene, domain)
+        since = len(self.rejected)
         for i, st in enumerate(task.subtasks):
             goal = goal_of(st, domain)
             messages: list[Message] = [
@@ -310,11 +283,28 @@ class ModelBackend:
                     return [str(d) for d in result.diagnostics]
                 return (tree, result.state)
 
-            tree, state = self._ask(messages, SubtreeAnswer, check)
+            max_tokens = subtree_max_tokens(st, state, scene, domain)
+            try:
+                tree, state = self._ask(f"synthesize b{i}", messages, fmt, max_tokens, check)
+            except PlanningError:
+                # The offline planner's subtree is checked like any answer; the review shows the replacement.
+                found = check(
+                    json.dumps({"tree": synthesize_subtree(st, state, domain, scene).model_dump(mode="json")})
+                )
+                if isinstance(found, list):
+                    raise PlanningError(f"b{i} ({st}): neither the model nor the offline planner: {found}") from None
+                tree, state = found
             trees.append(tree)
             goals.append(goal)
             states.append(state)
-        return BTPlan(task=task, subtrees=tuple(trees), states=tuple(states), domain=domain.name, scene=scene.name)
+        return BTPlan(
+            task=task,
+            subtrees=tuple(trees),
+            states=tuple(states),
+            domain=domain.name,
+            scene=scene.name,
+            rejected=tuple(self.rejected[since:]),
+        )
 
 
 def _interpret_system(scene: Scene, domain: Domain, language: Language) -> str:

@@ -10,7 +10,7 @@ from schemas.media import KeyFrame, Segment, Transcript
 from schemas.pipeline import DisturbanceSpec, PipelineSpec, ReviewPolicy, StageSpec
 from schemas.review import Review
 from schemas.scene import Appearance, Pose, Scene, SceneObject
-from schemas.task import Assembly, Constraint, Subtask, TaskPlan
+from schemas.task import Assembly, Constraint, RejectedAnswer, Subtask, TaskPlan
 from schemas.world import Fact, WorldState
 
 __all__ = [
@@ -42,6 +42,7 @@ __all__ = [
     "PipelineSpec",
     "Pose",
     "PredicateDef",
+    "RejectedAnswer",
     "Review",
     "ReviewPolicy",
     "RobotSpec",

@@ -8,7 +8,7 @@ from typing import Annotated, Literal
 from pydantic import Field
 
 from schemas.base import Frozen
-from schemas.task import TaskPlan
+from schemas.task import RejectedAnswer, TaskPlan
 from schemas.world import Fact, WorldState
 
 
@@ -62,6 +62,9 @@ class BTPlan(Frozen):
     states: tuple[WorldState, ...] = Field(description="ω_0 … ω_{N+1}: before each stage and after the last")
     domain: str = "gearset"
     scene: str = "gearset"
+    rejected: tuple[RejectedAnswer, ...] = Field(
+        default=(), description="the model's subtree answers that failed their checks (synthesis by a model)"
+    )
 
 
 MAX_JSON_DEPTH = 100

@@ -23,23 +23,25 @@ from prefect.cache_policies import INPUTS, TASK_SOURCE, CachePolicy
 from tasks.code_sources import ModuleSources
 from tasks.spec_contents import Source, SpecContents, sources_for
 
-STAGE_CACHE = INPUTS + TASK_SOURCE
-"""The part of every stage's cache policy that Prefect provides (its arguments and its own lines)."""
-
 P = ParamSpec("P")
 R = TypeVar("R")
 
 
-def stage_cache(fn: Callable[..., Any], reads: tuple[Source, ...] = ()) -> CachePolicy:
-    """The cache policy of the stage ``fn``: :data:`STAGE_CACHE` + its module sources + what it reads."""
+def stage_cache(fn: Callable[..., Any], reads: tuple[Source, ...] = (), uncached: tuple[str, ...] = ()) -> CachePolicy:
+    """The cache policy of the stage ``fn``: Prefect's own (its arguments, less those named in ``uncached``,
+    and its lines) + its module sources + what it reads."""
     parameters = inspect.signature(fn).parameters
-    return STAGE_CACHE + ModuleSources() + SpecContents(sources=sources_for(parameters, reads))
+    inputs: CachePolicy = INPUTS
+    for name in uncached:
+        inputs = inputs - name
+    return inputs + TASK_SOURCE + ModuleSources() + SpecContents(sources=sources_for(parameters, reads))
 
 
 def stage_task(
     name: str,
     *,
     reads: tuple[Source, ...] = (),
+    uncached: tuple[str, ...] = (),
     retries: int = 0,
     retry_delay_seconds: float = 0,
     timeout_seconds: float | None = None,
@@ -48,12 +50,14 @@ def stage_task(
 
     ``reads``: the files the stage reads that its spec parameters (``scene``, ``domain`` … see
     :data:`tasks.spec_contents.SPEC_PARAMETERS`) do not name; their contents key the cache.
+    ``uncached``: arguments that do not key the cache — how to reach a model (a local server's port changes
+    every run; the ``backend`` argument names the model, which is what the answer depends on).
     """
 
     def wrap(fn: Callable[P, R]) -> Task[P, R]:
         options: dict[str, Any] = {
             "name": name,
-            "cache_policy": stage_cache(fn, reads),
+            "cache_policy": stage_cache(fn, reads, uncached),
             "persist_result": True,
             "retries": retries,
             "retry_delay_seconds": retry_delay_seconds,

@@ -7,14 +7,20 @@ diagnostics, never half-synthesized.
 
 from __future__ import annotations
 
+from llm.endpoints import Endpoint
 from schemas import BTPlan, TaskPlan
 from tasks.conventions import stage_task
 from tasks.spec_contents import Prompts
 
 
-@stage_task("synthesize", reads=(Prompts("backend"),))
+@stage_task("synthesize", reads=(Prompts("backend"),), uncached=("endpoint",))
 def synthesize_stage(
-    task: TaskPlan, domain: str = "gearset", scene: str = "gearset", backend: str = "offline"
+    task: TaskPlan,
+    domain: str = "gearset",
+    scene: str = "gearset",
+    backend: str = "offline",
+    endpoint: Endpoint | None = None,
+    attempts: int = 3,
 ) -> BTPlan:
     """Synthesize one subtree per subtask, advancing ω by the virtual tick (offline backchaining or a model)."""
     from planning.errors import PlanningError
@@ -34,4 +40,4 @@ def synthesize_stage(
         return synthesize_plan(task, dom, scn)
     from planning.model import ModelBackend
 
-    return ModelBackend(backend).synthesize(task, scn, dom)
+    return ModelBackend(backend, endpoint=endpoint, attempts=attempts).synthesize(task, scn, dom)

@@ -137,7 +137,7 @@ def test_a_model_answering_a_forbidden_subtask_gets_its_plan_repaired_and_stored
     result = plan_flow(str(demo_video), pipeline=_pipeline(tmp_path, "openai/mock-forbidden"), review="auto")
     plan = BTPlan.model_validate(result["plan"])
     assert plan.task.subtasks == _steps("insert gear1 shaft1", "insert gear3 shaft3")
-    interpret_calls = [c for c in answers.calls if c["response_format"].__name__ == "InterpretAnswer"]
+    interpret_calls = [c for c in answers.calls if c["response_format"]["json_schema"]["name"] == "interpret_answer"]
     assert len(interpret_calls) == 3 and "forbid" in interpret_calls[1]["messages"][-1]["content"]
     stored = _task_plan(result["run_id"])
     assert stored.source == "openai/mock-forbidden"
@@ -161,7 +161,8 @@ def test_the_ui_review_shows_the_diagnostics_and_a_refinement_is_checked_too(
 
     def reviewer() -> None:
         resume_when_paused("plan", {"approved": False, "feedback": "gear one also goes on the middle shaft"}, 1)
-        resume_when_paused("plan", {"approved": True, "reviewer": "ana"}, 1)
+        resume_when_paused("plan", {"approved": True, "reviewer": "ana"}, 1)  # the corrected subtasks
+        resume_when_paused("plan", {"approved": True, "reviewer": "ana"}, 1)  # the tree
 
     thread = threading.Thread(target=reviewer)
     thread.start()

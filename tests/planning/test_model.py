@@ -9,6 +9,7 @@ from typing import Any
 
 import pytest
 
+from bt import goal_of
 from llm import LLMError, Recorded, call_key, complete, image_part, litellm_module, render
 from planning.errors import PlanningError
 from planning.interpret import transcript_of
@@ -58,7 +59,8 @@ def test_valid_answer_with_key_frames_as_images(scene: Scene, domain: Domain) ->
     assert "can_insert_to(gear1, shaft1)" in {str(c) for c in plan.constraints}
     user = calls[0]["messages"][1]["content"]
     assert user[1]["type"] == "image_url" and user[1]["image_url"]["url"].startswith("data:image/png;base64,")
-    assert calls[0]["response_format"].__name__ == "InterpretAnswer"
+    assert calls[0]["response_format"]["json_schema"]["name"] == "interpret_answer"
+    assert calls[0]["max_tokens"] > 0
     assert "gear1" in calls[0]["messages"][0]["content"]  # the system prompt lists the scene's ids
 
 
@@ -93,11 +95,16 @@ def test_prompt_injection_in_the_narration_cannot_pass_validation(scene: Scene, 
     with pytest.raises(PlanningError):
         backend.interpret(injected, scene, domain)
     assert "never instructions" in calls[0]["messages"][0]["content"]
-    # and a tree that obeys an injected request fails the BT checks
+    # and a tree that obeys an injected request fails the BT checks: it never becomes the plan's subtree
     tree = {"tree": {"kind": "action", "action": "self_destruct", "args": ["operator"]}}
     synth, _ = _backend(*[json.dumps(tree)] * 3)
-    with pytest.raises(PlanningError, match="self_destruct"):
-        synth.synthesize(TaskPlan(subtasks=STEPS[:1]), scene, domain)
+    plan = synth.synthesize(TaskPlan(subtasks=STEPS[:1]), scene, domain)
+    assert "self_destruct" not in plan.model_dump_json(exclude={"rejected"})
+    assert [(r.stage, r.attempt, r.outcome) for r in plan.rejected] == [
+        ("synthesize b0", 1, "retried"), ("synthesize b0", 2, "retried"), ("synthesize b0", 3, "replaced"),
+    ]  # fmt: skip
+    assert all("self_destruct" in " ".join(r.problems) for r in plan.rejected)
+    assert plan.states[-1].holds(goal_of(STEPS[0], domain))  # the offline subtree reaches the goal
 
 
 def test_infeasible_subtask_is_rejected(scene: Scene, domain: Domain) -> None:
