@@ -1,7 +1,8 @@
 """``video2bt report RUN``: one self-contained HTML page per run.
 
-Key frames, transcript, subtasks, the BT diagram, review history, execution metrics and plots, all
-read back from the artifact store (images inline, so the page can be mailed or archived as one file).
+Key frames, transcript, the final subtasks (after every review round; earlier drafts below them), the final BT,
+the review history (who, when, feedback, round), execution (only when the run executed) and metrics, all read
+back from the artifact store (images inline, so the page can be mailed or archived as one file).
 """
 
 from __future__ import annotations
@@ -15,8 +16,11 @@ from typing import Any
 
 from pydantic import TypeAdapter
 
-from schemas import BTNode, BTPlan, ExecutionReport, KeyFrame, TaskPlan, Transcript
+from schemas import BTNode, BTPlan, ExecutionReport, KeyFrame, Review, TaskPlan, Transcript
+from schemas.review import answered
 from storage import ArtifactRecord, Store
+
+Arts = dict[tuple[str, str], ArtifactRecord]
 
 _NODE: TypeAdapter[BTNode] = TypeAdapter(BTNode)
 
@@ -38,10 +42,12 @@ def write_report(store: Store, run_id: str, out_dir: str | Path) -> Path:
     parts = [f"<h1>video2bt run {html.escape(run.id)}</h1>", _run_table(run)]
     parts += _keyframes(arts)
     parts += _transcript(arts)
-    parts += _subtasks(arts)
-    parts += _tree(arts)
+    tree_stage = _final_tree_stage(arts)
+    parts += _subtasks(arts, tree_stage)
+    parts += _tree(arts, tree_stage)
     parts += _reviews(store.reviews(run.id))
-    parts += _execution(store.executions(run.id), store.metrics(run.id))
+    parts += _execution(store.executions(run.id))
+    parts += _metrics(store.metrics(run.id))
     head = f"<meta charset='utf-8'><title>video2bt {run.id[:12]}</title><style>{_CSS}</style>"
     page = f"<!doctype html><html><head>{head}</head><body>{''.join(parts)}</body></html>"
     out = Path(out_dir)
@@ -86,42 +92,86 @@ def _transcript(arts: dict[tuple[str, str], ArtifactRecord]) -> list[str]:
     return [f"<h2>Transcript ({t.language})</h2>", _table(("time", "text"), rows)]
 
 
-def _subtasks(arts: dict[tuple[str, str], ArtifactRecord]) -> list[str]:
-    out = []
-    for name in sorted(n for (stage, n) in arts if stage == "interpret" and n.startswith("task_plan")):
-        plan = TaskPlan.model_validate(arts[("interpret", name)].json())
-        rows = [(i + 1, s.skill, s.part, s.target) for i, s in enumerate(plan.subtasks)]
-        cons = ", ".join(str(c) for c in plan.constraints)
-        out += [
-            f"<h2>Subtasks — {html.escape(name)}</h2>",
-            _table(("#", "skill", "part", "target"), rows),
-            f"<p>Constraints: {html.escape(cons) or 'none'}</p>",
-        ]
-        if plan.diagnostics:
-            changes = [
-                (d.step, str(d.subtask), d.kind, f"replaced by {d.replacement}" if d.replacement else d.action,
-                 d.position or "–", d.reason)
-                for d in plan.diagnostics
-            ]  # fmt: skip
-            out += [
-                "<h3>Feasibility: changes to the planner's draft</h3>",
-                _table(("draft step", "as drafted", "problem", "done", "now", "why"), changes),
-            ]
+def _final_tree_stage(arts: Arts) -> str | None:
+    """The stage whose BT plan was approved last (``synthesize``, or ``resynthesize…`` after feedback)."""
+    approved = arts.get(("synthesize", "approved"))
+    if approved is not None and (str(approved.json()["stage"]), "bt_plan") in arts:
+        return str(approved.json()["stage"])
+    # a run stored before approvals were recorded, or one that failed after its tree: the latest tree
+    trees = [stage for (stage, name) in arts if name == "bt_plan" and stage.endswith("synthesize")]
+    return trees[-1] if trees else None
+
+
+def _drafts(arts: Arts) -> list[tuple[str, str]]:
+    """Every stored task plan of the interpret review, in the order they were made (stage, artifact)."""
+    return [
+        (stage, name)
+        for (stage, name) in arts
+        if (stage == "interpret" or stage.startswith("refine_")) and name.startswith("task_plan")
+    ]
+
+
+def _final_task(arts: Arts, tree_stage: str | None) -> tuple[TaskPlan, str] | None:
+    """The plan the run went on with, and where it is from: the final tree's subtasks, else the approved (or
+    latest) interpretation."""
+    if tree_stage is not None:
+        return BTPlan.model_validate(arts[(tree_stage, "bt_plan")].json()).task, f"{tree_stage} (the final tree)"
+    approved = arts.get(("interpret", "approved"))
+    key = (str(approved.json()["stage"]), str(approved.json()["artifact"])) if approved is not None else None
+    if key is None or key not in arts:
+        drafts = _drafts(arts)
+        if not drafts:
+            return None
+        key = drafts[-1]
+    return TaskPlan.model_validate(arts[key].json()), f"{key[0]}/{key[1]}"
+
+
+def _subtasks(arts: Arts, tree_stage: str | None) -> list[str]:
+    final = _final_task(arts, tree_stage)
+    if final is None:
+        return []
+    plan, source = final
+    out = [f"<h2>Subtasks (final plan, from {html.escape(source)})</h2>", *_task_table(plan)]
+    drafts = [(key, TaskPlan.model_validate(arts[key].json())) for key in _drafts(arts)]
+    earlier = [(key, p) for key, p in drafts if p.subtasks != plan.subtasks]
+    if earlier:
+        out.append("<h3>Earlier drafts (before review feedback)</h3>")
+        for (stage, name), p in earlier:
+            steps = "; ".join(f"{i + 1}. {s}" for i, s in enumerate(p.subtasks))
+            out.append(f"<p><b>{html.escape(stage)}/{html.escape(name)}</b>: {html.escape(steps)}</p>")
     return out
 
 
-def _tree(arts: dict[tuple[str, str], ArtifactRecord]) -> list[str]:
-    record = arts.get(("synthesize", "bt_plan"))
-    if record is None:
+def _task_table(plan: TaskPlan) -> list[str]:
+    rows = [(i + 1, s.skill, s.part, s.target) for i, s in enumerate(plan.subtasks)]
+    cons = ", ".join(str(c) for c in plan.constraints)
+    out = [_table(("#", "skill", "part", "target"), rows), f"<p>Constraints: {html.escape(cons) or 'none'}</p>"]
+    if plan.diagnostics:
+        changes = [
+            (d.step, str(d.subtask), d.kind, f"replaced by {d.replacement}" if d.replacement else d.action,
+             d.position or "–", d.reason)
+            for d in plan.diagnostics
+        ]  # fmt: skip
+        out += [
+            "<h3>Feasibility: changes to the planner's draft</h3>",
+            _table(("draft step", "as drafted", "problem", "done", "now", "why"), changes),
+        ]
+    return out
+
+
+def _tree(arts: Arts, stage: str | None) -> list[str]:
+    if stage is None:
         return []
-    plan = BTPlan.model_validate(record.json())
-    out = ["<h2>Behaviour tree</h2>"]
-    checks = arts.get(("synthesize", "checks"))
+    plan = BTPlan.model_validate(arts[(stage, "bt_plan")].json())
+    out = ["<h2>Behaviour tree</h2>"] + (
+        [f"<p>After review feedback ({html.escape(stage)}).</p>"] if stage != "synthesize" else []
+    )
+    checks = arts.get((stage, "checks"))
     if checks is not None:
         out.append(f"<p>Checks: <code>{html.escape(json.dumps(checks.json()))}</code></p>")
     for i, sub in enumerate(plan.subtrees):
         out.append(f"<h3>b_{i}: {html.escape(str(plan.task.subtasks[i]))}</h3>")
-        picture = arts.get(("synthesize", f"bt_{i}_png"))
+        picture = arts.get((stage, f"bt_{i}_png"))
         if picture is not None and picture.blob:
             src = "data:image/png;base64," + base64.b64encode(picture.blob).decode()
             out.append(f"<img alt='b_{i}' style='max-width:100%' src='{src}'>")
@@ -139,18 +189,32 @@ def _node_html(node: BTNode) -> str:
     return f"<li><span class='{cls}'>{label}</span><ul>{kids}</ul></li>"
 
 
-def _reviews(reviews: list[tuple[int, Any]]) -> list[str]:
+def _reviews(reviews: list[tuple[int, Review]]) -> list[str]:
+    """Every review in the order given, numbered by the round the flow asked it in (a withdrawn one stays)."""
     if not reviews:
         return []
-    rows = [
-        (rv.stage, n, rv.reviewer, "approved" if rv.approved else "feedback", rv.feedback, f"{rv.time:%H:%M:%S}")
-        for n, rv in reviews
-    ]
+    rounds: dict[tuple[str, int], int] = {}  # (stage, stored round) → the round it counts as, from 1
+    for stage in {r.stage for _, r in reviews}:
+        for i, (n, _rv) in enumerate(answered(reviews, stage)):
+            rounds[(stage, n)] = i + 1
+    rows = []
+    for n, rv in reviews:
+        if rv.withdraws:
+            verdict, shown_round = "withdrawn by rerun", "–"
+        else:
+            verdict = "approved" if rv.approved else "feedback" if rv.feedback else "no change asked"
+            if (rv.stage, n) not in rounds:
+                verdict += " (withdrawn)"
+            shown_round = str(rounds.get((rv.stage, n), "–"))
+        rows.append(
+            (rv.stage, shown_round, rv.reviewer, verdict, rv.feedback, f"{rv.time:%Y-%m-%d %H:%M:%S %Z}".strip())
+        )
     return ["<h2>Review history</h2>", _table(("stage", "round", "reviewer", "verdict", "feedback", "time"), rows)]
 
 
-def _execution(reports: list[ExecutionReport], metrics: dict[str, tuple[float, str]]) -> list[str]:
-    if not reports and not metrics:
+def _execution(reports: list[ExecutionReport]) -> list[str]:
+    """The execution section: only for a run that executed (a plan-only run has none)."""
+    if not reports:
         return []
     out = ["<h2>Execution</h2>"]
     for r in reports:
@@ -171,12 +235,14 @@ def _execution(reports: list[ExecutionReport], metrics: dict[str, tuple[float, s
             (f"{e.t:.2f}", e.kind, "" if e.stage is None else e.stage, e.detail) for e in r.events if e.kind in kinds
         ]
         out.append(_table(("t (s)", "event", "stage", "detail"), events))
-    if metrics:
-        out.append(
-            "<h3>Metrics</h3>"
-            + _table(("metric", "value", "unit"), [(k, f"{v:g}", u) for k, (v, u) in metrics.items()])
-        )
     return out
+
+
+def _metrics(metrics: dict[str, tuple[float, str]]) -> list[str]:
+    if not metrics:
+        return []
+    rows = [(k, f"{v:g}", u) for k, (v, u) in metrics.items()]
+    return ["<h2>Metrics</h2>", _table(("metric", "value", "unit"), rows)]
 
 
 def _table(headers: tuple[str, ...], rows: list[tuple[Any, ...]]) -> str:

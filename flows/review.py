@@ -3,12 +3,15 @@
 With ``ui`` the flow publishes what is to be approved as a markdown artifact and pauses with a
 form (:class:`ReviewInput`); anyone can resume it from the UI or with
 ``resume_flow_run(id, run_input={"approved": true, "feedback": ""})``. A pause that times out fails the
-run with :class:`ReviewTimeout`.
+run with :class:`ReviewTimeout`. Before it pauses, the flow prints one line to stderr naming the run's page in
+the Prefect UI and what to do there (:func:`pause_line`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
 from datetime import UTC, datetime
 
 from prefect.artifacts import create_markdown_artifact
@@ -16,6 +19,7 @@ from prefect.flow_runs import pause_flow_run
 from prefect.input import RunInput
 from pydantic import Field
 
+from planning.errors import PlanningError
 from schemas import Review, ReviewPolicy
 from schemas.errors import ExitCode, Video2BTError
 
@@ -28,12 +32,48 @@ class ReviewTimeout(Video2BTError):
     exit_code = ExitCode.REVIEW_TIMEOUT
 
 
+class ReviewNotApproved(PlanningError):
+    """A review point still got feedback in its last round (``review_rounds`` in the pipeline spec): no
+    approved plan, hence a planning error's exit code."""
+
+
 class ReviewInput(RunInput):
     """The form shown in the Prefect UI at a review point."""
 
     approved: bool = Field(default=False, description="Tick to approve as it is.")
     feedback: str = Field(default="", description="Otherwise: what is wrong, in plain words (any language).")
     reviewer: str = Field(default="ui", description="Your name, for the review history.")
+
+
+def flow_run_url(flow_run_id: str) -> str | None:
+    """The flow run's page in the Prefect UI (``<ui url>/runs/flow-run/<id>``); None when no UI serves this run
+    (Prefect's private ephemeral server has none)."""
+    from prefect.settings import PREFECT_UI_URL
+
+    ui = PREFECT_UI_URL.value()
+    return f"{str(ui).rstrip('/')}/runs/flow-run/{flow_run_id}" if ui and flow_run_id else None
+
+
+def pause_line(stage: str, flow_run_id: str, timeout_s: float, round_note: str = "") -> str:
+    """The one line a flow prints when it pauses for ``stage``'s review: where to go and what to do there."""
+    url = flow_run_url(flow_run_id)
+    where = (
+        f"open {url} and press Resume (new UI: in the run's ⋮ menu), then tick approved or write feedback"
+        if url
+        else f"flow run {flow_run_id or '?'} runs on Prefect's private server, which has no UI: start one with "
+        "`video2bt server` and set PREFECT_API_URL as it says, then run again"
+    )
+    rounds = f" ({round_note})" if round_note else ""
+    return f"video2bt: review: {stage}{rounds} waits for you: {where} (within {timeout_s:.0f} s)"
+
+
+def _log_to_run(line: str) -> None:
+    """The line in the run's Logs tab too (a warning: the CLI keeps Prefect's level at WARNING)."""
+    from prefect.exceptions import MissingContextError
+    from prefect.logging import get_run_logger
+
+    with contextlib.suppress(MissingContextError):  # outside a flow run there is no run log to write to
+        get_run_logger().warning(line)
 
 
 def request_review(
@@ -43,10 +83,12 @@ def request_review(
     *,
     timeout_s: float = 3600,
     poll_interval_s: int | None = None,
+    round_note: str = "",
 ) -> Review:
     """Resolve one review point under ``policy`` and return the verdict.
 
     ``poll_interval_s`` defaults to ``$VIDEO2BT_REVIEW_POLL_S`` or 10 s (how often the paused flow looks for an answer).
+    ``round_note`` (e.g. "round 2 of 3") goes into the pause line.
     """
     if poll_interval_s is None:
         poll_interval_s = int(os.environ.get("VIDEO2BT_REVIEW_POLL_S", "10"))
@@ -57,6 +99,11 @@ def request_review(
     key = f"review-{stage}".replace("_", "-")
     create_markdown_artifact(markdown=summary_markdown, key=key, description=f"to review: {stage}")
     form = ReviewInput.with_initial_data(description=summary_markdown, approved=False)
+    from prefect.runtime import flow_run
+
+    line = pause_line(stage, str(flow_run.id or ""), timeout_s, round_note)
+    print(line, file=sys.stderr, flush=True)
+    _log_to_run(line)
     try:
         answer = pause_flow_run(
             wait_for_input=form,

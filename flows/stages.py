@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
@@ -17,10 +17,12 @@ from prefect import Task
 
 from schemas import PipelineSpec, Review, ReviewPolicy
 from schemas.errors import Video2BTError
+from schemas.review import answered
 from storage import Store
 from storage.store import ArtifactValue
 
 R = TypeVar("R")
+T = TypeVar("T")
 
 
 @dataclass
@@ -36,6 +38,22 @@ class RunContext:
     def record(self, stage: str, artifacts: Mapping[str, ArtifactValue]) -> None:
         """Store a stage's artifacts (all or nothing)."""
         self.store.save_stage(self.run_id, stage, artifacts)
+
+
+def name_flow_run(subject: str) -> None:
+    """Name the current Prefect flow run after its flow and ``subject`` (e.g. "plan demo_01.mp4"), so the
+    reviewer finds it in the UI's list; Prefect's own names are random words."""
+    from prefect.runtime import flow_run
+
+    if not flow_run.id:
+        return
+    from prefect.client.orchestration import get_client
+
+    try:
+        with get_client(sync_client=True) as client:
+            client.update_flow_run(flow_run.id, name=f"{flow_run.flow_name} {subject}"[:200])
+    except Exception as exc:  # a name is for people: a server that refuses it must not end the run
+        print(f"video2bt: could not name the flow run: {exc}", file=sys.stderr)
 
 
 def run_stage(
@@ -75,28 +93,34 @@ def review_point(
     *,
     after_feedback: bool = False,
     readable: Callable[[str], object] | None = None,
+    round_note: str = "",
 ) -> Review:
     """One review point under ``policy`` (else the pipeline's for ``stage``), stored with its round.
 
-    A review already stored for this run, stage and round is reused, so a rerun asks nobody twice. After
-    feedback the refined result is recorded automatically: there is one correction round. ``readable``
-    checks feedback before it is stored (it raises a :class:`Video2BTError` saying what is wrong): a person
-    in the UI is asked again with that message; under other policies the error ends the run. Unreadable
-    feedback is never stored, so a rerun does not trip over it again.
+    A review already stored for this run, stage and round is reused, so a rerun asks nobody twice; a review a
+    rerun withdrew (:func:`schemas.review.answered`) is asked again. ``after_feedback`` records the result of a
+    correction automatically (the match review's one correction round; plans get a real review of the
+    correction: :func:`review_rounds`). ``readable`` checks feedback before it is stored (it raises a
+    :class:`Video2BTError` saying what is wrong): a person in the UI is asked again with that message; under
+    other policies the error ends the run. Unreadable feedback is never stored, so a rerun does not trip over it.
     """
     from flows.review import request_review
 
-    for done_round, done in ctx.store.reviews(ctx.run_id):
-        if done.stage == stage and done_round == round_:
-            return done
+    stored = ctx.store.reviews(ctx.run_id)
+    counted = answered(stored, stage)
+    if round_ < len(counted):
+        return counted[round_][1]
+    # a withdrawn review keeps its record: the new answer takes the stage's next free round number
+    slot = max([round_, *(n + 1 for n, r in stored if r.stage == stage)])
     chosen = policy or pipeline.stage(stage).review
     if after_feedback and chosen == "ui":
         chosen = "auto"
     shown = markdown
     while True:
         review = request_review(
-            stage, shown, chosen, timeout_s=pipeline.review_timeout_s, poll_interval_s=poll_interval_s
-        )
+            stage, shown, chosen, timeout_s=pipeline.review_timeout_s, poll_interval_s=poll_interval_s,
+            round_note=round_note,
+        )  # fmt: skip
         if readable is None or review.approved or not review.feedback:
             break
         try:
@@ -106,5 +130,73 @@ def review_point(
             if chosen != "ui":
                 raise
             shown = f"**Your feedback could not be used:** {exc}\n\nPlease answer again.\n\n{markdown}"
-    ctx.store.save_review(ctx.run_id, review, round_)
+    ctx.store.save_review(ctx.run_id, review, slot)
     return review
+
+
+def review_rounds(
+    ctx: RunContext,
+    stage: str,
+    first: T,
+    show: Callable[[T, str], str],
+    refine: Callable[[T, str, int], T],
+    pipeline: PipelineSpec,
+    policy: ReviewPolicy | None,
+    poll_interval_s: int | None = None,
+    *,
+    ignored: Callable[[T, str], Sequence[str]] | None = None,
+) -> T:
+    """Review ``first`` until it is approved: each feedback is applied by ``refine(current, feedback, round)``
+    and the result is reviewed again, at most ``pipeline.review_rounds`` reviews in all.
+
+    ``show(value, note)`` is the review's markdown with ``note`` (what happened to the last feedback) on top.
+    Feedback that cannot be applied (``refine`` raises a :class:`planning.errors.PlanningError`) never ends a
+    run a person reviews: the same value comes back with what was not understood. Feedback on the last round
+    ends the run (:class:`flows.review.ReviewNotApproved`). ``ignored(shown, feedback)``: the parts of feedback
+    that was applied which were not understood (named on the corrected plan's page).
+    """
+    from flows.review import ReviewNotApproved
+    from planning.errors import PlanningError
+
+    chosen = policy or pipeline.stage(stage).review
+    rounds = pipeline.review_rounds
+    current, note = first, ""
+    for round_ in range(rounds):
+        last = round_ == rounds - 1
+        warn = (
+            f"\n\n*This is the last round ({rounds}, `review_rounds` in the pipeline spec): approve it, or "
+            "feedback ends the run.*"
+            if last and rounds > 1
+            else ""
+        )
+        review = review_point(
+            ctx, stage, show(current, note + warn), pipeline, policy, round_, poll_interval_s,
+            round_note=f"round {round_ + 1} of {rounds}",
+        )  # fmt: skip
+        if review.approved or not review.feedback:
+            return current
+        if last:
+            raise ReviewNotApproved(
+                f"review of {stage!r} still had feedback after {rounds} round(s) (review_rounds in the pipeline "
+                f"spec): {review.feedback!r} was not applied; approve a round, or allow more rounds"
+            )
+        shown = current
+        try:
+            current = refine(current, review.feedback, round_ + 1)
+        except PlanningError as exc:
+            if chosen != "ui":
+                raise  # no person to ask again: a policy's feedback that cannot be applied is the run's error
+            print(f"video2bt: review: {stage}: feedback not applied, asking again: {exc}", file=sys.stderr)
+            note = (
+                f"**Your feedback could not be applied** (round {round_ + 1}): {exc}\n\n"
+                f"The plan below is unchanged: approve it, or say again what is wrong (English, German or Chinese)."
+            )
+            continue
+        note = (
+            f"**Corrected after your feedback** (round {round_ + 1}): \u201c{review.feedback}\u201d. "
+            "Approve the corrected plan below, or say what is still wrong."
+        )
+        skipped = list(ignored(shown, review.feedback)) if ignored is not None else []
+        if skipped:
+            note += " Not understood, so not applied: " + "; ".join(f"\u201c{t}\u201d" for t in skipped) + "."
+    raise AssertionError("unreachable: the last round returns or raises")  # pragma: no cover

@@ -9,6 +9,10 @@ is one edit; step numbers always refer to the plan the reviewer saw:
 - swap: "swap steps 2 and 3", "tausche Schritt 2 und 3", "交换第二步和第三步";
 - add: "after step 1, add: insert the double gear onto the middle shaft", "am Ende fehlt: …", "在最后加上…";
 - approve: "looks good", "passt", "可以".
+
+The feedback's language is its own (:mod:`planning.feedback`): a German video may get English feedback. Feedback
+nothing can be applied from raises :class:`planning.feedback.FeedbackNotUnderstood`, naming what was not
+understood, with examples.
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ from dataclasses import dataclass, field
 
 from planning.errors import PlanningError
 from planning.events import Event, events
+from planning.feedback import languages_by_fit, not_understood
 from planning.grounding import Grounding, build, score
 from planning.interpret import candidates, infer_constraints
 from planning.parse import Sentence, StepDraft, drafts, is_fixed
@@ -36,24 +41,27 @@ class _Edits:
     swap: list[tuple[int, int]] = field(default_factory=list)
     add: list[tuple[float, StepDraft]] = field(default_factory=list)
     approve: bool = False
+    unparsed: list[str] = field(default_factory=list)
+    """Sentences of the feedback that asked for nothing this parser knows."""
+
+    def any(self) -> bool:
+        """True when the feedback asks for at least one change."""
+        return bool(self.replace or self.delete or self.swap or self.add)
 
 
 def refine_offline(plan: TaskPlan, feedback: str, language: Language | None, scene: Scene, domain: Domain) -> TaskPlan:
     """The plan after one round of feedback; the same plan when the feedback approves it.
 
-    Raises :class:`PlanningError` when the feedback asks for nothing this parser can apply.
+    ``language``: the feedback's language; None reads it from the feedback (any of en/de/zh, whatever the
+    video's language). Raises :class:`planning.feedback.FeedbackNotUnderstood` (a :class:`PlanningError`)
+    when the feedback asks for nothing this parser can apply.
     """
-    language = language or plan.language or "en"
     grounding = build(scene, domain)
-    edits = parse_feedback(feedback, language, len(plan.subtasks), grounding)
-    nothing = not (edits.replace or edits.delete or edits.swap or edits.add)
-    if nothing:
+    language, edits = understand(feedback, language, len(plan.subtasks), grounding, plan.language or "en")
+    if not edits.any():
         if edits.approve or not feedback.strip():
             return plan
-        raise PlanningError(
-            f"cannot apply the feedback {feedback!r}: name a step and what it should be "
-            '("the second step is the small gear onto the right shaft"), or say drop/swap/add a step'
-        )
+        raise not_understood(feedback, language, unparsed=edits.unparsed)
     steps: list[tuple[float, Subtask | None]] = [(float(i), s) for i, s in enumerate(plan.subtasks)]
     pending = {i for i, _ in edits.replace} | edits.delete
     for i, draft in edits.replace:
@@ -86,6 +94,30 @@ def refine_offline(plan: TaskPlan, feedback: str, language: Language | None, sce
     )
 
 
+def unapplied(plan: TaskPlan, feedback: str, scene: Scene, domain: Domain) -> list[str]:
+    """The sentences of ``feedback`` (read in its own language) that asked for nothing this parser knows, when
+    other sentences were applied: what the reviewer should hear was ignored."""
+    _lang, edits = understand(feedback, None, len(plan.subtasks), build(scene, domain), plan.language or "en")
+    return list(edits.unparsed) if edits.any() else []
+
+
+def understand(
+    feedback: str, language: Language | None, n_steps: int, grounding: Grounding, default: Language = "en"
+) -> tuple[Language, _Edits]:
+    """The feedback's language and its edits. With ``language`` None every language is tried, the likeliest
+    first (:func:`planning.feedback.languages_by_fit`, ties: ``default``); the first that finds an edit (or an
+    approval) wins, else the likeliest one is reported."""
+    if language is not None:
+        return language, parse_feedback(feedback, language, n_steps, grounding)
+    tried: list[tuple[Language, _Edits]] = []
+    for lang in languages_by_fit(feedback, default):
+        edits = parse_feedback(feedback, lang, n_steps, grounding)
+        if edits.any() or edits.approve:
+            return lang, edits
+        tried.append((lang, edits))
+    return tried[0]
+
+
 def parse_feedback(feedback: str, language: Language, n_steps: int, grounding: Grounding) -> _Edits:
     """The edits a feedback text asks for (indices 0-based, referring to the reviewed plan)."""
     # German ordinals written as digits: "der 2. Schritt" is no sentence end
@@ -100,9 +132,19 @@ def parse_feedback(feedback: str, language: Language, n_steps: int, grounding: G
             groups.append([])
     edits = _Edits()
     for group in groups:
-        if group:
+        if group and not all(t.punct for t in group):
+            before = (len(edits.replace), len(edits.delete), len(edits.swap), len(edits.add), edits.approve)
             _parse_sentence(events(group, language, mode="feedback"), n_steps, grounding, edits)
+            if before == (len(edits.replace), len(edits.delete), len(edits.swap), len(edits.add), edits.approve):
+                edits.unparsed.append(_text(group, language))
     return edits
+
+
+def _text(tokens: Sequence[Token], language: Language) -> str:
+    """A sentence's tokens as text again (normalised: lower case, folded)."""
+    glue = "" if language == "zh" else " "
+    text = glue.join(t.text for t in tokens if not t.sentence_end).strip()
+    return re.sub(r"\s+([,;:，、；：])", r"\1", text)  # no space before a comma
 
 
 def _refs(evs: Sequence[Event], n_steps: int) -> list[int]:
@@ -216,4 +258,4 @@ def _choose(
     return best[1]
 
 
-__all__ = ["parse_feedback", "refine_offline", "score"]
+__all__ = ["parse_feedback", "refine_offline", "score", "unapplied", "understand"]
