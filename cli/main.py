@@ -18,8 +18,10 @@ from cli import execute as execute_commands
 from cli import franka as franka_commands
 from cli import match as match_commands
 from cli import media as media_commands
+from cli import model as model_commands
 from cli import pipeline as pipeline_commands
 from cli import runs as runs_commands
+from cli import server as server_commands
 from cli import setup as setup_commands
 from cli import sim as sim_commands
 from cli import specs as specs_commands
@@ -38,6 +40,8 @@ COMMAND_GROUPS = (
     match_commands,
     media_commands,
     evaluate_commands,
+    model_commands,
+    server_commands,
 )
 """Modules that add subcommands, in help order. Add a module here to add its commands."""
 
@@ -49,6 +53,10 @@ def build_parser() -> argparse.ArgumentParser:
         description="Narrated assembly demonstration -> verified reactive behaviour tree -> simulated Panda.",
     )
     parser.add_argument("--db", help="DuckDB artifact store (default: $VIDEO2BT_DB or the per-user data dir)")
+    parser.add_argument(
+        "-v", "--verbose", action="store_true",
+        help="show Prefect's logs and tracebacks on the terminal too (they always go to the run's log file)",
+    )  # fmt: skip
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for group in COMMAND_GROUPS:
         group.register(sub)
@@ -64,11 +72,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.environ["VIDEO2BT_DB"] = args.db
     from flows.prefect_env import configure
 
-    configure()  # before anything imports prefect or litellm
+    configure(capture_logs=True, verbose=args.verbose)  # before anything imports prefect or litellm
     try:
         code = args.handler(args)
     except Video2BTError as exc:
-        print(f"video2bt: error: {exc}", file=sys.stderr)
+        _error_line(str(exc))
         return exc.exit_code
     except KeyboardInterrupt:
         print("video2bt: interrupted", file=sys.stderr)
@@ -76,7 +84,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # `video2bt runs | head`: the reader has what it wanted
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush
         return 0
+    except Exception as exc:  # a bug: still one line for the user, the traceback in the log (or shown: -v)
+        if args.verbose:
+            raise
+        import traceback
+
+        from flows.run_log import STREAM
+
+        STREAM.write("".join(traceback.format_exception(exc)))
+        _error_line(f"unexpected {type(exc).__name__}: {exc} (please report it)")
+        return 1
     return int(code or 0)
+
+
+def _error_line(message: str) -> None:
+    """The one line a failure prints, naming the log file when Prefect's lines (tracebacks) went there."""
+    from flows.run_log import STREAM
+
+    text = " ".join(message.split("\n"))
+    log = STREAM.spill() if STREAM.captures() and not STREAM.verbose else None
+    print(f"video2bt: error: {text}" + (f" (details: {log})" if log else ""), file=sys.stderr)
 
 
 if __name__ == "__main__":

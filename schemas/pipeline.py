@@ -13,13 +13,38 @@ ReviewPolicy = Literal["auto", "ui", "none"]
 StageName = Literal["decode", "transcribe", "keyframes", "interpret", "synthesize", "match", "execute"]
 
 
+MATCH_FALLBACKS = ("learned", "descriptor")
+"""Matchers that need no model: what a match stage may fall back to when its VLM cannot see images."""
+
+
 class StageSpec(Frozen):
     """One stage of a pipeline."""
 
     name: StageName
-    backend: str = Field(default="offline", description="offline, or a litellm model name for model stages")
+    backend: str = Field(
+        default="offline", description="offline, or a litellm model name (or local:PATH.gguf) for model stages"
+    )
+    api_base: str | None = Field(default=None, description="where an OpenAI-compatible server answers the backend")
+    attempts: int = Field(
+        default=3, ge=1, le=10, description="answers a model gets per call (the first plus retries with the problems)"
+    )
     review: ReviewPolicy = "none"
     options: dict[str, str | int | float | bool] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _match_options(self) -> StageSpec:
+        self.fallback()
+        return self
+
+    def fallback(self) -> str | None:
+        """The matcher a match stage falls back to when its VLM cannot see images (option ``fallback``:
+        one of :data:`MATCH_FALLBACKS`); None: that is an error."""
+        value = self.options.get("fallback")
+        if self.name != "match" or value is None:
+            return None
+        if value not in MATCH_FALLBACKS:
+            raise ValueError(f"match option fallback: {value!r} is no offline matcher; valid: {list(MATCH_FALLBACKS)}")
+        return str(value)
 
     @model_validator(mode="after")
     def _robot_options(self) -> StageSpec:
@@ -50,6 +75,13 @@ class PipelineSpec(Frozen):
     scene: str = "gearset"
     stages: tuple[StageSpec, ...] = Field(min_length=1)
     review_timeout_s: float = Field(default=3600, gt=0)
+    review_rounds: int = Field(
+        default=3,
+        ge=1,
+        le=20,
+        description="how many times one review point may be shown: the first draft, then each correction "
+        "(or a request to rephrase feedback that could not be applied)",
+    )
 
     def stage(self, name: str) -> StageSpec:
         """The stage called ``name``; KeyError lists the stages of this pipeline."""
