@@ -29,7 +29,9 @@ def main() -> None:
     parser.add_argument("--model", default="local:smollm2")
     parser.add_argument("--items", type=int, default=5)
     parser.add_argument("--threads", type=int)
-    parser.add_argument("--narrations", type=Path, default=Path(__file__).resolve().parents[2] / "shared" / "narrations")
+    parser.add_argument(
+        "--narrations", type=Path, default=Path(__file__).resolve().parents[2] / "shared" / "narrations"
+    )
     args = parser.parse_args()
     os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 

@@ -7,9 +7,9 @@ import json
 import sys
 from pathlib import Path
 
-from cli.model import add_model_arguments
 from cli import execute as execute_commands
 from cli import match as match_commands
+from cli.model import add_model_arguments
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -32,7 +32,16 @@ def test_a_study_from_another_viewpoint_registers_it_and_scores_the_plan(items: 
     assert item["evidence"]["used"] and item["evidence"]["camera"] == "opposite"
     assert item["evidence"]["movements"] == 2 and "registered to camera 'opposite'" in item["evidence"]["summary"]
     assert report["overall"]["initial"] == {"TDA": 1.0, "LCR": 1.0, "SVR": 1.0}
-    assert set(report) == {"overall", "by_language", "items", "evidence", "camera", "evidence_used", "run_id", "answers"}
+    assert set(report) == {
+        "overall",
+        "by_language",
+        "items",
+        "evidence",
+        "camera",
+        "evidence_used",
+        "run_id",
+        "answers",
+    }
     assert report["answers"] == {"rejected": 0, "retried": 0, "drafted": 0, "repaired": 0}  # offline: no model answers
     with Store() as store:
         run = store.run(report["run_id"])
