@@ -19,6 +19,7 @@ from prefect.flow_runs import pause_flow_run
 from prefect.input import RunInput
 from pydantic import Field
 
+from flows.summaries import UI_PAGES, review_artifact_key
 from planning.errors import PlanningError
 from schemas import Review, ReviewPolicy
 from schemas.errors import ExitCode, Video2BTError
@@ -46,12 +47,12 @@ class ReviewInput(RunInput):
 
 
 def flow_run_url(flow_run_id: str) -> str | None:
-    """The flow run's page in the Prefect UI (``<ui url>/runs/flow-run/<id>``); None when no UI serves this run
-    (Prefect's private ephemeral server has none)."""
+    """The flow run's page in the Prefect UI's default pages (``<ui url>/v2/runs/flow-run/<id>``); None when no
+    UI serves this run (Prefect's private ephemeral server has none)."""
     from prefect.settings import PREFECT_UI_URL
 
     ui = PREFECT_UI_URL.value()
-    return f"{str(ui).rstrip('/')}/runs/flow-run/{flow_run_id}" if ui and flow_run_id else None
+    return f"{str(ui).rstrip('/')}{UI_PAGES}/runs/flow-run/{flow_run_id}" if ui and flow_run_id else None
 
 
 def pause_line(stage: str, flow_run_id: str, timeout_s: float, round_note: str = "") -> str:
@@ -96,7 +97,7 @@ def request_review(
         raise Video2BTError(f"unknown review policy {policy!r}; valid: {list(REVIEW_POLICIES)}")
     if policy in ("auto", "none"):
         return Review(stage=stage, approved=True, reviewer="auto", time=datetime.now(UTC))
-    key = f"review-{stage}".replace("_", "-")
+    key = review_artifact_key(stage)
     create_markdown_artifact(markdown=summary_markdown, key=key, description=f"to review: {stage}")
     form = ReviewInput.with_initial_data(description=summary_markdown, approved=False)
     from prefect.runtime import flow_run

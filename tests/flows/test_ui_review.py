@@ -1,18 +1,29 @@
 """A person reviews in the Prefect UI: real `prefect server start`, headless Chromium, the flow's form.
 
-The plan flow runs in its own process with ``--review ui``; the test opens the paused run in the V1 UI
-(``/runs/flow-run/<id>``), presses Resume, fills the form and submits — first feedback (one refinement
-round), then an approval — and checks that the run finishes and every review is stored.
+The plan flow runs in its own process with ``--review ui``. The first test drives the default (new, V2)
+UI the way a reviewer does — the run's page, its ⋮ menu, Resume, the form — first with feedback (one
+refinement round; a second review of the corrected plan is answered when the flow asks for one), then
+approvals, and checks what the form shows: pictures unscaled (so their labels keep their size), no text
+tree wider than its box, a link to the review's own page. The second test keeps the old (V1) UI's path
+(``/runs/flow-run/<id>``, a Resume button) while Prefect ships it.
+
+Screenshots of each review (the form as shown, and its whole description) are kept under
+``$VIDEO2BT_TEST_ARTIFACTS/ui-review`` when that is set, else under the test's ``tmp_path``; the test
+prints the folder.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
 import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import httpx
 import pytest
@@ -26,6 +37,8 @@ FLAGS = [
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
 ]  # fmt: skip
+WAIT_MS = 60_000
+HEADINGS = re.compile(r"^(Subtasks|Behaviour tree)$")  # the first heading of each review's description
 
 
 def _ensure_chromium() -> str:
@@ -39,56 +52,141 @@ def _ensure_chromium() -> str:
     return CHROMIUM
 
 
-def _paused_run(api: str, deadline_s: float = 240) -> str:
-    end = time.monotonic() + deadline_s
+def _shots_dir(tmp_path: Path, name: str) -> Path:
+    root = os.environ.get("VIDEO2BT_TEST_ARTIFACTS")
+    folder = (Path(root) if root else tmp_path) / "ui-review" / name
+    folder.mkdir(parents=True, exist_ok=True)
+    print(f"screenshots of each review: {folder}")
+    return folder
+
+
+def _state(api: str, run_id: str) -> str:
+    return str(httpx.get(f"{api}/flow_runs/{run_id}", timeout=10).json()["state"]["type"])
+
+
+def _next_pause(api: str, flow: subprocess.Popen[str], video: Path, run_id: str | None = None) -> str | None:
+    """The id of the run planning ``video`` once it is paused (``run_id``: that run), or None when the flow
+    process ended first."""
+    end = time.monotonic() + 240
     while time.monotonic() < end:
-        runs = httpx.post(f"{api}/flow_runs/filter", json={"limit": 20}, timeout=10).json()
-        for run in runs:
-            if run["state"] and run["state"]["type"] == "PAUSED":
-                return str(run["id"])
-        time.sleep(1)
+        if run_id is None:  # this test's run: another test's may be left paused on the same server
+            runs = httpx.post(f"{api}/flow_runs/filter", json={"limit": 20}, timeout=10).json()
+            paused = [
+                str(r["id"])
+                for r in runs
+                if r["state"] and r["state"]["type"] == "PAUSED" and r["parameters"].get("video") == str(video)
+            ]
+            if paused:
+                return paused[0]
+        elif _state(api, run_id) == "PAUSED":
+            return run_id
+        if flow.poll() is not None:
+            return None
+        time.sleep(0.5)
     raise AssertionError("the plan flow never paused for review")
-
-
-def _answer_in_ui(base: str, run_id: str, *, approve: bool, feedback: str = "") -> None:
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=_ensure_chromium(), args=FLAGS)
-        context = browser.new_context()
-        # nothing but the local server (the UI would call an analytics host)
-        context.route("**/*", lambda route: route.continue_() if route.request.url.startswith(base) else route.abort())
-        page = context.new_page()
-        page.goto(f"{base}/runs/flow-run/{run_id}")
-        try:
-            page.get_by_role("button", name="Resume").first.click(timeout=60_000)
-        except Exception:
-            page.screenshot(path=os.environ.get("VIDEO2BT_UI_SHOT", "/tmp/ui-review-failure.png"))
-            raise
-        props = page.locator(".schema-form-property")
-        props.filter(has_text="Reviewer").locator("textarea").fill("playwright")
-        if feedback:
-            props.filter(has_text="Feedback").locator("textarea").fill(feedback)
-        if approve:
-            props.filter(has_text="Approved").get_by_role("switch").click()
-        with page.expect_response(lambda r: "/resume" in r.url, timeout=60_000) as answer:
-            page.get_by_role("button", name="Submit").click()
-        assert answer.value.ok, answer.value.status
-        browser.close()
 
 
 def _wait_resumed(api: str, run_id: str, deadline_s: float = 60) -> None:
     end = time.monotonic() + deadline_s
     while time.monotonic() < end:
-        state = httpx.get(f"{api}/flow_runs/{run_id}", timeout=10).json()["state"]["type"]
-        if state != "PAUSED":
+        if _state(api, run_id) != "PAUSED":
             return
         time.sleep(0.5)
     raise AssertionError("the run stayed paused after the form was submitted")
 
 
-def test_reviews_in_the_prefect_ui(real_server: str, demo_video: Path, tmp_path: Path) -> None:
-    _ensure_chromium()
+@contextmanager
+def _browser(base: str) -> Iterator[Any]:
+    """A page of a headless Chromium that reaches nothing but the local server (the UI calls analytics hosts)."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=_ensure_chromium(), args=FLAGS)
+        context = browser.new_context(viewport={"width": 1280, "height": 900})
+        context.route("**/*", lambda r: r.continue_() if r.request.url.startswith(base) else r.abort())
+        try:
+            yield context.new_page()
+        finally:
+            browser.close()
+
+
+def _shoot(page: Any, dialog: Any, folder: Path, name: str) -> None:
+    """The form as the reviewer sees it, and its whole description (the scroll box's limit lifted)."""
+    page.wait_for_function(
+        "() => [...document.querySelectorAll('[role=dialog] img')].every(i => i.complete && i.naturalWidth > 0)"
+    )
+    dialog.screenshot(path=str(folder / f"{name}.png"))
+    lift = """(on) => { const d = document.querySelector('[role=dialog]');
+        for (const e of [d, ...d.querySelectorAll('*')]) { const y = getComputedStyle(e).overflowY;
+          if (e === d || e.dataset.lifted || y === 'auto' || y === 'scroll') { e.dataset.lifted = '1';
+            e.style.maxHeight = on ? 'none' : ''; e.style.overflowY = on ? 'visible' : ''; } } }"""
+    page.evaluate(lift, True)
+    page.set_viewport_size({"width": 1280, "height": 8000})
+    dialog.screenshot(path=str(folder / f"{name}-whole.png"))
+    page.set_viewport_size({"width": 1280, "height": 900})
+    page.evaluate(lift, False)  # the form as it was: its buttons inside the window again
+
+
+def _form_measures(page: Any) -> dict[str, Any]:
+    """What the reviewer's eyes get: each picture's natural and shown width, text boxes that cut lines off."""
+    return dict(
+        page.evaluate(
+            """() => { const d = document.querySelector('[role=dialog]');
+            return { images: [...d.querySelectorAll('img')].map(i => [i.naturalWidth, i.getBoundingClientRect().width]),
+                     cut: [...d.querySelectorAll('pre')].filter(p => p.scrollWidth > p.clientWidth + 1).length,
+                     links: [...d.querySelectorAll('a')].map(a => a.href) }; }"""
+        )
+    )
+
+
+def _answer_v2(
+    page: Any, base: str, run_id: str, folder: Path, name: str, decide: Callable[[str, Any], tuple[bool, str]]
+) -> str:
+    """Answer the paused run's review in the default UI; ``decide(heading, dialog)`` gives (approve, feedback).
+
+    Returns the review's first heading ("Subtasks" or "Behaviour tree").
+    """
+    page.goto(f"{base}/v2/runs/flow-run/{run_id}")
+    page.get_by_role("button", name="Open menu").click(timeout=WAIT_MS)  # Resume sits under the ⋮ menu
+    page.get_by_role("menuitem", name="Resume").click(timeout=WAIT_MS)
+    dialog = page.get_by_role("dialog")
+    heading = dialog.get_by_role("heading", name=HEADINGS).first
+    heading.wait_for(timeout=WAIT_MS)
+    title = heading.inner_text().strip()
+    _shoot(page, dialog, folder, name)
+    measures = _form_measures(page)
+    assert measures["images"] or title != "Behaviour tree", "the tree review shows no pictures"
+    for natural, shown in measures["images"]:
+        assert natural <= 440 and shown >= natural - 1, (natural, shown)  # shown unscaled: labels keep their px
+    assert measures["cut"] == 0, "a text tree is wider than its box"
+    assert f"/v2/runs/flow-run/{run_id}?tab=Artifacts" in measures["links"][0], measures["links"]  # its full page
+    approve, feedback = decide(title, dialog)
+    dialog.get_by_label("Reviewer").fill("playwright")
+    if feedback:
+        dialog.get_by_label("Feedback").fill(feedback)
+    if approve:
+        dialog.get_by_role("switch").click()
+    with page.expect_response(lambda r: "/resume" in r.url, timeout=WAIT_MS) as answer:
+        dialog.get_by_role("button", name="Resume").click()
+    assert answer.value.ok, answer.value.status
+    return title
+
+
+def _answer_v1(page: Any, base: str, run_id: str, folder: Path, name: str) -> None:
+    """Approve the paused run's review in the old UI (its own Resume button, `.schema-form-property` fields)."""
+    page.goto(f"{base}/runs/flow-run/{run_id}")
+    page.get_by_role("button", name="Resume").first.click(timeout=WAIT_MS)
+    props = page.locator(".schema-form-property")
+    props.filter(has_text="Reviewer").locator("textarea").wait_for(timeout=WAIT_MS)
+    page.screenshot(path=str(folder / f"{name}.png"))
+    props.filter(has_text="Reviewer").locator("textarea").fill("playwright")
+    props.filter(has_text="Approved").get_by_role("switch").click()
+    with page.expect_response(lambda r: "/resume" in r.url, timeout=WAIT_MS) as answer:
+        page.get_by_role("button", name="Submit").click()
+    assert answer.value.ok, answer.value.status
+
+
+def _start_plan(real_server: str, demo_video: Path, tmp_path: Path) -> tuple[subprocess.Popen[str], Path, Path]:
     video = tmp_path / "ui.mp4"
     shutil.copy(demo_video, video)
     db = tmp_path / "ui.duckdb"
@@ -100,28 +198,84 @@ def test_reviews_in_the_prefect_ui(real_server: str, demo_video: Path, tmp_path:
         [sys.executable, "-m", "cli.main", "plan", str(video), "--review", "ui", "--json"],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
+    return flow, db, video
+
+
+def _finish(flow: subprocess.Popen[str]) -> tuple[str, str]:
+    out, err = flow.communicate(timeout=300)
+    assert flow.returncode == 0, err[-3000:]
+    assert '"subtasks"' in out
+    return out, err
+
+
+def test_reviews_in_the_default_prefect_ui(real_server: str, demo_video: Path, tmp_path: Path) -> None:
+    _ensure_chromium()
+    folder = _shots_dir(tmp_path, "default-ui")
+    flow, db, video = _start_plan(real_server, demo_video, tmp_path)
     base = real_server.removesuffix("/api")
+    asked: list[str] = []
+
+    def first(title: str, dialog: Any) -> tuple[bool, str]:
+        assert title == "Subtasks" and dialog.get_by_role("cell", name="shaft3", exact=True).count() == 1
+        assert dialog.get_by_role("img", name=re.compile(r"^\d+\.\d s: .+")).count() >= 2  # time and sentence
+        return False, "drop the last step"
+
+    def then(title: str, dialog: Any) -> tuple[bool, str]:
+        if title == "Subtasks":  # the corrected plan, shown for approval: only the first step is left
+            assert dialog.get_by_role("cell", name="shaft3", exact=True).count() == 0
+        return True, ""
+
     try:
-        first = _paused_run(real_server)
-        _answer_in_ui(base, first, approve=False, feedback="drop the last step")
-        _wait_resumed(real_server, first)
-        second = _paused_run(real_server)
-        assert second == first  # the same run pauses again at the synthesize review
-        _answer_in_ui(base, second, approve=True)
-        out, err = flow.communicate(timeout=300)
+        with _browser(base) as page:
+            run_id = _next_pause(real_server, flow, video)
+            assert run_id is not None, flow.communicate()[1][-3000:]
+            asked.append(_answer_v2(page, base, run_id, folder, "1-interpret", first))
+            for n in range(2, 5):  # the corrected plan (when the flow shows it), then the tree
+                _wait_resumed(real_server, run_id)
+                if _next_pause(real_server, flow, video, run_id) is None:
+                    break
+                asked.append(_answer_v2(page, base, run_id, folder, f"{n}-review", then))
+        _finish(flow)
     finally:
         if flow.poll() is None:
             flow.kill()
-    assert flow.returncode == 0, err[-3000:]
-    assert '"subtasks"' in out
+    assert asked[0] == "Subtasks" and asked[-1] == "Behaviour tree" and len(asked) in (2, 3), asked
     with Store(db) as store:
         run = store.runs("plan")[0]
         assert run.status == "completed"
         reviews = [(n, r.stage, r.approved, r.feedback, r.reviewer) for n, r in store.reviews(run.id)]
+        # after feedback the corrected plan is approved by the reviewer when the flow asked, else automatically
+        second = "playwright" if len(asked) == 3 else "auto"
         assert reviews == [
             (0, "interpret", False, "drop the last step", "playwright"),
-            (1, "interpret", True, "", "auto"),
+            (1, "interpret", True, "", second),
             (0, "synthesize", True, "", "playwright"),
         ]
         refined = store.artifact(run.id, "refine_interpret", "task_plan_round1").json()
         assert [(s["skill"], s["part"], s["target"]) for s in refined["subtasks"]] == [("insert", "gear1", "shaft1")]
+
+
+def test_reviews_in_the_old_prefect_ui(real_server: str, demo_video: Path, tmp_path: Path) -> None:
+    _ensure_chromium()
+    folder = _shots_dir(tmp_path, "old-ui")
+    flow, db, video = _start_plan(real_server, demo_video, tmp_path)
+    base = real_server.removesuffix("/api")
+    try:
+        with _browser(base) as page:
+            run_id = _next_pause(real_server, flow, video)
+            assert run_id is not None, flow.communicate()[1][-3000:]
+            _answer_v1(page, base, run_id, folder, "1-interpret")
+            _wait_resumed(real_server, run_id)
+            assert _next_pause(real_server, flow, video, run_id) == run_id  # the synthesize review
+            _answer_v1(page, base, run_id, folder, "2-synthesize")
+        _finish(flow)
+    finally:
+        if flow.poll() is None:
+            flow.kill()
+    with Store(db) as store:
+        run = store.runs("plan")[0]
+        reviews = [(n, r.stage, r.approved, r.reviewer) for n, r in store.reviews(run.id)]
+        assert run.status == "completed" and reviews == [
+            (0, "interpret", True, "playwright"),
+            (0, "synthesize", True, "playwright"),
+        ]
