@@ -1,7 +1,7 @@
 """Flow ``plan``: video → transcript → key frames → interpret ⟲ review → synthesize ⟲ review → BT plan.
 
 Stages are cached tasks (see :mod:`tasks.conventions`); this module only wires them, resolves the
-review points, and stores every artifact (the flow process is the single DuckDB writer).
+review points, and stores every artifact (the flow process writes DuckDB; tasks never do).
 """
 
 from __future__ import annotations
