@@ -1,10 +1,11 @@
 """A person reviews in the Prefect UI: real `prefect server start`, headless Chromium, the flow's form.
 
 The plan flow runs in its own process with ``--review ui``. The first test drives the default (new, V2)
-UI the way a reviewer does — the run's page, its ⋮ menu, Resume, the form — first with feedback (one
-refinement round; a second review of the corrected plan is answered when the flow asks for one), then
-approvals, and checks what the form shows: pictures unscaled (so their labels keep their size), no text
-tree wider than its box, a link to the review's own page. The second test keeps the old (V1) UI's path
+UI the way a reviewer does — the run's page, its ⋮ menu, Resume, the form — on a German video reviewed in
+English: an unintelligible feedback (asked again), a correction (applied), the corrected plan approved,
+then the tree; it checks what the form shows (pictures unscaled, so their labels keep their size; no text
+tree wider than its box; a link to the review's own page) and the pause lines the flow prints. The second
+re-opens a timed-out review with ``video2bt rerun``. The last keeps the old (V1) UI's path
 (``/runs/flow-run/<id>``, a Resume button) while Prefect ships it.
 
 Screenshots of each review (the form as shown, and its whole description) are kept under
@@ -186,19 +187,25 @@ def _answer_v1(page: Any, base: str, run_id: str, folder: Path, name: str) -> No
     assert answer.value.ok, answer.value.status
 
 
-def _start_plan(real_server: str, demo_video: Path, tmp_path: Path) -> tuple[subprocess.Popen[str], Path, Path]:
+def _start_plan(
+    real_server: str, demo_video: Path, tmp_path: Path, pipeline: Path | None = None
+) -> tuple[subprocess.Popen[str], Path, Path]:
     video = tmp_path / "ui.mp4"
     shutil.copy(demo_video, video)
     db = tmp_path / "ui.duckdb"
+    flow = _video2bt(["plan", str(video), "--review", "ui", "--json",
+                      *(["--pipeline", str(pipeline)] if pipeline else [])], real_server, db, tmp_path)  # fmt: skip
+    return flow, db, video
+
+
+def _video2bt(args: list[str], real_server: str, db: Path, tmp_path: Path) -> subprocess.Popen[str]:
     env = {
         **os.environ, "PREFECT_API_URL": real_server, "VIDEO2BT_DB": str(db), "VIDEO2BT_REVIEW_POLL_S": "1",
         "PREFECT_HOME": str(tmp_path / "prefect-client"),
     }  # fmt: skip
-    flow = subprocess.Popen(
-        [sys.executable, "-m", "cli.main", "plan", str(video), "--review", "ui", "--json"],
-        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )  # fmt: skip
-    return flow, db, video
+    return subprocess.Popen(
+        [sys.executable, "-m", "cli.main", *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
 
 
 def _finish(flow: subprocess.Popen[str]) -> tuple[str, str]:
@@ -208,51 +215,124 @@ def _finish(flow: subprocess.Popen[str]) -> tuple[str, str]:
     return out, err
 
 
-def test_reviews_in_the_default_prefect_ui(real_server: str, demo_video: Path, tmp_path: Path) -> None:
+@pytest.fixture(scope="module")
+def german_video(shared_dir: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A shared German narration (a real voice; 2 steps: gear1 → shaft1, cover plate → base plate), rendered."""
+    out = tmp_path_factory.mktemp("german") / "demo_09.mp4"
+    subprocess.run(
+        [sys.executable, "-m", "cli.main", "render-demo", str(shared_dir / "narrations" / "demo_09.yaml"),
+         "--out", str(out), "--fps", "8", "--size", "320x240", "--quiet"], check=True, timeout=300,
+    )  # fmt: skip
+    return out
+
+
+def _pause_lines(err: str, run_id: str) -> list[str]:
+    return [line for line in err.splitlines() if line.startswith("video2bt: review:") and run_id in line]
+
+
+def test_reviews_in_the_default_prefect_ui(real_server: str, german_video: Path, tmp_path: Path) -> None:
+    """A German video, reviewed in English: an unintelligible feedback is asked again (the run goes on), an
+    English correction is applied, the corrected plan is approved with the form, then the tree."""
     _ensure_chromium()
     folder = _shots_dir(tmp_path, "default-ui")
-    flow, db, video = _start_plan(real_server, demo_video, tmp_path)
+    flow, db, video = _start_plan(real_server, german_video, tmp_path)
     base = real_server.removesuffix("/api")
     asked: list[str] = []
 
-    def first(title: str, dialog: Any) -> tuple[bool, str]:
-        assert title == "Subtasks" and dialog.get_by_role("cell", name="shaft3", exact=True).count() == 1
+    def nonsense(title: str, dialog: Any) -> tuple[bool, str]:
+        assert title == "Subtasks" and dialog.get_by_role("cell", name="base_plate", exact=True).count() == 1
         assert dialog.get_by_role("img", name=re.compile(r"^\d+\.\d s: .+")).count() >= 2  # time and sentence
+        return False, "blorp the wibble, frobnicate it sideways"
+
+    def correction(title: str, dialog: Any) -> tuple[bool, str]:
+        assert title == "Subtasks"
+        assert dialog.get_by_text("Your feedback could not be applied").count() == 1  # asked again, with why
         return False, "drop the last step"
 
-    def then(title: str, dialog: Any) -> tuple[bool, str]:
-        if title == "Subtasks":  # the corrected plan, shown for approval: only the first step is left
-            assert dialog.get_by_role("cell", name="shaft3", exact=True).count() == 0
+    def corrected(title: str, dialog: Any) -> tuple[bool, str]:
+        assert title == "Subtasks" and dialog.get_by_text("Corrected after your feedback").count() == 1
+        assert dialog.get_by_role("cell", name="base_plate", exact=True).count() == 0  # the cover plate step is gone
+        return True, ""
+
+    def tree(title: str, dialog: Any) -> tuple[bool, str]:
+        assert title == "Behaviour tree"
         return True, ""
 
     try:
         with _browser(base) as page:
             run_id = _next_pause(real_server, flow, video)
             assert run_id is not None, flow.communicate()[1][-3000:]
-            asked.append(_answer_v2(page, base, run_id, folder, "1-interpret", first))
-            for n in range(2, 5):  # the corrected plan (when the flow shows it), then the tree
-                _wait_resumed(real_server, run_id)
-                if _next_pause(real_server, flow, video, run_id) is None:
-                    break
-                asked.append(_answer_v2(page, base, run_id, folder, f"{n}-review", then))
-        _finish(flow)
+            for n, decide in enumerate((nonsense, correction, corrected, tree), start=1):
+                if n > 1:
+                    _wait_resumed(real_server, run_id)
+                    assert _next_pause(real_server, flow, video, run_id) == run_id, f"no review {n}"
+                asked.append(_answer_v2(page, base, run_id, folder, f"{n}-review", decide))
+        _, err = _finish(flow)
     finally:
         if flow.poll() is None:
             flow.kill()
-    assert asked[0] == "Subtasks" and asked[-1] == "Behaviour tree" and len(asked) in (2, 3), asked
+    assert asked == ["Subtasks", "Subtasks", "Subtasks", "Behaviour tree"], asked
+    lines = _pause_lines(err, run_id)
+    assert len(lines) == 4 and all(f"{base}/v2/runs/flow-run/{run_id}" in line for line in lines), lines
     with Store(db) as store:
         run = store.runs("plan")[0]
         assert run.status == "completed"
         reviews = [(n, r.stage, r.approved, r.feedback, r.reviewer) for n, r in store.reviews(run.id)]
-        # after feedback the corrected plan is approved by the reviewer when the flow asked, else automatically
-        second = "playwright" if len(asked) == 3 else "auto"
         assert reviews == [
-            (0, "interpret", False, "drop the last step", "playwright"),
-            (1, "interpret", True, "", second),
+            (0, "interpret", False, "blorp the wibble, frobnicate it sideways", "playwright"),
+            (1, "interpret", False, "drop the last step", "playwright"),
+            (2, "interpret", True, "", "playwright"),
             (0, "synthesize", True, "", "playwright"),
         ]
-        refined = store.artifact(run.id, "refine_interpret", "task_plan_round1").json()
-        assert [(s["skill"], s["part"], s["target"]) for s in refined["subtasks"]] == [("insert", "gear1", "shaft1")]
+        plan = store.artifact(run.id, "synthesize", "bt_plan").json()
+        assert [(s["skill"], s["part"], s["target"]) for s in plan["task"]["subtasks"]] == [
+            ("insert", "gear1", "shaft1")
+        ]
+
+
+def test_a_timed_out_review_is_reopened_by_rerun_in_the_default_ui(
+    real_server: str, demo_video: Path, tmp_path: Path
+) -> None:
+    """Nobody answers within the review timeout: the run fails with one line; ``video2bt rerun`` asks that
+    review again (it does not replay anything), and the form approves it."""
+    import yaml
+
+    from specs import SPECS_ROOT
+
+    _ensure_chromium()
+    folder = _shots_dir(tmp_path, "rerun")
+    spec = yaml.safe_load((SPECS_ROOT / "pipelines" / "default.yaml").read_text())
+    spec["review_timeout_s"] = 15
+    pipeline = tmp_path / "short-review.yaml"
+    pipeline.write_text(yaml.safe_dump(spec))
+    flow, db, video = _start_plan(real_server, demo_video, tmp_path, pipeline)
+    base = real_server.removesuffix("/api")
+    first_run = _next_pause(real_server, flow, video)
+    assert first_run is not None, flow.communicate()[1][-3000:]
+    _, err = flow.communicate(timeout=300)  # nobody answers
+    assert flow.returncode != 0 and err.strip().splitlines()[-1].startswith("video2bt: error: review of 'interpret'")
+    with Store(db) as store:
+        (failed,) = store.runs("plan")
+    rerun = _video2bt(["rerun", failed.id, "--json"], real_server, db, tmp_path)
+    try:
+        with _browser(base) as page:
+            run_id = _next_pause(real_server, rerun, video)
+            assert run_id is not None and run_id != first_run, rerun.communicate()[1][-3000:]
+            _answer_v2(page, base, run_id, folder, "1-interpret-again", lambda title, dialog: (True, ""))
+            _wait_resumed(real_server, run_id)
+            assert _next_pause(real_server, rerun, video, run_id) == run_id  # the tree
+            _answer_v2(page, base, run_id, folder, "2-synthesize", lambda title, dialog: (True, ""))
+        _, err = rerun.communicate(timeout=300)
+        assert rerun.returncode == 0, err[-3000:]
+        assert _pause_lines(err, run_id)
+    finally:
+        if rerun.poll() is None:
+            rerun.kill()
+    with Store(db) as store:
+        run = store.run(failed.id)
+        assert run.status == "completed"
+        answered = [(n, r.stage, r.approved, r.reviewer) for n, r in store.reviews(run.id) if r.reviewer != "auto"]
+        assert (0, "interpret", True, "playwright") in answered and (0, "synthesize", True, "playwright") in answered
 
 
 def test_reviews_in_the_old_prefect_ui(real_server: str, demo_video: Path, tmp_path: Path) -> None:
