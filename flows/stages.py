@@ -1,8 +1,9 @@
 """Running one stage inside a flow: call its cached task, store its artifacts, remember how it ran.
 
 The flow process writes DuckDB, tasks never do: tasks return schema values, :func:`run_stage` writes them
-in one short transaction per stage (the store is open only for it, so other flows and readers take turns). Each stage's Prefect state name ("Completed" or "Cached") is stored too, so a
-rerun can show which stages really ran.
+in one short transaction per stage (the store is open only for it, so other flows and readers take turns).
+Each stage's Prefect state name ("Completed" or "Cached") is stored too, so a rerun can show which stages
+really ran.
 """
 
 from __future__ import annotations
