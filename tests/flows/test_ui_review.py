@@ -288,6 +288,16 @@ def test_reviews_in_the_default_prefect_ui(real_server: str, german_video: Path,
         assert [(s["skill"], s["part"], s["target"]) for s in plan["task"]["subtasks"]] == [
             ("insert", "gear1", "shaft1")
         ]
+    report = _video2bt(["report", run.id, "--out", str(tmp_path / "report")], real_server, db, tmp_path)
+    assert report.wait(timeout=120) == 0, report.communicate()[1][-2000:]
+    (page_file,) = (tmp_path / "report").glob("*.html")
+    html = page_file.read_text(encoding="utf-8")
+    final, drafts = html.split("<h2>Subtasks (final plan", 1)[1].split("<h2>", 1)[0].split("<h3>Earlier drafts", 1)
+    table = final.split("<p>Constraints", 1)[0]
+    assert "gear1" in table and "cover_plate" not in table and "cover_plate" in drafts  # corrected; draft below
+    history = html.split("<h2>Review history</h2>", 1)[1].split("<h2>", 1)[0]
+    assert "blorp the wibble" in history and "drop the last step" in history and history.count("playwright") == 4
+    assert "<h2>Execution</h2>" not in html  # a plan-only run
 
 
 def test_a_timed_out_review_is_reopened_by_rerun_in_the_default_ui(
