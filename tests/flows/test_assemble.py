@@ -112,9 +112,9 @@ def test_sigkill_mid_execution_then_rerun_completes_from_cache(demo_video: Path,
             os.killpg(proc.pid, signal.SIGKILL)
     assert proc.returncode == -signal.SIGKILL
 
-    with Store() as store:  # the file is intact and the killed run is still marked running
+    with Store() as store:  # the file is intact and the killed run is shown crashed (its process is gone)
         killed = store.runs("assemble")[0]
-        assert killed.status == "running" and killed.inputs["disturbance"] == "I"
+        assert killed.status == "crashed" and killed.inputs["disturbance"] == "I"
         before = {(a.stage, a.name, a.sha256) for a in store.artifacts(killed.id) if a.name != "stage_state"}
         assert {s for s, _n, _h in before} == {
             "transcribe",
