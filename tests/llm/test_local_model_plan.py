@@ -50,7 +50,11 @@ def smollm2() -> Iterator[LocalServer]:
 def _video2bt(
     args: list[str], home: Path, *, check: bool = False, timeout: float = 1500
 ) -> subprocess.CompletedProcess:
-    env = os.environ | {"VIDEO2BT_HOME": str(home), "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
+    env = os.environ | {
+        "VIDEO2BT_HOME": str(home),
+        "VIDEO2BT_DB": str(home / "video2bt.duckdb"),  # whatever an earlier test left in the environment
+        "PYTHONPATH": str(Path(__file__).resolve().parents[2]),
+    }
     env.pop("OPENAI_API_KEY", None)
     done = subprocess.run(VIDEO2BT + args, env=env, capture_output=True, text=True, timeout=timeout, cwd=home)
     if check:
