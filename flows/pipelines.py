@@ -56,11 +56,12 @@ def _plan_inputs(
 
 
 def _run_name() -> str:
-    """``plan demo_01.mp4``: the flow and the video, so the UI's list of runs says what each one is."""
+    """``plan demo_01.mp4``: the flow and its video (the demo: its output folder), so the UI's list of runs
+    says what each one is; Prefect's own names are random words."""
     from prefect.runtime import flow_run
 
-    video = Path(str(flow_run.parameters.get("video", ""))).name
-    return f"{flow_run.flow_name} {video}".strip()
+    subject = flow_run.parameters.get("video") or flow_run.parameters.get("out_dir") or ""
+    return f"{flow_run.flow_name} {Path(str(subject)).name}".strip()
 
 
 @flow(name="plan", log_prints=False, flow_run_name=_run_name)
@@ -156,7 +157,7 @@ def assemble_flow(
         }
 
 
-@flow(name="demo", log_prints=False)
+@flow(name="demo", log_prints=False, flow_run_name=_run_name)
 def demo_flow(
     out_dir: str, disturbance: str = "III", seed: int = 0, run_id: str | None = None, groot2: str | None = None
 ) -> dict[str, Any]:

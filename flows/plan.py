@@ -7,16 +7,15 @@ review points, and stores every artifact (the flow process writes DuckDB; tasks 
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
-from flows.stages import RunContext, name_flow_run, review_rounds, run_stage
+from flows.stages import RunContext, review_rounds, run_stage
 from flows.summaries import bt_plan_markdown, task_plan_markdown
 from llm.endpoints import Endpoint
 from planning.errors import PlanningError
-from schemas import BTPlan, KeyFrame, PipelineSpec, ReviewPolicy, TaskPlan, Transcript
+from schemas import BTPlan, KeyFrame, PipelineSpec, RejectedAnswer, ReviewPolicy, TaskPlan, Transcript
 from schemas.evidence import VisualEvidence, usable
 from storage.store import ArtifactValue
 from tasks.evidence import evidence_stage
@@ -55,10 +54,6 @@ def model_api_base(pipeline: PipelineSpec, opts: PlanOptions) -> str | None:
 
 def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: PipelineSpec, opts: PlanOptions) -> BTPlan:
     """Run the planning stages of one video (or audio file) inside the current flow; returns the approved BT plan."""
-    from flows.run_log import attach
-
-    attach(ctx.run_id)  # Prefect's own lines of this run (a failing stage's traceback) go to its log file
-    name_flow_run(Path(video).name)  # "plan demo_01.mp4" in the UI's list of runs, not a random name
     transcript: Transcript = run_stage(
         ctx, "transcribe", transcribe_stage, video, video_sha256, pipeline.scene, opts.language,
         artifacts=lambda t: {"transcript": t},
@@ -89,7 +84,7 @@ def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: Pipeli
         opts.endpoints.get(synth_backend), attempts=pipeline.stage("synthesize").attempts,
         artifacts=lambda p: _plan_artifacts(p, pipeline),
     )  # fmt: skip
-    _announce_rejected("synthesize", plan)
+    _announce_rejected("synthesize", plan.rejected)
     checks = _checks(plan, pipeline)
     if not checks["ok"] and (opts.review or pipeline.stage("synthesize").review) != "ui":
         raise _failing(plan, checks)  # nobody may approve a tree that fails its checks automatically
@@ -110,7 +105,7 @@ def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: Pipeli
             opts.endpoints.get(synth_backend), attempts=pipeline.stage("synthesize").attempts,
             artifacts=lambda p: _plan_artifacts(p, pipeline),
         )  # fmt: skip
-        _announce_rejected(f"resynthesize{tag}", tree)
+        _announce_rejected(f"resynthesize{tag}", tree.rejected)
         found = _checks(tree, pipeline)
         if not found["ok"]:
             raise _failing(tree, found)  # the reviewer is asked again, with the tree before this feedback
@@ -131,15 +126,14 @@ def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: Pipeli
 def _announce(stage: str, task: TaskPlan, before: TaskPlan | None = None) -> None:
     """One stderr line per change the feasibility check made to the draft (they are stored with the plan);
     ``before``: the plan that was refined, whose diagnostics were announced already."""
-    for r in (r for r in task.rejected if before is None or r not in before.rejected):
-        print(f"video2bt: {stage}: a model answer was refused: {r}"[:400], file=sys.stderr, flush=True)
+    _announce_rejected(stage, [r for r in task.rejected if before is None or r not in before.rejected])
     for d in (d for d in task.diagnostics if before is None or d not in before.diagnostics):
         print(f"video2bt: {stage}: the draft was changed: {d}", file=sys.stderr, flush=True)
 
 
-def _announce_rejected(stage: str, plan: BTPlan) -> None:
-    """One stderr line per subtree answer the checks refused (they are stored with the plan)."""
-    for r in plan.rejected:
+def _announce_rejected(stage: str, rejected: Sequence[RejectedAnswer]) -> None:
+    """One stderr line per model answer the validation refused (they are stored with the plan)."""
+    for r in rejected:
         print(f"video2bt: {stage}: a model answer was refused: {r}"[:400], file=sys.stderr, flush=True)
 
 

@@ -37,6 +37,9 @@ def recorded_run(
         run_id = store.start_run(
             flow, inputs, run_id=run_id, provenance=provenance(flow_run_id=flow_run_id, **extra_provenance)
         )
+        from flows.run_log import attach
+
+        attach(run_id)  # Prefect's own lines of this run (a failing stage's traceback) go to its log file
         ctx = RunContext(store=store, run_id=run_id, flow_run_id=flow_run_id)
         try:
             yield ctx

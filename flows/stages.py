@@ -41,22 +41,6 @@ class RunContext:
         self.store.save_stage(self.run_id, stage, artifacts)
 
 
-def name_flow_run(subject: str) -> None:
-    """Name the current Prefect flow run after its flow and ``subject`` (e.g. "plan demo_01.mp4"), so the
-    reviewer finds it in the UI's list; Prefect's own names are random words."""
-    from prefect.runtime import flow_run
-
-    if not flow_run.id:
-        return
-    from prefect.client.orchestration import get_client
-
-    try:
-        with get_client(sync_client=True) as client:
-            client.update_flow_run(flow_run.id, name=f"{flow_run.flow_name} {subject}"[:200])
-    except Exception as exc:  # a name is for people: a server that refuses it must not end the run
-        print(f"video2bt: could not name the flow run: {exc}", file=sys.stderr)
-
-
 def run_stage(
     ctx: RunContext,
     stage: str,
