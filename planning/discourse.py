@@ -17,13 +17,19 @@ the order the steps were done in when the narrator tells them out of order.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from itertools import pairwise
 from typing import Protocol, TypeVar
 
 from planning.events import Event
 
-PLACING = frozenset({"insert", "engage", "place", "put"})
+HANDLING = frozenset({"pick", "check", "turn"})
+"""Verb values that put nothing in place; every other one (a skill of the domain, or "put") places a part."""
+
+
+def placing(verbs: Iterable[str]) -> frozenset[str]:
+    """The verb values among ``verbs`` that place a part (a skill's, or "put")."""
+    return frozenset(verbs) - HANDLING
 
 
 def clauses(evs: Sequence[Event]) -> list[range]:
@@ -66,12 +72,12 @@ def skipped(evs: Sequence[Event], language: str) -> set[int]:
         checks = [i for i, v in verbs if v == "check"]
         if checks:
             start = span.start
-            placing = [i for i, v in verbs if v in PLACING and i < checks[0]]
+            placing_at = [i for i, v in verbs if v not in HANDLING and i < checks[0]]
             said = [i for i in span if evs[i].kind == "mention" and i < checks[0]]
-            if language in ("en", "zh") and placing and said:
+            if language in ("en", "zh") and placing_at and said:
                 start = checks[0]  # "slide the gear on to check it fits": the step, then the check
             out.update(range(start, span.stop))
-        elif "turn" in values and not values & PLACING:
+        elif "turn" in values and not placing(values):
             out.update(span)
     return out
 

@@ -11,11 +11,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from planning.discourse import placing
 from planning.grounding import Grounding, Profile, score
 from planning.mention import Mention
-
-OUTSIDE_UNLESS = frozenset({"insert", "engage", "place", "put"})
-"""A removing verb with one of these verbs beside it is no request of its own ("remove the cap and slide it on")."""
 
 
 @dataclass(frozen=True)
@@ -62,7 +60,8 @@ class Draft:
             spans[0][0],
             spans[-1][1],
             " ".join(s[2] for s in spans),
-            self.foreign if not self.verbs & OUTSIDE_UNLESS else "",
+            # a removing verb beside a placing one is no request of its own ("remove the cap and slide it on")
+            self.foreign if not placing(self.verbs) else "",
         )
 
 
@@ -130,7 +129,7 @@ def role(grounding: Grounding, m: Mention, prep: str | None, cur: Draft, si: int
         return "part"
     if prep in ("target", "with") or m.rel is not None:
         return "target"  # a place phrase, or a place given relative to something ("next to the big gear")
-    if m.head == "shaft" or is_fixed(grounding, m):
+    if grounding.fixed_kind(m.head) or is_fixed(grounding, m):
         return "target"
     if cur.part is None or cur.pron:
         return "part"

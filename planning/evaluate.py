@@ -20,6 +20,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from planning.wording import describe
 from schemas import Domain, Fact, Language, Scene, Subtask, TaskPlan, WorldState
 
 Steps = Sequence[Subtask] | TaskPlan
@@ -73,19 +74,6 @@ def check_rates(task: Steps, scene: Scene, domain: Domain, initial_state: WorldS
     return CheckRates(svr_ok / n if n else 0.0, lcr_ok / n if n else 0.0, n)
 
 
-_SKILL_WORDS: dict[Language, dict[str, str]] = {
-    "en": {
-        "insert": "insert the {part} onto the {target}",
-        "engage": "engage the {part} with the {target}",
-        "place": "place the {part} on the {target}",
-    },
-    "de": {
-        "insert": "{part} auf {target} stecken",
-        "engage": "{part} mit {target} in Eingriff bringen",
-        "place": "{part} auf {target} legen",
-    },
-    "zh": {"insert": "把{part}插到{target}上", "engage": "把{part}和{target}啮合", "place": "把{part}放到{target}上"},
-}
 _REPLACE: dict[Language, str] = {
     "en": "Step {k} should be: {what}.",
     "de": "Schritt {k} sollte sein: {what}.",
@@ -104,24 +92,9 @@ _ADD_START: dict[Language, str] = {
 }
 
 
-def describe(subtask: Subtask, language: Language, scene: Scene) -> str:
-    """A subtask in words, with the scene's first alias of each object in ``language``."""
-
-    def name(object_id: str) -> str:
-        aliases = scene.object(object_id).aliases.get(language, ())
-        return aliases[0] if aliases else object_id.replace("_", " ")
-
-    template = _SKILL_WORDS[language].get(subtask.skill, _SKILL_WORDS[language]["insert"])
-    return template.format(part=name(subtask.part), target=name(subtask.target))
-
-
-def simulated_feedback(predicted: Steps, truth: Steps, language: Language, scene: Scene | None = None) -> str | None:
+def simulated_feedback(predicted: Steps, truth: Steps, language: Language, scene: Scene, domain: Domain) -> str | None:
     """What a reviewer who knows the truth says: only the steps that are wrong, in ``language``; None
     when the prediction is right. Step numbers refer to the predicted plan (1-based)."""
-    if scene is None:
-        from specs import load_scene
-
-        scene = load_scene()
     p, t = _steps(predicted), _steps(truth)
     if p == t:
         return None
@@ -132,11 +105,11 @@ def simulated_feedback(predicted: Steps, truth: Steps, language: Language, scene
             continue
         pairs = min(i2 - i1, j2 - j1) if tag == "replace" else 0
         for k in range(pairs):
-            out.append(_REPLACE[language].format(k=i1 + k + 1, what=describe(t[j1 + k], language, scene)))
+            out.append(_REPLACE[language].format(k=i1 + k + 1, what=describe(t[j1 + k], language, scene, domain)))
         for k in range(i1 + pairs, i2):
             out.append(_DELETE[language].format(k=k + 1))
         for k in range(j1 + pairs, j2):
-            what = describe(t[k], language, scene)
+            what = describe(t[k], language, scene, domain)
             anchor = i1 + pairs  # insert before predicted step `anchor` (0-based), i.e. after step `anchor`
             out.append(
                 _ADD_START[language].format(what=what)
@@ -166,7 +139,7 @@ def evaluate_item(
     ``refine(plan, feedback)`` is the planner's refinement (offline or a model's); it is not called
     when the simulated reviewer approves.
     """
-    feedback = simulated_feedback(initial, truth, language, scene)
+    feedback = simulated_feedback(initial, truth, language, scene, domain)
     refined = refine(initial, feedback) if feedback else initial
     return {
         "id": item_id,

@@ -11,30 +11,56 @@ message names the words no lexicon knew and gives examples in the reviewer's lan
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from planning.errors import PlanningError
 from planning.text import tokenize
-from schemas import LANGUAGES, Language
+from planning.vocabulary import Vocabulary
+from planning.wording import describe
+from schemas import LANGUAGES, Domain, Language, Scene, Subtask
 
-EXAMPLES: dict[Language, tuple[str, ...]] = {
-    "en": (
-        "swap steps 1 and 2",
-        "the second step is the small gear onto the right shaft",
-        "drop the last step",
-        "after step 1, add: insert the double gear onto the middle shaft",
-        "looks good",
-    ),
+_EXAMPLES: dict[Language, tuple[str, ...]] = {
+    "en": ("swap steps 1 and 2", "step 2 should be: {a}", "drop the last step", "after step 1, add: {b}", "looks good"),
     "de": (
         "tausche Schritt 1 und 2",
-        "Schritt 2: kleines Zahnrad auf die rechte Welle",
+        "Schritt 2 sollte sein: {a}",
         "lösche den letzten Schritt",
-        "am Ende fehlt: die Abdeckplatte auf die Grundplatte",
+        "am Ende fehlt: {b}",
         "passt",
     ),
-    "zh": ("交换第一步和第二步", "第二步是小齿轮装到右轴上", "删除最后一步", "在最后加上盖板放到底板上", "可以"),
+    "zh": ("交换第一步和第二步", "第二步应该是：{a}", "删除最后一步", "在最后加上：{b}", "可以"),
 }
-"""Feedback the offline refiner understands, per language (shown when a review comes back)."""
+
+
+def examples(scene: Scene, domain: Domain) -> dict[Language, tuple[str, ...]]:
+    """Feedback the offline refiner understands, per language, about this scene's own parts (shown when a
+    review comes back): the first two subtasks its constraints allow, in the domain's and scene's words."""
+    ids = [o.id for o in scene.objects]
+    facts = {(f.predicate, f.args) for f in scene.constraints}
+    allowed = []
+    for skill in domain.skills:
+        checks = [
+            a
+            for a in domain.action(skill.action).preconditions
+            if domain.predicate(a.predicate).category == "constraint"
+        ]
+        for part in scene.ids("part"):
+            for target in ids:
+                binding = {skill.part_param: part, skill.target_param: target}
+                if (
+                    part != target
+                    and checks
+                    and all((a.predicate, tuple(binding.get(x, x) for x in a.args)) in facts for a in checks)
+                ):
+                    allowed.append(Subtask(skill=skill.name, part=part, target=target))
+    if not allowed:
+        return {lang: tuple(e for e in rows if "{" not in e) for lang, rows in _EXAMPLES.items()}
+    a, b = allowed[0], allowed[1] if len(allowed) > 1 else allowed[0]
+    return {
+        lang: tuple(e.format(a=describe(a, lang, scene, domain), b=describe(b, lang, scene, domain)) for e in rows)
+        for lang, rows in _EXAMPLES.items()
+    }
+
 
 LANGUAGE_NAMES: dict[Language, str] = {"en": "English", "de": "German", "zh": "Chinese"}
 
@@ -48,9 +74,9 @@ class FeedbackNotUnderstood(PlanningError):
         self.unknown = tuple(unknown)
 
 
-def known_share(text: str, language: Language) -> float:
+def known_share(text: str, language: Language, vocab: Vocabulary) -> float:
     """The share of ``text``'s letters that ``language``'s lexicon knows exactly (0 … 1)."""
-    tokens = [t for t in tokenize(text, language) if not t.punct]
+    tokens = [t for t in tokenize(text, language, vocab) if not t.punct]
     letters = sum(len(t.text) for t in tokens if not t.text.isdigit())
     if not letters:
         return 0.0
@@ -58,35 +84,42 @@ def known_share(text: str, language: Language) -> float:
     return known / letters
 
 
-def languages_by_fit(text: str, default: Language = "en") -> tuple[Language, ...]:
+def languages_by_fit(text: str, vocab: Vocabulary, default: Language = "en") -> tuple[Language, ...]:
     """Every language, the one ``text`` is most likely written in first (ties: ``default`` first)."""
     order = (default, *(lang for lang in LANGUAGES if lang != default))
-    shares = {lang: known_share(text, lang) for lang in order}
+    shares = {lang: known_share(text, lang, vocab) for lang in order}
     return tuple(sorted(order, key=lambda lang: -shares[lang]))  # stable: ties keep ``order``
 
 
-def detect_language(text: str, default: Language = "en") -> Language:
+def detect_language(text: str, vocab: Vocabulary, default: Language = "en") -> Language:
     """The language ``text`` is written in, as far as the lexicons tell (``default`` when none knows it)."""
-    return languages_by_fit(text, default)[0]
+    return languages_by_fit(text, vocab, default)[0]
 
 
-def unknown_words(text: str, language: Language) -> list[str]:
+def unknown_words(text: str, language: Language, vocab: Vocabulary) -> list[str]:
     """The words of ``text`` that ``language``'s lexicon does not know (not even fuzzily), in order, once each."""
     out: list[str] = []
-    for tok in tokenize(text, language):
+    for tok in tokenize(text, language, vocab):
         if not tok.punct and not tok.tags and not tok.text.isdigit() and tok.text not in out:
             out.append(tok.text)
     return out
 
 
-def not_understood(feedback: str, language: Language, *, unparsed: Sequence[str] = ()) -> FeedbackNotUnderstood:
+def not_understood(
+    feedback: str,
+    language: Language,
+    vocab: Vocabulary,
+    shown_by_language: Mapping[Language, Sequence[str]],
+    *,
+    unparsed: Sequence[str] = (),
+) -> FeedbackNotUnderstood:
     """The error for feedback nothing could be applied from: what was not understood, and examples."""
-    unknown = unknown_words(feedback, language)
+    unknown = unknown_words(feedback, language, vocab)
     said = f"words not understood: {', '.join(unknown[:12])}; " if unknown else ""
     parts = f"sentences with no edit: {' | '.join(repr(s) for s in unparsed[:5])}; " if unparsed else ""
-    shown = list(EXAMPLES[language])
-    if known_share(feedback, language) == 0:  # no lexicon knew a word: the reviewer's language is a guess
-        shown += [EXAMPLES[other][0] for other in LANGUAGES if other != language]
+    shown = list(shown_by_language[language])
+    if known_share(feedback, language, vocab) == 0:  # no lexicon knew a word: the reviewer's language is a guess
+        shown += [shown_by_language[other][0] for other in LANGUAGES if other != language]
     examples = "; ".join(f'"{e}"' for e in shown)
     return FeedbackNotUnderstood(
         f"cannot apply the feedback {feedback!r} (read as {LANGUAGE_NAMES[language]}): {said}{parts}"
@@ -97,9 +130,9 @@ def not_understood(feedback: str, language: Language, *, unparsed: Sequence[str]
 
 
 __all__ = [
-    "EXAMPLES",
     "FeedbackNotUnderstood",
     "detect_language",
+    "examples",
     "known_share",
     "languages_by_fit",
     "not_understood",

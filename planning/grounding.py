@@ -1,11 +1,11 @@
 """Ground noun phrases in the scene: object profiles built from aliases and geometry, and scores.
 
-An object's *profile* is what the lexicon reads from its aliases in every language (``left shaft``
-→ head shaft, pos:l; ``gear one`` → idx:1) plus what its geometry says (layers of a gear, rank by
-radius, rank of a shaft from left to right, a plate that moves or not). A *mention* is what the
+An object's *profile* (:mod:`planning.profiles`) is what the scene's vocabulary reads from its aliases
+in every language (``left shaft`` → kind shaft, pos:l; ``gear one`` → idx:1) plus what its geometry
+and looks say (size among its kind, place in the row of pegs, colour). A *mention* is what the
 narration said ("the little one" → size:s). The score of a mention against a profile rewards shared
-features and penalises contradictions in the same dimension, so a synonym the lexicon knows works
-for every scene, and a word it does not know can still match an alias word.
+features and penalises contradictions in the same dimension, so a synonym the scene's words list works
+in every alias, and a word they do not know can still match an alias word.
 
 Fixed objects of one kind standing side by side (the shafts) form a *row*, ordered left to right by
 the scene's geometry: it gives each its place counted from either end (``from_l:2``, ``rank:last``)
@@ -15,15 +15,15 @@ measured against.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from planning.events import mentions_in
 from planning.mention import Mention
+from planning.profiles import Profile, profiles
 from planning.text import tokenize
-from schemas import Domain, Scene, Subtask
-from schemas.scene import GearGeometry, PlateGeometry, ShaftGeometry
+from planning.vocabulary import Vocabulary, vocabulary
+from schemas import Domain, Language, Scene, Subtask
 
 HEAD_MATCH = 2.0
 HEAD_CLASH = -3.0
@@ -39,21 +39,6 @@ REL_CLASH = -2.0
 
 
 @dataclass(frozen=True)
-class Profile:
-    """What the grounding knows about one scene object."""
-
-    id: str
-    kind: str
-    head: str | None
-    feats: frozenset[str]
-    words: frozenset[str] = frozenset()
-
-    @property
-    def dims(self) -> frozenset[str]:
-        return frozenset(f.split(":")[0] for f in self.feats)
-
-
-@dataclass(frozen=True)
 class Grounding:
     """Profiles of the movable parts and fixed objects of a scene, with the domain's feasibility."""
 
@@ -63,6 +48,15 @@ class Grounding:
     target_kinds: tuple[tuple[str, tuple[str, ...]], ...] = ()
     rows: tuple[tuple[str, ...], ...] = ()
     """Fixed objects of one kind side by side, left to right (the shafts)."""
+    vocabulary: Vocabulary | None = None
+    """The words this scene and domain are narrated with (None: the grounding was built by hand)."""
+
+    @property
+    def vocab(self) -> Vocabulary:
+        """The vocabulary, which every grounding built by :func:`build` has."""
+        if self.vocabulary is None:
+            raise ValueError("this grounding was built without a vocabulary; use planning.grounding.build")
+        return self.vocabulary
 
     def parts(self) -> tuple[Profile, ...]:
         return tuple(p for p in self.profiles if p.kind == "part")
@@ -72,6 +66,11 @@ class Grounding:
             if p.id == object_id:
                 return p
         raise KeyError(object_id)
+
+    def fixed_kind(self, head: str | None) -> bool:
+        """True when ``head`` names a kind of thing the scene has only fixed ones of (its pegs, say)."""
+        kinds = {p.kind for p in self.profiles if head is not None and p.head == head}
+        return kinds == {"fixed"}
 
     def targets(self, skill: str) -> tuple[Profile, ...]:
         kinds = dict(self.target_kinds).get(skill, ())
@@ -138,8 +137,8 @@ def _anchor(landmark: Mention | None, grounding: Grounding, where: Mapping[str, 
 def build(scene: Scene, domain: Domain) -> Grounding:
     """Profiles of every part and fixed object of the scene, and the (skill, part, target) triples
     the scene's static constraints allow."""
-    rows = _rows(scene)
-    profiles = tuple(_profile(scene, o.id, rows) for o in scene.objects if o.kind in ("part", "fixed"))
+    vocab = vocabulary(scene, domain)
+    rows, found = profiles(scene, lambda text, language: mention_of(text, language, vocab))
     facts = {(f.predicate, f.args) for f in scene.constraints}
     feasible: set[tuple[str, str, str]] = set()
     target_kinds: list[tuple[str, tuple[str, ...]]] = []
@@ -153,12 +152,13 @@ def build(scene: Scene, domain: Domain) -> Grounding:
             if domain.predicate(a.predicate).category == "constraint"
             and set(a.args) <= {skill.part_param, skill.target_param}
         ]
-        for part in (p for p in profiles if p.kind == "part"):
-            for target in (p for p in profiles if p.kind in kinds and p.id != part.id):
+        for part in (p for p in found if p.kind == "part"):
+            for target in (p for p in found if p.kind in kinds and p.id != part.id):
                 binding = {skill.part_param: part.id, skill.target_param: target.id}
                 if all((a.predicate, tuple(binding.get(x, x) for x in a.args)) in facts for a in checks):
                     feasible.add((skill.name, part.id, target.id))
-    return Grounding(profiles, frozenset(feasible), tuple(s.name for s in domain.skills), tuple(target_kinds), rows)
+    skills = tuple(s.name for s in domain.skills)
+    return Grounding(found, frozenset(feasible), skills, tuple(target_kinds), rows, vocab)
 
 
 def is_feasible(grounding: Grounding, subtask: Subtask) -> bool:
@@ -166,83 +166,10 @@ def is_feasible(grounding: Grounding, subtask: Subtask) -> bool:
     return (subtask.skill, subtask.part, subtask.target) in grounding.feasible
 
 
-def mention_of(text: str, language: str) -> Mention:
+def mention_of(text: str, language: Language, vocab: Vocabulary) -> Mention:
     """The mention a short noun phrase makes (used for aliases; the parser builds its own)."""
-    found = mentions_in(tokenize(text, language), language)  # type: ignore[arg-type]
+    found = mentions_in(tokenize(text, language, vocab), language)
     out = Mention(text=text)
     for m in found:
         out = out.merged(m) if not out.empty else m
     return out
-
-
-def _rows(scene: Scene) -> tuple[tuple[str, ...], ...]:
-    """Shafts standing side by side, left to right (+y is the demonstrator's left; see the scene spec)."""
-    shafts = sorted(
-        ((-o.pose.position[1], o.id) for o in scene.objects if isinstance(o.geometry, ShaftGeometry)),
-    )
-    return (tuple(i for _, i in shafts),) if len(shafts) >= 2 else ()
-
-
-def _profile(scene: Scene, object_id: str, rows: tuple[tuple[str, ...], ...] = ()) -> Profile:
-    obj = scene.object(object_id)
-    heads: list[str] = []
-    feats: set[str] = set()
-    words: set[str] = set()
-    for language, names in obj.aliases.items():
-        for name in names:
-            m = mention_of(name, language)
-            if m.head and m.head != "one":
-                heads.append(m.head)
-            for alts in m.feats:
-                if len(alts) == 1:
-                    feats |= alts
-            words |= set(m.words)
-    geometry = obj.geometry
-    if isinstance(geometry, GearGeometry):
-        heads.append("gear")
-        feats.add("layers:2" if geometry.layers else "layers:1")
-        if not geometry.layers:
-            feats |= _rank(scene, object_id)
-    elif isinstance(geometry, ShaftGeometry):
-        heads.append("shaft")
-        feats |= _position(scene, object_id)
-    elif isinstance(geometry, PlateGeometry):
-        heads.append("plate")
-        feats.add("plate:cover" if obj.kind == "part" else "plate:base")
-    for row in rows:
-        if object_id in row:  # its place counted from either end of its row
-            k = row.index(object_id)
-            feats |= {f"from_l:{k + 1}", f"from_r:{len(row) - k}"} | ({"rank:last"} if k == len(row) - 1 else set())
-    digits = re.findall(r"(\d+)$", object_id)
-    if digits and not any(f.startswith("idx:") for f in feats):
-        feats.add(f"idx:{int(digits[0])}")
-    head = max(sorted(set(heads)), key=heads.count) if heads else None
-    return Profile(object_id, obj.kind, head, frozenset(feats), frozenset(words))
-
-
-def _rank(scene: Scene, object_id: str) -> set[str]:
-    gears = [
-        (o.geometry.radius, o.id)
-        for o in scene.objects
-        if isinstance(o.geometry, GearGeometry) and not o.geometry.layers and o.kind == "part"
-    ]
-    if len(gears) < 2:
-        return set()
-    gears.sort()
-    if gears[-1][1] == object_id:
-        return {"size:l"}
-    if gears[0][1] == object_id:
-        return {"size:s"}
-    return {"size:m"}
-
-
-def _position(scene: Scene, object_id: str) -> set[str]:
-    shafts = [(o.pose.position[1], o.id) for o in scene.objects if isinstance(o.geometry, ShaftGeometry)]
-    if len(shafts) < 2:
-        return set()
-    shafts.sort(reverse=True)  # +y is the demonstrator's left (see the scene spec)
-    if shafts[0][1] == object_id:
-        return {"pos:l"}
-    if shafts[-1][1] == object_id:
-        return {"pos:r"}
-    return {"pos:m"}

@@ -22,6 +22,7 @@ from planning.mention import Mention
 from planning.parse import Sentence, StepDraft, drafts, referent
 from planning.places import fold
 from planning.text import Token, tokenize
+from planning.vocabulary import Vocabulary
 from schemas import Constraint, Domain, KeyFrame, Language, Scene, Subtask, TaskPlan, Transcript
 from schemas.evidence import VisualEvidence
 from schemas.scene import GearGeometry, GripperGeometry, PlateGeometry, ShaftGeometry
@@ -48,12 +49,12 @@ class Choice:
     subtask: Subtask
 
 
-def sentences_of(transcript: Transcript) -> list[Sentence]:
-    """The transcript's sentences with their events and interpolated times."""
+def sentences_of(transcript: Transcript, vocab: Vocabulary) -> list[Sentence]:
+    """The transcript's sentences with their events and interpolated times, read with the scene's vocabulary."""
     out: list[Sentence] = []
     language = transcript.language
     for seg in transcript.segments:
-        tokens = tokenize(seg.text, language)
+        tokens = tokenize(seg.text, language, vocab)
         groups: list[list[Token]] = [[]]
         for tok in tokens:
             groups[-1].append(tok)
@@ -133,11 +134,14 @@ def decode(
     ``fixed[i]`` pins draft ``i`` to a subtask (refinement keeps what the reviewer did not question).
     """
     kinds = {p.id: p.kind for p in grounding.profiles}
+    # a skill that may also aim at a movable part (placing) stacks things; one aimed only at fixed objects
+    # (insertion) rarely puts two parts on one
+    stacking = {skill for skill, target_kinds in grounding.target_kinds if "part" in target_kinds}
     memo: dict[tuple[int, frozenset[str], frozenset[str]], tuple[float, tuple[Subtask | None, ...]]] = {}
 
     def bonus(st: Subtask, used: frozenset[str], taken: frozenset[str]) -> float:
         b = STACK_ON_PLACED if kinds.get(st.target) == "part" and st.target in used else 0.0
-        if kinds.get(st.target) == "fixed" and st.target in taken and st.skill != "place":
+        if kinds.get(st.target) == "fixed" and st.target in taken and st.skill not in stacking:
             b += SHAFT_TAKEN
         return b
 
@@ -298,7 +302,7 @@ def interpret_offline(
     """
     del keyframes
     grounding = build(scene, domain)
-    subtasks = subtasks_from(sentences_of(transcript), grounding, evidence)
+    subtasks = subtasks_from(sentences_of(transcript, grounding.vocab), grounding, evidence)
     if not subtasks:
         raise PlanningError(
             f"the {transcript.language} narration names no assembly step I can ground in scene {scene.name!r} "

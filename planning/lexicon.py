@@ -1,9 +1,10 @@
-"""Per-language lexicon of the offline planner: what a word *means* for grounding, not which object it names.
+"""Per-language lexicon of the offline planner: the language's structure, never a scene's things.
 
-Words map to tags: heads (gear, shaft, plate), features (size, position, index, layers, plate role),
-verbs (which skill, or picking up / checking), prepositions (target, source, genitive), pronouns,
-correction and negation markers, sequencing words and filler. Objects are never named here: the
-scene's aliases are parsed with this same lexicon, so a new synonym helps every scene at once.
+Words map to tags: modifiers (size, length, colour, position, index), the verbs every assembly shares
+(put, pick up, check, turn), prepositions (target, source, genitive), pronouns, correction and
+negation markers, sequencing and order words, deixis and filler. What a scene's things are called
+(nouns and their modifiers) comes from the scene spec's ``words``, and each skill's verbs from the
+domain spec (:mod:`planning.vocabulary` joins the three), so no part or fixture word lives here.
 
 Entries are normalised with :func:`planning.text.fold` (lower case, umlauts folded, ß → ss).
 """
@@ -16,18 +17,18 @@ from typing import Literal
 from schemas import Language
 
 TagKind = Literal[
-    "head",  # a noun naming a category of object: gear, shaft, plate ("one" = any category)
-    "feat",  # a modifier: size, position, index, layers, plate role
+    "head",  # a noun naming a kind of object (the scene's nouns; "one" = any kind)
+    "feat",  # a modifier: size, length, colour, position, index, or one of the scene's modifiers
     "num",  # a number word; an index next to a head, a step number in feedback
     "ord",  # an ordinal word; an index before a head, else a sequencing word
-    "verb",  # value: a skill name, "put" (any skill), "pick", "check" (look, test), "turn" (spin a part)
+    "verb",  # value: a skill name (the domain's verbs), "put" (any skill), "pick", "check", "turn" (spin a part)
     "prep",  # value: "target", "source", "of", "obj" (Chinese 把), "ofpost" (Chinese 上的)
     "pron",
     "corr",  # "no, sorry", "I mean", 不对
     "neg",  # "not"
     "seq",  # first, then, finally
     "side",  # "side" in "on the left side"
-    "noise",  # nouns that are not scene objects: table, teeth, alignment
+    "noise",  # nouns that are not scene objects: table, robot (and the scene's own "other" words)
     "step",  # "step" in feedback
     "edit",  # value: "delete", "swap", "add", "approve"
     "where",  # value: "last", "after", "before", "end", "start"
@@ -86,43 +87,33 @@ MID = ("size:m", "pos:m")
 # Each table row: (space-separated phrases joined by "|", tag). English and German phrases are
 # word sequences; Chinese phrases are character strings.
 _EN: tuple[tuple[str, Tag], ...] = (
-    ("gear|gears|cog|cogs|cogwheel|gearwheel|wheel|wheels|sprocket|pinion|spur gear|gear wheel", _head("gear")),
-    (
-        "shaft|shafts|axle|axles|spindle|pin|pins|rod|rods|post|posts|peg|pegs|axis|arbor|stud|pole|spike",
-        _head("shaft"),
-    ),
-    ("plate|plates|panel|board|sheet", _head("plate")),
-    ("cover|lid|cap|top|top plate|cover plate|coverplate", _head("plate", "plate:cover")),
-    ("base|bottom|baseplate|base plate|bottom plate|ground plate|mounting plate", _head("plate", "plate:base")),
     ("one|ones|piece|part|thing|guy", _head("one")),
     ("large|big|biggest|largest|huge|giant|bigger|larger|great|jumbo|major", _feat("size:l")),
     ("small|little|tiny|smallest|smaller|mini|miniature|wee|littlest|teeny|minor", _feat("size:s")),
     ("medium|medium sized|mid sized|mid size|midsize|midsized|middle sized|intermediate|moderate", _feat("size:m")),
     ("middle|center|centre|central|centered|midway|inner|median", _feat(*MID)),
+    ("long|longer|longest|tall|taller|tallest|high|higher|highest", _feat("len:l")),
+    ("short|shorter|shortest|thin|thinner|thinnest", _feat("len:s")),
+    ("red|reddish", _feat("col:red")),
+    ("orange", _feat("col:orange")),
+    ("yellow|gold|golden|brass|brassy|yellowish", _feat("col:yellow")),
+    ("green|greenish", _feat("col:green")),
+    ("blue|bluish|navy", _feat("col:blue")),
+    ("purple|violet", _feat("col:purple")),
+    ("black", _feat("col:black")),
+    ("white", _feat("col:white")),
+    ("grey|gray|silver|silvery|greyish|grayish|metallic", _feat("col:grey")),
     ("left|leftmost|left hand|lefthand", _feat("pos:l")),
     ("right|rightmost|right hand|righthand", _feat("pos:r")),
-    (
-        "double|compound|two layer|two layered|two tier|two tiered|stacked|dual|two level|twin|layered|tiered|"
-        "two stage|double decker|stepped|step gear|cluster|combined",
-        _feat("layers:2"),
-    ),
-    ("single|plain|simple", _feat("layers:1")),
     ("one|1|number one|no 1", _n("num", 1)),
     ("two|2|number two|no 2|to|too", _n("num", 2)),
     ("three|3|number three|no 3|tree", _n("num", 3)),
     ("number|nr|num", _t("stop", "cls")),
     ("the|a|an", _t("stop", "art")),
-    ("two layers|two levels|two tiers|two decks|two stages|double layer|double layered", _feat("layers:2")),
     ("first|1 st", _n("ord", 1)),
     ("second|2 nd", _n("ord", 2)),
     ("third|3 rd", _n("ord", 3)),
     *_numbers("four five six seven eight nine ten", "fourth fifth sixth seventh eighth ninth tenth"),
-    (
-        "insert|slide|slid|thread|stick|stuck|mount|sleeve|plug|fit|push|press|shove|impale|install|seat|drop",
-        _t("verb", "insert"),
-    ),
-    ("engage|mesh|interlock|mate|couple|meshing|intermesh|stack|interleave|gear into", _t("verb", "engage")),
-    ("place|lay|laid|set|rest|position|lower|cover", _t("verb", "place")),
     (
         "put|go|goes|went|gone|sit|sits|sat|belong|belongs|move|bring|attach|add|slot|land|end up|fits",
         _t("verb", "put"),
@@ -173,7 +164,7 @@ _EN: tuple[tuple[str, Tag], ...] = (
         _t("seq"),
     ),
     ("side|end|position|spot|slot", _t("side")),
-    ("table|desk|bench|tray|rack|hand|teeth|tooth|alignment|bore|hole|holes|robot|gripper", _t("noise")),
+    ("table|desk|bench|tray|rack|hand|alignment|robot|gripper", _t("noise")),
     ("step|steps|stage|subtask|task", _t("step")),
     ("drop|remove|delete|skip|omit|cut|get rid of|leave out|eliminate|erase|scrap", _t("edit", "delete")),
     (
@@ -203,56 +194,33 @@ _EN: tuple[tuple[str, Tag], ...] = (
 )
 
 _DE: tuple[tuple[str, Tag], ...] = (
-    ("zahnrad|zahnrader|zahnrads|rad|rader|ritzel|zahnkranz|getrieberad|zahnradchen|radchen", _head("gear")),
-    ("welle|wellen|achse|achsen|stift|stifte|bolzen|zapfen|dorn|spindel|stange|pin|schaft|stab|saule", _head("shaft")),
-    ("platte|platten|blech|tafel", _head("plate")),
-    (
-        "deckplatte|abdeckplatte|deckel|abdeckung|deckblech|oberplatte|decke|deckscheibe|abschlussplatte",
-        _head("plate", "plate:cover"),
-    ),
-    (
-        "grundplatte|bodenplatte|basisplatte|basis|sockel|boden|unterplatte|grundkorper|montageplatte|"
-        "trager|tragerplatte|grund",
-        _head("plate", "plate:base"),
-    ),
     ("teil|stuck|ding|bauteil", _head("one")),
     ("gross|grosst|riesig|dick|breit|grosser|grossere|maxi|grossen|riesen", _feat("size:l")),
     ("klein|kleinst|winzig|mini|kleiner|kleinere|schmal|kleinen", _feat("size:s")),
-    ("mittelgross|mittelgrosst|mittel|mittleres zahnrad|halbgross|normal|normalgross", _feat("size:m")),
+    ("mittelgross|mittelgrosst|mittel|halbgross|normal|normalgross", _feat("size:m")),
     ("mittler|mittl|mitte|zentral|zentrum|mittig|innen", _feat(*MID)),
+    ("lang|langer|langst|hoh|hoher|hochst", _feat("len:l")),
+    ("kurze|kurzen|kurzer|kurzere|kurzeren|kurzest|niedrig|niedriger|dunn|dunner", _feat("len:s")),
+    ("rot|rotlich", _feat("col:red")),
+    ("orange|orangefarben", _feat("col:orange")),
+    ("gelb|gold|golden|goldfarben|messing|messingfarben", _feat("col:yellow")),
+    ("grun|grunlich", _feat("col:green")),
+    ("blau|blaulich", _feat("col:blue")),
+    ("lila|violett", _feat("col:purple")),
+    ("schwarz", _feat("col:black")),
+    ("weiss", _feat("col:white")),
+    ("grau|silber|silbern|silberfarben|metallisch", _feat("col:grey")),
     ("link|linker hand|links|ganz links", _feat("pos:l")),
     ("recht|rechter hand|rechts|ganz rechts", _feat("pos:r")),
-    (
-        "doppel|doppelt|zweistufig|zweilagig|zweischichtig|stufen|verbund|gestuft|zweifach|zweistockig|"
-        "zwilling|doppelstock|doppeldeck|zweiteilig|kombi|kombiniert|kombinations|stufenrad|gestapelt",
-        _feat("layers:2"),
-    ),
-    ("einfach|einzel|einlagig", _feat("layers:1")),
     ("eins|1|nummer eins|nr 1", _n("num", 1)),
     ("zwei|2|zwo|nummer zwei|nr 2", _n("num", 2)),
     ("drei|3|nummer drei|nr 3", _n("num", 3)),
     ("nummer|nr", _t("stop", "cls")),
     ("der|die|das|den|dem|des|ein|eine|einen|einem|einer|eines", _t("stop", "art")),
-    ("zwei ebenen|zwei stufen|zwei lagen|zwei schichten|zwei etagen", _feat("layers:2")),
     ("erst|ersten|1 te", _n("ord", 1)),
     ("zweit|2 te", _n("ord", 2)),
     ("dritt|3 te", _n("ord", 3)),
     *_numbers("vier funf sechs sieben acht neun zehn", "viert funft sechst siebt acht neunt zehnt"),
-    (
-        "steck|gesteckt|aufsteck|aufgesteckt|einsetz|eingesetzt|einfuhr|eingefuhrt|schieb|geschoben|schob|"
-        "aufschieb|aufgeschoben|fadel|auffadel|montier|einbau|eingebaut|aufzieh|aufgezogen|druck|gedruckt|"
-        "steckt|drauf|rauf|drauf steck|stulp|gestulpt|aufstulp|fug|gefugt|einfug|einsteck",
-        _t("verb", "insert"),
-    ),
-    (
-        "eingreif|eingegriffen|greift ein|ineinandergreif|ineinander greif|kamm|gekammt|verzahn|verzahnt|"
-        "eingriff|in eingriff|kupple|koppel|gekoppelt|einrast|eingerastet|rastet ein|staple|gestapelt|kammen",
-        _t("verb", "engage"),
-    ),
-    (
-        "leg|gelegt|aufleg|aufgelegt|platzier|platziert|abdeck|abgedeckt|positionier|deck|legt|ableg|abgelegt",
-        _t("verb", "place"),
-    ),
     (
         "setz|gesetzt|aufsetz|aufgesetzt|stell|gestellt|bring|gebracht|kommt|komm|kam|geh|geht|ging|sitz|"
         "sitzt|saß|sass|gehort|anbring|angebracht|befestig|tu|tue|getan|pack|gepackt|lass|lassen|mach",
@@ -302,7 +270,7 @@ _DE: tuple[tuple[str, Tag], ...] = (
         _t("seq"),
     ),
     ("seite|ende|stelle|position|platz", _t("side")),
-    ("tisch|werkbank|ablage|zahne|zahn|ausrichtung|bohrung|loch|roboter|greifer|hand", _t("noise")),
+    ("tisch|werkbank|ablage|ausrichtung|roboter|greifer|hand", _t("noise")),
     ("schritt|schritte|schritts|schritten|stufe|arbeitsschritt", _t("step")),
     (
         "streich|gestrichen|entfern|losch|weglass|weg lassen|weglassen|raus|raus damit|uberspring|tilg",
@@ -335,20 +303,24 @@ _DE: tuple[tuple[str, Tag], ...] = (
 )
 
 _ZH: tuple[tuple[str, Tag], ...] = (
-    ("齿轮|轮|轮子|齿轮片|轮盘|牙轮|小轮|大轮|齿盘|轮儿", _head("gear")),
-    ("轴|轴杆|杆|柱|柱子|销|销子|轴心|棒|立柱|芯轴|转轴|轴承", _head("shaft")),
-    ("板|板子|平板|板件", _head("plate")),
-    ("盖板|盖子|顶板|上盖|盖|面板|顶盖|盖片|封板", _head("plate", "plate:cover")),
-    ("底板|基板|底座|底盘|底部|基座|底|座板|母板", _head("plate", "plate:base")),
     ("那个|这个|那只|这只|那块|这块|那根|这根|零件|部件|东西|件", _head("one")),
     ("大|最大|大号|大型|较大|更大|粗|巨大|大大", _feat("size:l")),
     ("小|最小|小号|小型|较小|更小|小小|细|迷你", _feat("size:s")),
     ("中等|中号|中型|中等大小|中等尺寸|不大不小|中不溜|适中|中尺寸|中大小", _feat("size:m")),
     ("中|中间|中央|正中|当中|正中间|中心|中部|居中", _feat(*MID)),
+    ("长|较长|更长|最长|长的|高|较高|更高|最高|高的", _feat("len:l")),
+    ("短|较短|更短|最短|短的|矮|较矮|更矮|最矮|矮的|薄|扁", _feat("len:s")),
+    ("红色|红的", _feat("col:red")),
+    ("橙色|橘色", _feat("col:orange")),
+    ("黄色|金色|金黄色|黄铜色|黄的|金的", _feat("col:yellow")),
+    ("绿色|绿的", _feat("col:green")),
+    ("蓝色|蓝的|蓝|深蓝色", _feat("col:blue")),
+    ("紫色|紫的", _feat("col:purple")),
+    ("黑色|黑的", _feat("col:black")),
+    ("白色|白的", _feat("col:white")),
+    ("灰色|灰的|银色|银的|银白色|金属色", _feat("col:grey")),
     ("左|左边|左侧|最左|最左边|最左侧|左手|左面|左手边", _feat("pos:l")),
     ("右|右边|右侧|最右|最右边|最右侧|右手|右面|右手边", _feat("pos:r")),
-    ("双层|两层|双联|复合|双|叠层|二层|双重|两级|双级|多层|塔|阶梯|组合|叠加", _feat("layers:2")),
-    ("单层|一层|单", _feat("layers:1")),
     ("一|1", _n("num", 1)),
     ("二|两|2", _n("num", 2)),
     ("三|3", _n("num", 3)),
@@ -357,12 +329,6 @@ _ZH: tuple[tuple[str, Tag], ...] = (
     ("第三|第3|三号|3号", _n("ord", 3)),
     *_numbers("四 五 六 七 八 九 十", "第四 第五 第六 第七 第八 第九 第十"),
     ("根|个|块|只|条|支|片|号|一根|一个|一块|一只|一条|一片|这套|那套|一套|整套", _t("stop", "cls")),
-    (
-        "插|插入|插进|插到|插上|装|安装|装上|装进|套|套上|套进|穿|穿上|推|推进|推到|压|压进|嵌|嵌入|塞|插好|装好",
-        _t("verb", "insert"),
-    ),
-    ("啮合|咬合|齿合|配合|叠|叠放|叠上|扣|扣合|咬住|啮住|衔接|接合|啮|咬", _t("verb", "engage")),
-    ("放|放置|放上|放好|盖上|盖在|摆|摆放|铺|搁|安放|平放|覆盖|罩", _t("verb", "place")),
     ("弄|移|移到|挪|搬|对准|就位|归位|到位", _t("verb", "put")),
     ("拿|拿起|拿来|拿起来|取|取出|抓|抓起|捡|捡起|拾|拾起|提起|夹|夹起|握|举起", _t("verb", "pick")),
     ("检查|看|看看|看一下|确认|瞧|观察|测试|试试|试一下|核对|看起来|检验", _t("verb", "check")),
@@ -392,7 +358,7 @@ _ZH: tuple[tuple[str, Tag], ...] = (
     ("最后", LAST),
     ("首先|先|然后|接着|再|最后|之后|接下来|随后|后来|最终|开始|一开始|紧接着|完了|完后|以后|末了", _t("seq")),
     ("边|侧|面|端|头|位置", _t("side")),
-    ("桌子|桌|桌面|齿|牙齿|对齐|情况|孔|洞|机器人|夹爪|手|螺丝", _t("noise")),
+    ("桌子|桌|桌面|对齐|情况|机器人|夹爪|手", _t("noise")),
     ("步|步骤|一步|第步", _t("step")),
     ("删除|删掉|删|去掉|去除|不要|拿掉|移除|省略|跳过|删去|取消|多了|多余", _t("edit", "delete")),
     ("交换|调换|对调|互换|颠倒|换一下|调过来|反了|顺序反|弄反|颠倒了|顺序错了|换个顺序", _t("edit", "swap")),

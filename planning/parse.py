@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 from planning import discourse
-from planning.discourse import PLACING
+from planning.discourse import placing
 from planning.draft import Draft, StepDraft, apposition, corrected_slot, is_fixed, referent, role, same_part
 from planning.events import Event
 from planning.grounding import Grounding
@@ -48,8 +48,8 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
 
     def flush() -> None:
         nonlocal cur
-        keep = cur.part is not None or (cur.target is not None and cur.verbs & PLACING)
-        keep = keep or (vague and cur.deictic and bool(cur.verbs & PLACING))
+        keep = cur.part is not None or (cur.target is not None and bool(placing(cur.verbs)))
+        keep = keep or (vague and cur.deictic and bool(placing(cur.verbs)))
         bare = cur.part is not None and not cur.part.feats and not cur.part.words and cur.part.rel is None
         bare = bare and referent(grounding, cur.part) is None
         if cur.target is None and bare and not vague:
@@ -318,10 +318,10 @@ def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = Fa
         if cur.part is not None and (cur.target is not None or cur.foreign):
             flush()
         elif cur.part is not None and not cur.pron:
-            if cur.verbs & (PLACING - {"put"}):
+            if placing(cur.verbs) - {"put"}:
                 flush()
         elif cur.part is not None or cur.target is not None or cur.deictic:
-            if (cur.target is not None or (vague and cur.deictic)) and cur.verbs & PLACING:
+            if (cur.target is not None or (vague and cur.deictic)) and placing(cur.verbs):
                 flush()
             else:
                 cur = Draft()
@@ -335,7 +335,7 @@ def _enumeration(sentence: Sentence, grounding: Grounding) -> bool:
     """Several parts named with no placing verb, no place phrase and no fixed object: a list, not a step."""
     verbs = {e.value for e in sentence.events if e.kind == "verb"}
     mentions = [e.mention for e in sentence.events if e.kind == "mention" and e.mention is not None]
-    if len(mentions) < 2 or verbs & PLACING:
+    if len(mentions) < 2 or placing(verbs):
         return False
     if any(e.kind == "prep" and e.value == "target" for e in sentence.events):
         return False
@@ -344,7 +344,7 @@ def _enumeration(sentence: Sentence, grounding: Grounding) -> bool:
     first = next(i for i, e in enumerate(sentence.events) if e.kind == "mention")
     if any(e.kind == "seq" for e in sentence.events[first:]):
         return False  # "first the small one, then the big gear": steps in turn, not a list
-    return not any(m.head == "shaft" or is_fixed(grounding, m) for m in mentions)
+    return not any(grounding.fixed_kind(m.head) or is_fixed(grounding, m) for m in mentions)
 
 
 def sentence_language_genitive(prep: str | None) -> bool:

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 from planning.errors import PlanningError
 from planning.events import Event, events
-from planning.feedback import languages_by_fit, not_understood
+from planning.feedback import examples, languages_by_fit, not_understood
 from planning.grounding import Grounding, build, score
 from planning.interpret import candidates, infer_constraints
 from planning.parse import Sentence, StepDraft, drafts, is_fixed
@@ -61,7 +61,7 @@ def refine_offline(plan: TaskPlan, feedback: str, language: Language | None, sce
     if not edits.any():
         if edits.approve or not feedback.strip():
             return plan
-        raise not_understood(feedback, language, unparsed=edits.unparsed)
+        raise not_understood(feedback, language, grounding.vocab, examples(scene, domain), unparsed=edits.unparsed)
     steps: list[tuple[float, Subtask | None]] = [(float(i), s) for i, s in enumerate(plan.subtasks)]
     pending = {i for i, _ in edits.replace} | edits.delete
     for i, draft in edits.replace:
@@ -110,7 +110,7 @@ def understand(
     if language is not None:
         return language, parse_feedback(feedback, language, n_steps, grounding)
     tried: list[tuple[Language, _Edits]] = []
-    for lang in languages_by_fit(feedback, default):
+    for lang in languages_by_fit(feedback, grounding.vocab, default):
         edits = parse_feedback(feedback, lang, n_steps, grounding)
         if edits.any() or edits.approve:
             return lang, edits
@@ -124,7 +124,7 @@ def parse_feedback(feedback: str, language: Language, n_steps: int, grounding: G
     text = re.sub(
         r"\b(der|den|dem|im|beim|zum|vom|ab|des|die)\s+(\d+)\.\s*(?=schritt)", r"\1 \2 ", feedback, flags=re.IGNORECASE
     )
-    tokens = tokenize(text, language)
+    tokens = tokenize(text, language, grounding.vocab)
     groups: list[list[Token]] = [[]]
     for tok in tokens:
         groups[-1].append(tok)

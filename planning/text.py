@@ -14,9 +14,13 @@ import re
 import unicodedata
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
-from planning.lexicon import LEXICON, Tag
+from planning.lexicon import Tag
 from schemas import Language
+
+if TYPE_CHECKING:
+    from planning.vocabulary import Vocabulary
 
 PUNCT = frozenset(",.;:!?—…，。！？、；：")
 """Punctuation kept as tokens: clause and sentence boundaries matter to the parser."""
@@ -25,11 +29,8 @@ SENTENCE_END = frozenset(".!?。！？;；")
 SPACE_MARK = "，"
 """What a pause between Chinese phrases (a space in recognised text) reads as."""
 
-PINYIN_SINGLE = frozenset({"轴", "轮"})
-"""One-character entries that may match a homophone character (only the two category nouns: a
-single syllable is too ambiguous for anything else)."""
-
 _CONTENT = frozenset({"head", "feat", "verb", "num", "ord"})
+_PLAIN = frozenset({"col:", "len:"})
 _EN_SUFFIXES = ("ing", "ed", "es", "s", "d", "ly")
 _DE_SUFFIXES = ("en", "er", "es", "em", "e", "n", "s", "st", "t", "et", "te", "ten", "est")
 
@@ -72,24 +73,13 @@ def fold(text: str) -> str:
     return "".join(c for c in decomposed if not unicodedata.combining(c))
 
 
-@lru_cache(maxsize=8)
-def _table(language: Language) -> dict[tuple[str, ...] | str, tuple[Tag, ...]]:
-    table: dict[tuple[str, ...] | str, tuple[Tag, ...]] = {}
-    for phrases, tag in LEXICON[language]:
-        for phrase in phrases.split("|"):
-            key: tuple[str, ...] | str = phrase if language == "zh" else tuple(fold(phrase).split())
-            table[key] = (*table.get(key, ()), tag)
-    return table
+def _max_len(vocab: Vocabulary, language: Language) -> int:
+    return vocab.memo(("longest", language), lambda: max(len(k) for k in vocab.table(language)))
 
 
-@lru_cache(maxsize=8)
-def _max_len(language: Language) -> int:
-    return max(len(k) for k in _table(language))
-
-
-def lookup(word: str, language: Language) -> tuple[Tag, ...]:
+def lookup(word: str, language: Language, vocab: Vocabulary) -> tuple[Tag, ...]:
     """Tags of one folded English/German word, trying stems when the word itself is unknown."""
-    table = _table(language)
+    table = vocab.table(language)
     found = table.get((word,))
     if found:
         return found
@@ -114,7 +104,7 @@ def _content(tags: tuple[Tag, ...]) -> bool:
     return any(t.kind in _CONTENT for t in tags)
 
 
-def _split_compound(word: str, language: Language) -> list[str] | None:
+def _split_compound(word: str, language: Language, vocab: Vocabulary) -> list[str] | None:
     """Split an unknown joined word into known pieces (``aufwelle`` → auf + welle), fewest pieces first."""
     n = len(word)
     best: list[list[str] | None] = [None] * (n + 1)
@@ -123,21 +113,21 @@ def _split_compound(word: str, language: Language) -> list[str] | None:
         for start in range(max(0, end - 16), end):
             prev = best[start]
             piece = word[start:end]
-            if prev is None or len(piece) < 2 or not lookup(piece, language):
+            if prev is None or len(piece) < 2 or not lookup(piece, language, vocab):
                 continue
-            if len(piece) < 3 and not _table(language).get((piece,)):
+            if len(piece) < 3 and not vocab.table(language).get((piece,)):
                 continue
             if best[end] is None or len(prev) + 1 < len(best[end] or []):
                 best[end] = [*prev, piece]
     pieces = best[n]
     # English joins few words: only pieces that all mean something ("layers" is no "lay" + "ers")
     test = all if language == "en" else any
-    if pieces and len(pieces) > 1 and test(_content(lookup(p, language)) for p in pieces):
+    if pieces and len(pieces) > 1 and test(_content(lookup(p, language, vocab)) for p in pieces):
         return pieces
     # keep a known head or modifier at the end of an unknown compound (``antriebswelle`` → welle)
     for cut in range(1, n - 2):
         tail = word[cut:]
-        if len(tail) >= 4 and any(t.kind == "head" for t in lookup(tail, language)):
+        if len(tail) >= 4 and any(t.kind == "head" for t in lookup(tail, language, vocab)):
             return [word[:cut], tail]
     return None
 
@@ -166,25 +156,27 @@ def phonetic(word: str) -> str:
     return out
 
 
-@lru_cache(maxsize=8)
-def _fuzzy_targets(language: Language) -> tuple[tuple[str, tuple[Tag, ...]], ...]:
+def _fuzzy_targets(vocab: Vocabulary, language: Language) -> tuple[tuple[str, tuple[Tag, ...]], ...]:
     out = []
-    for key, tags in _table(language).items():
+    for key, tags in vocab.table(language).items():
         if isinstance(key, tuple) and len(key) == 1 and key[0].isalpha():
             word = key[0]
+            if all(t.kind == "feat" and all(f[:4] in _PLAIN for f in t.feats) for t in tags):
+                continue  # everyday adjectives (long, grey) are heard right: a misheard word is no colour
             if (any(t.kind == "head" for t in tags) and len(word) >= 3) or (_content(tags) and len(word) >= 4):
                 out.append((word, tags))
-    return tuple(out)
+    # the scene's nouns first: on a tie a misheard word is a thing's name ("gir": gear, not grey)
+    return tuple(sorted(out, key=lambda e: not any(t.kind == "head" for t in e[1])))
 
 
-def fuzzy_lookup(word: str, language: Language) -> tuple[Tag, ...]:
+def fuzzy_lookup(word: str, language: Language, vocab: Vocabulary) -> tuple[Tag, ...]:
     """Tags of the content entry that sounds or looks most like an unknown word, if one is close."""
     if len(word) < 3 or not word.isalpha() or (language == "en" and word.endswith("ly")):
         return ()  # English adverbs ("snugly", "carefully") are never part names
     key = phonetic(word)
     best: tuple[Tag, ...] = ()
     best_score = 0.0
-    for entry, tags in _fuzzy_targets(language):
+    for entry, tags in vocab.memo(("fuzzy", language), lambda: _fuzzy_targets(vocab, language)):
         if abs(len(entry) - len(word)) > 2:
             continue
         raw = difflib.SequenceMatcher(None, word, entry).ratio()
@@ -196,15 +188,15 @@ def fuzzy_lookup(word: str, language: Language) -> tuple[Tag, ...]:
     return best
 
 
-def tokenize(text: str, language: Language) -> list[Token]:
-    """Tokens of one text in one language (Chinese by characters, the others by words)."""
+def tokenize(text: str, language: Language, vocab: Vocabulary) -> list[Token]:
+    """Tokens of one text in one language (Chinese by characters, the others by words), read with ``vocab``."""
     if language == "zh":
-        return _tokenize_zh(text)
-    return _tokenize_words(text, language)
+        return _tokenize_zh(text, vocab)
+    return _tokenize_words(text, language, vocab)
 
 
-def _tokenize_words(text: str, language: Language) -> list[Token]:
-    table = _table(language)
+def _tokenize_words(text: str, language: Language, vocab: Vocabulary) -> list[Token]:
+    table = vocab.table(language)
     folded = fold(text)
     if language == "de":  # "die 2. Welle": a digit ordinal after an article is no sentence end
         folded = re.sub(r"\b(der|die|das|den|dem|des)\s+(\d+)\.(?=\s*[a-z])", r"\1 \2 te", folded)
@@ -215,13 +207,15 @@ def _tokenize_words(text: str, language: Language) -> list[Token]:
         w = raw[i]
         nxt = raw[i + 1] if i + 1 < len(raw) else ""
         if w.isalnum() and nxt.isalnum() and not (w.isdigit() or nxt.isdigit()):
-            joined = lookup(w + nxt, language)
-            if _content(joined) and not (_content(lookup(w, language)) and _content(lookup(nxt, language))):
+            joined = lookup(w + nxt, language, vocab)
+            if _content(joined) and not (
+                _content(lookup(w, language, vocab)) and _content(lookup(nxt, language, vocab))
+            ):
                 words.append(w + nxt)
                 i += 2
                 continue
-        if w.isalpha() and not lookup(w, language) and len(w) >= 5:
-            pieces = _split_compound(w, language)
+        if w.isalpha() and not lookup(w, language, vocab) and len(w) >= 5:
+            pieces = _split_compound(w, language, vocab)
             if pieces:
                 words.extend(pieces)
                 i += 1
@@ -231,7 +225,7 @@ def _tokenize_words(text: str, language: Language) -> list[Token]:
         i += 1
     tokens: list[Token] = []
     i = 0
-    longest = _max_len(language)
+    longest = _max_len(vocab, language)
     while i < len(words):
         w = words[i]
         if w in PUNCT:
@@ -245,11 +239,11 @@ def _tokenize_words(text: str, language: Language) -> list[Token]:
                 i += n
                 break
         else:
-            tags = lookup(w, language)
+            tags = lookup(w, language, vocab)
             if tags:
                 tokens.append(Token(w, tags))
             else:
-                fuzzy = fuzzy_lookup(w, language)
+                fuzzy = fuzzy_lookup(w, language, vocab)
                 tokens.append(Token(w, fuzzy, fuzzy=bool(fuzzy)))
             i += 1
     return tokens
@@ -287,12 +281,14 @@ def _char_syllable(char: str) -> str:
     return _syllable(out[0]) if out else char
 
 
-@lru_cache(maxsize=1)
-def _pinyin_index() -> dict[tuple[str, ...], tuple[str, tuple[Tag, ...]]]:
+def _pinyin_index(vocab: Vocabulary) -> dict[tuple[str, ...], tuple[str, tuple[Tag, ...]]]:
+    """Chinese entries by their toneless syllables. One-character entries only for the scene's nouns:
+    a single syllable is too ambiguous for anything else."""
     index: dict[tuple[str, ...], tuple[str, tuple[Tag, ...]]] = {}
-    for key, tags in _table("zh").items():
+    single = vocab.heads("zh")
+    for key, tags in vocab.table("zh").items():
         assert isinstance(key, str)
-        if len(key) == 1 and key not in PINYIN_SINGLE:
+        if len(key) == 1 and key not in single:
             continue
         if not all("\u4e00" <= c <= "\u9fff" for c in key):
             continue
@@ -312,11 +308,11 @@ def _has_unknown(chunk: str, table: dict[tuple[str, ...] | str, tuple[Tag, ...]]
     return False
 
 
-def _tokenize_zh(text: str) -> list[Token]:
-    table = _table("zh")
+def _tokenize_zh(text: str, vocab: Vocabulary) -> list[Token]:
+    table = vocab.table("zh")
     text = simplified(fold(text))
-    longest = _max_len("zh")
-    index = _pinyin_index()
+    longest = _max_len(vocab, "zh")
+    index = vocab.memo(("pinyin", "zh"), lambda: _pinyin_index(vocab))
     tokens: list[Token] = []
     i = 0
     while i < len(text):
@@ -350,20 +346,19 @@ def _tokenize_zh(text: str) -> list[Token]:
         else:
             tokens.append(Token(c))
             i += 1
-    return _modifier_homophones(tokens)
+    return _modifier_homophones(tokens, vocab)
 
 
-@lru_cache(maxsize=1)
-def _feature_syllables() -> dict[str, tuple[Tag, ...]]:
+def _feature_syllables(vocab: Vocabulary) -> dict[str, tuple[Tag, ...]]:
     """One-character modifiers (大, 小, 中, 左, 右 …) by their toneless syllable."""
     out: dict[str, tuple[Tag, ...]] = {}
-    for key, tags in _table("zh").items():
+    for key, tags in vocab.table("zh").items():
         if isinstance(key, str) and len(key) == 1 and any(t.kind == "feat" for t in tags):
             out.setdefault(_char_syllable(key), tags)
     return out
 
 
-def _modifier_homophones(tokens: list[Token]) -> list[Token]:
+def _modifier_homophones(tokens: list[Token], vocab: Vocabulary) -> list[Token]:
     """A one-character noun right before a noun of another kind is heard as the modifier it sounds like
     ("销翅轮" → 小齿轮: a shaft word before a gear word would make two nouns in a row)."""
     out = list(tokens)
@@ -372,7 +367,7 @@ def _modifier_homophones(tokens: list[Token]) -> list[Token]:
         head, following = tok.tag("head"), nxt.tag("head")
         if len(tok.text) != 1 or head is None or following is None or head.value in ("one", following.value):
             continue
-        feat = _feature_syllables().get(_char_syllable(tok.text))
+        feat = vocab.memo(("syllables", "zh"), lambda: _feature_syllables(vocab)).get(_char_syllable(tok.text))
         if feat is not None:
             out[i] = Token(tok.text, feat, fuzzy=True)
     return out

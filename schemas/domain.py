@@ -6,7 +6,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from schemas.base import Frozen
+from schemas.base import Frozen, Language
 from schemas.task import Subtask
 from schemas.world import Fact
 
@@ -80,6 +80,21 @@ class SkillDef(Frozen):
     relation: str
     part_param: str = "part"
     target_param: str = "target"
+    verbs: dict[Language, tuple[str, ...]] = Field(
+        default_factory=dict, description="words that ask for this skill, per language (insert: slide, stecken, 插)"
+    )
+    says: dict[Language, str] = Field(
+        default_factory=dict,
+        description="how a reviewer words one such subtask, with {part} and {target}: insert the {part} onto the {target}",
+    )
+
+    @model_validator(mode="after")
+    def _says_names_both(self) -> SkillDef:
+        for language, text in self.says.items():
+            missing = [slot for slot in ("{part}", "{target}") if slot not in text]
+            if missing:
+                raise ValueError(f"skill {self.name!r}: says[{language}] {text!r} lacks {', '.join(missing)}")
+        return self
 
 
 class SubtaskPattern(Frozen):

@@ -23,6 +23,7 @@ from schemas.shapes import (
     SolidGeometry,
     Vec3,
 )
+from schemas.words import SceneWords
 from schemas.world import Fact, WorldState
 
 Fit = tuple[HoleFeature, PegFeature] | tuple[PegFeature, HoleFeature]
@@ -185,6 +186,9 @@ class Scene(Frozen):
         default=(), description="named cameras a demonstration may be filmed from (besides the world's own)"
     )
     tolerances: Tolerances = Tolerances()
+    words: SceneWords = Field(
+        default=SceneWords(), description="what narrators call the scene's kinds of things (schemas/words.py)"
+    )
 
     @model_validator(mode="after")
     def _unique_ids(self) -> Scene:

@@ -79,9 +79,32 @@ actions:
     add: ["is_placed_on(part, target)", "is_empty(tool)"]
     delete: ["hold(tool, part)"]
 
+# Each skill's verbs per language are what the offline planner reads as asking for it (German verbs as
+# stems: "steck" covers steckt, stecke, gesteckt); `says` is how a reviewer words one such subtask.
+# Verbs of every domain (put, take, check, turn …) are the planner's own.
 skills:
-  - {name: insert, action: insert, relation: is_inserted_to}
-  - {name: place, action: place, relation: is_placed_on}
+  - name: insert
+    action: insert
+    relation: is_inserted_to
+    verbs:
+      en: [insert, slide, slid, thread, threaded, stick, stuck, mount, sleeve, plug, fit, push, press, shove, install,
+           seat, drop, hang, hung, pass, pop, guide, feed, load]
+      de: [steck, gesteckt, aufsteck, aufgesteckt, einsetz, eingesetzt, einführ, eingeführt, schieb, geschoben,
+           schob, aufschieb, aufgeschoben, fädel, auffädel, montier, einbau, eingebaut, aufzieh, aufgezogen,
+           drück, gedrückt, steckt, drauf, rauf, drauf steck, stülp, gestülpt, aufstülp, füg, gefügt, einfüg,
+           einsteck, häng, gehängt, hängt, einhäng, eingehängt, aufhäng, aufgehängt, führ, geführt]
+      zh: [插, 插入, 插进, 插到, 插上, 装, 安装, 装上, 装进, 套, 套上, 套进, 套到, 穿, 穿上, 推, 推进, 推到, 压, 压进,
+           嵌, 嵌入, 塞, 插好, 装好, 挂, 挂上, 挂到, 挂在]
+    says: {en: "insert the {part} onto the {target}", de: "{part} auf {target} stecken", zh: "把{part}套到{target}上"}
+  - name: place
+    action: place
+    relation: is_placed_on
+    verbs:
+      en: [place, lay, laid, set, rest, position, lower, cover, close]
+      de: [leg, gelegt, aufleg, aufgelegt, platzier, platziert, abdeck, abgedeckt, positionier, deck, legt, ableg,
+           abgelegt, schliess, geschlossen]
+      zh: [放, 放置, 放上, 放好, 盖上, 盖在, 摆, 摆放, 铺, 搁, 安放, 平放, 覆盖, 罩, 合上]
+    says: {en: "place the {part} on the {target}", de: "{part} auf {target} legen", zh: "把{part}放到{target}上"}
 
 # What must hold before a subtask's skill may start (numbered from #0 in diagnostics): `bt check` fails a plan
 # that breaks one, the feasibility repair reorders around it, the executor never starts a subtask without it.

@@ -94,7 +94,40 @@ actions:
     add: ["is_placed_on(part, target)", "is_empty(tool)"]
     delete: ["hold(tool, part)"]
 
+# Each skill's verbs per language are what the offline planner reads as asking for it (German verbs as
+# stems: "steck" covers steckt, stecke, gesteckt); `says` is how a reviewer words one such subtask.
+# Verbs of every domain (put, take, check, turn …) are the planner's own.
 skills:
-  - {name: insert, action: insert, relation: is_inserted_to}
-  - {name: engage, action: engage, relation: is_engaged_with}
-  - {name: place, action: place, relation: is_placed_on}
+  - name: insert
+    action: insert
+    relation: is_inserted_to
+    verbs:
+      en: [insert, slide, slid, thread, stick, stuck, mount, sleeve, plug, fit, push, press, shove, impale,
+           install, seat, drop]
+      de: [steck, gesteckt, aufsteck, aufgesteckt, einsetz, eingesetzt, einführ, eingeführt, schieb, geschoben,
+           schob, aufschieb, aufgeschoben, fädel, auffädel, montier, einbau, eingebaut, aufzieh, aufgezogen,
+           drück, gedrückt, steckt, drauf, rauf, drauf steck, stülp, gestülpt, aufstülp, füg, gefügt, einfüg,
+           einsteck]
+      zh: [插, 插入, 插进, 插到, 插上, 装, 安装, 装上, 装进, 套, 套上, 套进, 穿, 穿上, 推, 推进, 推到, 压, 压进,
+           嵌, 嵌入, 塞, 插好, 装好]
+    says: {en: "insert the {part} onto the {target}", de: "{part} auf {target} stecken", zh: "把{part}插到{target}上"}
+  - name: engage
+    action: engage
+    relation: is_engaged_with
+    verbs:
+      en: [engage, mesh, interlock, mate, couple, meshing, intermesh, stack, interleave, gear into]
+      de: [eingreif, eingegriffen, greift ein, ineinandergreif, ineinander greif, kämm, gekämmt, verzahn, verzahnt,
+           eingriff, in eingriff, kupple, koppel, gekoppelt, einrast, eingerastet, rastet ein, staple, gestapelt,
+           kämmen]
+      zh: [啮合, 咬合, 齿合, 配合, 叠, 叠放, 叠上, 扣, 扣合, 咬住, 啮住, 衔接, 接合, 啮, 咬]
+    says: {en: "engage the {part} with the {target}", de: "{part} mit {target} in Eingriff bringen",
+           zh: "把{part}和{target}啮合"}
+  - name: place
+    action: place
+    relation: is_placed_on
+    verbs:
+      en: [place, lay, laid, set, rest, position, lower, cover]
+      de: [leg, gelegt, aufleg, aufgelegt, platzier, platziert, abdeck, abgedeckt, positionier, deck, legt, ableg,
+           abgelegt]
+      zh: [放, 放置, 放上, 放好, 盖上, 盖在, 摆, 摆放, 铺, 搁, 安放, 平放, 覆盖, 罩]
+    says: {en: "place the {part} on the {target}", de: "{part} auf {target} legen", zh: "把{part}放到{target}上"}

@@ -93,6 +93,49 @@ objects:
     appearance: {material: anodized_aluminium, rgba: [0.55, 0.57, 0.6, 1.0], specular: 0.4, shininess: 0.4}
     aliases: {en: [front plate, faceplate, front faceplate, lid], de: [Frontplatte, vordere Platte], zh: [前板, 面板]}
 
+# What narrators call this scene's kinds of things, per language (schemas/words.py). An object's kind is the
+# noun in its aliases; a synonym listed here works in every alias and narration. Words under a noun and a
+# modifier mean both ("faceplate": a plate, the front one). German words as stems where they inflect.
+words:
+  nouns:
+    peg:
+      en: [peg, pegs, pin, pins, post, posts, stud, studs, dowel, dowels, stake]
+      de: [Stift, Stifte, Bolzen, Zapfen, Dorn, Pin, Passstift]
+      zh: [销, 销子, 销钉, 定位销, 柱, 柱子, 钉]
+    shaft:
+      en: [shaft, shafts, axle, axles, spindle, rod, axis, arbor, pivot]
+      de: [Welle, Wellen, Achse, Achsen, Spindel, Drehachse, Pendelwelle, Pendelachse]
+      zh: [轴, 轴杆, 转轴, 芯轴, 摆轴, 中轴]
+    plate:
+      en: [plate, plates, panel, board, sheet, faceplate, face plate, lid, cover, fixture, base, baseplate]
+      de: [Platte, Platten, Blech, Tafel, Rückplatte, Grundplatte, Frontplatte, Deckplatte, Deckel, Abdeckung]
+      zh: [板, 板子, 平板, 底板, 后板, 前板, 面板, 盖板, 盖子, 背板]
+    separator:
+      en: [separator, separators, washer, washers, shim, disc, disk]
+      de: [Distanzscheibe, Trennscheibe, Scheibe, Unterlegscheibe, Beilagscheibe, Trennplatte]
+      zh: [隔片, 垫片, 垫圈, 隔板, 分隔片]
+    pendulum:
+      en: [pendulum, pendulums, lever, swing arm, arm, bar, link]
+      de: [Pendel, Hebel, Schwinge, Pendelarm, Arm, Stange]
+      zh: [摆锤, 摆杆, 摆臂, 杠杆, 摆件]
+    spacer:
+      en: [spacer, spacers, sleeve, sleeves, bushing, standoff, block, blocks, collar]
+      de: [Abstandshalter, Abstandhalter, Distanzstück, Distanzhülse, Hülse, Buchse, Klotz, Block, Distanzblock]
+      zh: [垫块, 隔块, 套筒, 间隔块, 隔套]
+  modifiers:
+    front:
+      en: [front, faceplate, face plate, lid, cover]
+      de: [Frontplatte, Deckplatte, Deckel, Abdeckung, vorder, vorn]
+      zh: [前板, 面板, 盖板, 盖子]
+    back:
+      en: [back, base, baseplate, rear, fixture]
+      de: [Rückplatte, Grundplatte, Rück]
+      zh: [底板, 后板, 背板]
+  other:
+    en: [hole, holes, bore, slot]
+    de: [Loch, Bohrung]
+    zh: [孔, 洞]
+
 initial_state:
   facts:
     - hold(panda, panda_hand)

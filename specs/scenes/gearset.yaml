@@ -123,6 +123,51 @@ objects:
       de: [Deckplatte, Abdeckplatte, Deckel]
       zh: [盖板, 顶板, 盖子]
 
+# What narrators call this scene's kinds of things, per language (schemas/words.py). An object's kind is the
+# noun in its aliases; a synonym listed here works in every alias and narration. Words under a noun and a
+# modifier mean both ("lid": a plate, the cover one). German words as stems where they inflect.
+words:
+  nouns:
+    gear:
+      en: [gear, gears, cog, cogs, cogwheel, gearwheel, wheel, wheels, sprocket, pinion, spur gear, gear wheel]
+      de: [Zahnrad, Zahnräder, Zahnrads, Rad, Räder, Ritzel, Zahnkranz, Getrieberad, Zahnrädchen, Rädchen]
+      zh: [齿轮, 轮, 轮子, 齿轮片, 轮盘, 牙轮, 小轮, 大轮, 齿盘, 轮儿]
+    shaft:
+      en: [shaft, shafts, axle, axles, spindle, pin, pins, rod, rods, post, posts, peg, pegs, axis, arbor, stud,
+           pole, spike]
+      de: [Welle, Wellen, Achse, Achsen, Stift, Stifte, Bolzen, Zapfen, Dorn, Spindel, Stange, Pin, Schaft, Stab, Säule]
+      zh: [轴, 轴杆, 杆, 柱, 柱子, 销, 销子, 轴心, 棒, 立柱, 芯轴, 转轴, 轴承]
+    plate:
+      en: [plate, plates, panel, board, sheet, cover, lid, cap, top, top plate, cover plate, coverplate, base, bottom,
+           baseplate, base plate, bottom plate, ground plate, mounting plate]
+      de: [Platte, Platten, Blech, Tafel, Deckplatte, Abdeckplatte, Deckel, Abdeckung, Deckblech, Oberplatte, Decke,
+           Deckscheibe, Abschlussplatte, Grundplatte, Bodenplatte, Basisplatte, Basis, Sockel, Boden, Unterplatte,
+           Grundkörper, Montageplatte, Träger, Trägerplatte, Grund]
+      zh: [板, 板子, 平板, 板件, 盖板, 盖子, 顶板, 上盖, 盖, 面板, 顶盖, 盖片, 封板, 底板, 基板, 底座, 底盘, 底部, 基座, 底,
+           座板, 母板]
+  modifiers:
+    cover:
+      en: [cover, lid, cap, top, top plate, cover plate, coverplate]
+      de: [Deckplatte, Abdeckplatte, Deckel, Abdeckung, Deckblech, Oberplatte, Decke, Deckscheibe, Abschlussplatte]
+      zh: [盖板, 盖子, 顶板, 上盖, 盖, 面板, 顶盖, 盖片, 封板]
+    base:
+      en: [base, bottom, baseplate, base plate, bottom plate, ground plate, mounting plate]
+      de: [Grundplatte, Bodenplatte, Basisplatte, Basis, Sockel, Boden, Unterplatte, Grundkörper, Montageplatte,
+           Träger, Trägerplatte, Grund]
+      zh: [底板, 基板, 底座, 底盘, 底部, 基座, 底, 座板, 母板]
+    double:
+      en: [double, compound, two layer, two layered, two tier, two tiered, stacked, dual, two level, twin, layered,
+           tiered, two stage, double decker, stepped, step gear, cluster, combined, two layers, two levels, two tiers,
+           two decks, two stages, double layer, double layered]
+      de: [doppel, doppelt, zweistufig, zweilagig, zweischichtig, stufen, verbund, gestuft, zweifach, zweistöckig,
+           zwilling, doppelstock, doppeldeck, zweiteilig, kombi, kombiniert, kombinations, stufenrad, gestapelt,
+           zwei ebenen, zwei stufen, zwei lagen, zwei schichten, zwei etagen]
+      zh: [双层, 两层, 双联, 复合, 双, 叠层, 二层, 双重, 两级, 双级, 多层, 塔, 阶梯, 组合, 叠加]
+  other:
+    en: [teeth, tooth, bore, hole, holes]
+    de: [Zähne, Zahn, Bohrung, Loch]
+    zh: [齿, 牙齿, 孔, 洞, 螺丝]
+
 initial_state:
   facts:
     - hold(panda, parallel_gripper)

@@ -8,6 +8,7 @@ import pytest
 
 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 
+from planning.vocabulary import Vocabulary, vocabulary
 from schemas import Domain, Scene
 from specs import load_domain, load_scene
 
@@ -20,3 +21,9 @@ def domain() -> Domain:
 @pytest.fixture(scope="session")
 def scene() -> Scene:
     return load_scene()
+
+
+@pytest.fixture(scope="session")
+def vocab(scene: Scene, domain: Domain) -> Vocabulary:
+    """The gearset's vocabulary: the planner's structure words, the scene's nouns, the domain's verbs."""
+    return vocabulary(scene, domain)

@@ -32,18 +32,18 @@ def test_check_rates_of_the_canonical_assembly_and_of_an_infeasible_step(scene: 
 def test_simulated_feedback_names_only_what_is_wrong_and_refines_to_the_truth(
     language: str, scene: Scene, domain: Domain
 ) -> None:
-    assert simulated_feedback(FULL, FULL, language, scene) is None
+    assert simulated_feedback(FULL, FULL, language, scene, domain) is None
     predicted = [FULL[0], BAD, FULL[2], FULL[3], FULL[4], FULL[1]]
-    feedback = simulated_feedback(predicted, FULL, language, scene)
+    feedback = simulated_feedback(predicted, FULL, language, scene, domain)
     assert feedback is not None
     assert "1" not in feedback.replace("第1", "")  # step 1 is right and not mentioned
     plan = TaskPlan(subtasks=tuple(predicted), language=language)
     assert list(refine_offline(plan, feedback, language, scene, domain).subtasks) == FULL
 
 
-def test_simulated_feedback_speaks_the_narration_language(scene: Scene) -> None:
-    de = simulated_feedback([BAD], [FULL[0]], "de", scene)
-    zh = simulated_feedback([BAD], [FULL[0]], "zh", scene)
+def test_simulated_feedback_speaks_the_narration_language(scene: Scene, domain: Domain) -> None:
+    de = simulated_feedback([BAD], [FULL[0]], "de", scene, domain)
+    zh = simulated_feedback([BAD], [FULL[0]], "zh", scene, domain)
     assert de is not None and "Schritt" in de and "Zahnrad" in de
     assert zh is not None and "齿轮" in zh
 

@@ -6,8 +6,9 @@ from __future__ import annotations
 import pytest
 
 from planning.errors import PlanningError
-from planning.feedback import EXAMPLES, FeedbackNotUnderstood, detect_language
+from planning.feedback import FeedbackNotUnderstood, detect_language, examples
 from planning.refine import refine_offline, unapplied
+from planning.vocabulary import Vocabulary
 from schemas import Domain, Language, PipelineSpec, Scene, Subtask, TaskPlan
 
 GEAR1 = Subtask(skill="insert", part="gear1", target="shaft1")
@@ -37,9 +38,9 @@ def _plan(language: Language, *steps: Subtask) -> TaskPlan:
 )
 @pytest.mark.parametrize("video_language", ["en", "de", "zh"])
 def test_the_feedback_language_is_its_own_whatever_the_video(
-    text: str, language: Language, video_language: Language
+    text: str, language: Language, video_language: Language, vocab: Vocabulary
 ) -> None:
-    assert detect_language(text, video_language) == language
+    assert detect_language(text, vocab, video_language) == language
 
 
 @pytest.mark.parametrize(
@@ -66,7 +67,7 @@ def test_feedback_in_another_language_than_the_video_is_applied(
 @pytest.mark.parametrize("language", ["en", "de", "zh"])
 def test_every_example_shown_to_a_reviewer_is_understood(language: Language, scene: Scene, domain: Domain) -> None:
     plan = _plan("de", GEAR1, GEAR3)  # room for each example's edit (the cover plate can still be added)
-    for example in EXAMPLES[language]:
+    for example in examples(scene, domain)[language]:
         refine_offline(plan, example, None, scene, domain)  # raises if an example we show cannot be applied
 
 

@@ -38,7 +38,7 @@ def test_shared_narrations_meet_the_targets_per_language(scene: Scene, domain: D
         transcript = transcript_of([s["text"] for s in item["sentences"]], item["language"])
         plan = interpret_offline(transcript, scene, domain)
         scores.setdefault(item["language"], []).append(tda(plan, truth))
-        feedback = simulated_feedback(plan, truth, item["language"], scene)
+        feedback = simulated_feedback(plan, truth, item["language"], scene, domain)
         after = refine_offline(plan, feedback, item["language"], scene, domain) if feedback else plan
         refined.setdefault(item["language"], []).append(tda(after, truth))
     assert set(scores) == {"en", "de", "zh"}

@@ -90,7 +90,7 @@ def test_counted_and_relative_places_ground_by_geometry(
     language: str, sentences: list[str], shaft: str, scene: Scene, domain: Domain
 ) -> None:
     grounding = build(scene, domain)
-    steps = drafts(sentences_of(transcript_of(sentences, language)), grounding)  # type: ignore[arg-type]
+    steps = drafts(sentences_of(transcript_of(sentences, language), grounding.vocab), grounding)  # type: ignore[arg-type]
     where = {"gear3": "shaft1"} if len(sentences) > 1 and language != "de" else {"gear3": "shaft3"}
     last = steps[-1].target
     ranked = sorted(
