@@ -27,6 +27,8 @@ from schemas import Domain, Language, Scene, Subtask
 
 HEAD_MATCH = 2.0
 HEAD_CLASH = -3.0
+ALSO_MATCH = 1.0
+"""A noun that is one of an object's other kinds (its shape's name): it fits, less than its own kind."""
 FEAT_MATCH = 1.5
 FEAT_CLASH = -1.5
 FEAT_UNSUPPORTED = -0.5
@@ -86,7 +88,8 @@ def score(mention: Mention | None, profile: Profile) -> float:
         return 0.0
     s = 0.0
     if mention.head is not None:
-        s += (HEAD_MATCH if mention.head == profile.head else HEAD_CLASH) * (FUZZY if mention.fuzzy else 1.0)
+        fit = HEAD_MATCH if mention.head == profile.head else ALSO_MATCH if mention.head in profile.also else HEAD_CLASH
+        s += fit * (FUZZY if mention.fuzzy else 1.0)
     for alts in mention.feats:
         if alts & profile.feats:
             s += FEAT_MATCH

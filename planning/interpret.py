@@ -32,6 +32,8 @@ FEASIBLE = 4.0
 VERB = 1.0
 PRONOUN = 0.8
 STACK_ON_PLACED = 0.5
+VIA_PART = 0.5
+"""How much less a place named by a part sitting there fits than the place named itself."""
 SHAFT_TAKEN = -1.0
 CANDIDATES = 12
 CLEAR = 1.5
@@ -110,7 +112,7 @@ def candidates(
                     # "und jetzt der Deckel" again: a phrase that clearly names a part is never another, not even
                     # one the video shows moving then: that is a disagreement for planning.shown to flag, not to hide
                     continue
-                s = ps + score(draft.target, target) + relate(draft.target, target, grounding, where)
+                s = ps + _target_score(draft, target, grounding, where) + relate(draft.target, target, grounding, where)
                 s += VERB if skill in draft.verbs else 0.0
                 s += FEASIBLE if feasible else 0.0
                 if moved is not None and moved.part == part.id and moved.target == target.id:
@@ -118,6 +120,16 @@ def candidates(
                 out.append(Choice(s, Subtask(skill=skill, part=part.id, target=target.id)))
     out.sort(key=lambda c: (-c.score, c.subtask.skill, c.subtask.part, c.subtask.target))
     return out[:limit]
+
+
+def _target_score(draft: StepDraft, target: Profile, grounding: Grounding, where: Mapping[str, str] | None) -> float:
+    """How well the place phrase names ``target``; a fixed object also by a part the steps before put on it
+    ("the spacer on top of the washer": onto the washer's peg), a little less than when named itself."""
+    direct = score(draft.target, target)
+    if target.kind != "fixed" or not where or draft.target is None:
+        return direct
+    below = [score(draft.target, grounding.profile(p)) for p, at in where.items() if at == target.id]
+    return max([direct, *(b - VIA_PART for b in below)])
 
 
 def _margin(draft: StepDraft, grounding: Grounding) -> float:
@@ -250,7 +262,9 @@ def subtasks_from(
     every = drafts(sentences, grounding, vague=evidence is not None)
     steps = [d for d in every if not d.foreign]  # only assembly steps compete for the parts
     chosen = decode([candidates(d, grounding, evidence) for d in steps], grounding)
-    for _ in range(3 if any(d.target is not None and d.target.rel is not None for d in steps) else 0):
+    # a place given relative to a part, or by a part ("on top of the washer"), is where that part was put
+    by_part = any(d.target is not None and (d.target.rel is not None or referent(grounding, d.target)) for d in steps)
+    for _ in range(3 if by_part else 0):
         wheres = _placed_before(chosen)
         again = decode(
             [candidates(d, grounding, evidence, where=w) for d, w in zip(steps, wheres, strict=True)], grounding

@@ -93,7 +93,7 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ("medium|medium sized|mid sized|mid size|midsize|midsized|middle sized|intermediate|moderate", _feat("size:m")),
     ("middle|center|centre|central|centered|midway|inner|median", _feat(*MID)),
     ("long|longer|longest|tall|taller|tallest|high|higher|highest", _feat("len:l")),
-    ("short|shorter|shortest|thin|thinner|thinnest", _feat("len:s")),
+    ("short|shorter|shortest|thin|thinner|thinnest|stubby|squat|stumpy", _feat("len:s")),
     ("red|reddish", _feat("col:red")),
     ("orange", _feat("col:orange")),
     ("yellow|gold|golden|brass|brassy|yellowish", _feat("col:yellow")),

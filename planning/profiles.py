@@ -32,6 +32,8 @@ class Profile:
     head: str | None
     feats: frozenset[str]
     words: frozenset[str] = frozenset()
+    also: frozenset[str] = frozenset()
+    """Other kinds it may be called by: its shape's name, a kind some alias gives ("the blue plate": the washer)."""
 
     @property
     def dims(self) -> frozenset[str]:
@@ -44,7 +46,7 @@ def profiles(scene: Scene, read: Reader) -> tuple[tuple[Row, ...], tuple[Profile
     said = {o.id: _said(scene, o.id, read) for o in scene.objects if o.kind in ("part", "fixed")}
     ranks = _ranks(scene, said)
     out = []
-    for object_id, (head, feats, words) in said.items():
+    for object_id, (head, feats, words, also) in said.items():
         obj = scene.object(object_id)
         feats = feats | ranks.get(object_id, frozenset()) | _colour(obj.appearance.rgba)
         if obj.kind == "fixed":
@@ -56,13 +58,16 @@ def profiles(scene: Scene, read: Reader) -> tuple[tuple[Row, ...], tuple[Profile
         digits = re.findall(r"(\d+)$", object_id)
         if digits and not any(f.startswith("idx:") for f in feats):
             feats = feats | {f"idx:{int(digits[0])}"}
-        out.append(Profile(object_id, obj.kind, head, frozenset(feats), words))
+        out.append(Profile(object_id, obj.kind, head, frozenset(feats), words, also))
     return rows, tuple(out)
 
 
-def _said(scene: Scene, object_id: str, read: Reader) -> tuple[str | None, frozenset[str], frozenset[str]]:
-    """The kind, modifiers and unknown words an object's aliases give it; its shape's name votes for its
-    kind when the scene has a noun of that name."""
+Said = tuple[str | None, frozenset[str], frozenset[str], frozenset[str]]
+
+
+def _said(scene: Scene, object_id: str, read: Reader) -> Said:
+    """The kind, modifiers, unknown words and other kinds an object's aliases give it; its shape's name
+    votes for its kind when the scene has a noun of that name."""
     obj = scene.object(object_id)
     heads: list[str] = []
     feats: set[str] = set()
@@ -79,16 +84,14 @@ def _said(scene: Scene, object_id: str, read: Reader) -> tuple[str | None, froze
     if obj.geometry.shape in scene.words.nouns:
         heads.append(obj.geometry.shape)
     head = max(sorted(set(heads)), key=heads.count) if heads else None
-    return head, frozenset(feats), frozenset(words)
+    return head, frozenset(feats), frozenset(words), frozenset(heads) - {head}
 
 
-def _ranks(
-    scene: Scene, said: dict[str, tuple[str | None, frozenset[str], frozenset[str]]]
-) -> dict[str, frozenset[str]]:
+def _ranks(scene: Scene, said: dict[str, Said]) -> dict[str, frozenset[str]]:
     """Size (``size:l/m/s``) and length (``len:l/s``) among the movable parts of one kind. A part its aliases
     set apart by a modifier of the scene (the double gear) is no member of the ranking."""
     kinds: dict[str, list[str]] = {}
-    for object_id, (head, feats, _) in said.items():
+    for object_id, (head, feats, _, _) in said.items():
         if head and scene.object(object_id).kind == "part" and not any(f.startswith("mod:") for f in feats):
             kinds.setdefault(head, []).append(object_id)
     out: dict[str, frozenset[str]] = {}
