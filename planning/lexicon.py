@@ -131,7 +131,8 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ),
     ("with|together with|along with", _t("prep", "with")),
     (
-        "onto|on|to|into|in|over|against|upon|on top of|on to|down onto|atop|around|at|toward|towards",
+        "onto|on|to|into|in|over|against|upon|on top of|on to|down onto|atop|around|at|toward|towards|"
+        "right on|right onto|right into|right over|right on top of|right above|right at|right in",
         _t("prep", "target"),
     ),
     ("from|off|out of|away from", _t("prep", "source")),
@@ -188,7 +189,8 @@ _EN: tuple[tuple[str, Tag], ...] = (
         "as|if|but|or|than|how|then|start|started|starting|by inserting|lets see|good|nice|great|great job|"
         "little bit|bit|firmly|straight|fully|all the way|freely|down on|top|as well|together|both|one by one|"
         "his|her|their|remaining|free|empty|spare|vacant|unused|left over|leftover|that s left|is left|"
-        "as you can see|you can see|you see|as you see|done with|finished with|through with",
+        "as you can see|you can see|you see|as you see|done with|finished with|through with|"
+        "a tight fit|a snug fit|a good fit|a perfect fit|a nice fit|tight fit|snug fit",
         _t("stop"),
     ),
 )

@@ -52,9 +52,14 @@ def profiles(scene: Scene, read: Reader) -> tuple[tuple[Row, ...], tuple[Profile
         if obj.kind == "fixed":
             feats |= _position(scene, object_id)
         for row in rows:
-            if object_id in row:  # its place counted from either end of its row
-                k = row.index(object_id)
-                feats |= {f"from_l:{k + 1}", f"from_r:{len(row) - k}"} | ({"rank:last"} if k == len(row) - 1 else set())
+            # its place counted from either end among the row's things of its kind ("the second peg from the
+            # left" skips the shaft between the pegs)
+            same = tuple(i for i in row if said[i][0] == head)
+            if object_id in same and len(same) >= 2:
+                k = same.index(object_id)
+                feats |= {f"from_l:{k + 1}", f"from_r:{len(same) - k}"} | (
+                    {"rank:last"} if k == len(same) - 1 else set()
+                )
         digits = re.findall(r"(\d+)$", object_id)
         if digits and not any(f.startswith("idx:") for f in feats):
             feats = feats | {f"idx:{int(digits[0])}"}
