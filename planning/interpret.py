@@ -25,7 +25,9 @@ from planning.text import Token, tokenize
 from planning.vocabulary import Vocabulary
 from schemas import Constraint, Domain, KeyFrame, Language, Scene, Subtask, TaskPlan, Transcript
 from schemas.evidence import VisualEvidence
-from schemas.scene import GearGeometry, GripperGeometry, PlateGeometry, ShaftGeometry
+from schemas.features import GearMeshFeature
+from schemas.scene import GripperGeometry, SceneObject
+from schemas.shapes import bounds
 
 FEASIBLE = 4.0
 """Weight of the scene's static constraints against the narration's words."""
@@ -233,25 +235,29 @@ def _skill_constraints(domain: Domain, skill: str) -> list[str]:
 
 
 def _fits_gripper(scene: Scene, tool: str, part: str) -> bool:
-    g, p = scene.object(tool).geometry, scene.object(part).geometry
+    """Whether the gripper opens wide enough for the part's narrower side."""
+    g = scene.object(tool).geometry
     if not isinstance(g, GripperGeometry):
         return False
-    if isinstance(p, GearGeometry):
-        return 2 * p.radius <= g.max_opening
-    if isinstance(p, PlateGeometry):
-        return min(p.size[0], p.size[1]) <= g.max_opening
-    return False
+    hx, hy, _ = bounds(scene.object(part).solid)
+    return 2 * min(hx, hy) <= g.max_opening
 
 
 def _fits(scene: Scene, predicate: str, part: str, target: str) -> bool:
-    p, t = scene.object(part).geometry, scene.object(target).geometry
+    """Whether the geometry allows a constraint the scene does not state: a hole over a peg (or a pin in a
+    hole), two toothed parts meshing, a part resting on a support face."""
+    p, t = scene.object(part), scene.object(target)
     if predicate == "can_insert_to":
-        return isinstance(p, GearGeometry) and isinstance(t, ShaftGeometry) and p.bore_radius >= t.radius
+        return p.best_fit(t) is not None
     if predicate == "can_engage_with":
-        return isinstance(p, GearGeometry) and isinstance(t, GearGeometry)
+        return _meshes(p) and _meshes(t)
     if predicate == "can_place_on":
-        return isinstance(p, PlateGeometry)
+        return bool(t.supports())
     return False
+
+
+def _meshes(obj: SceneObject) -> bool:
+    return any(isinstance(f, GearMeshFeature) for f in obj.all_features())
 
 
 def subtasks_from(

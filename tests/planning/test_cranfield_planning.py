@@ -99,3 +99,18 @@ def test_profiles_rank_sizes_and_read_colours_from_the_geometry(cf_scene: Scene,
     assert "col:yellow" in grounding.profile("pendulum").feats  # brass
     assert grounding.rows == (("left_peg", "pendulum_shaft", "right_peg"),)
     assert grounding.fixed_kind("peg") and not grounding.fixed_kind("plate")
+
+
+def test_constraints_the_scene_does_not_state_come_from_its_geometry(cf_scene: Scene, cf_domain: Domain) -> None:
+    from planning.interpret import infer_constraints
+
+    silent = cf_scene.model_copy(update={"constraints": ()})
+    steps = [
+        Subtask(skill="insert", part="separator", target="left_peg"),
+        Subtask(skill="place", part="front_plate", target="back_plate"),
+    ]
+    found = {(c.predicate, c.o1, c.o2) for c in infer_constraints(steps, silent, cf_domain)}
+    assert ("can_insert_to", "separator", "left_peg") in found  # its hole fits over the peg
+    assert ("can_place_on", "front_plate", "back_plate") in found  # the back plate has a support face
+    assert ("can_manipulate", "panda_hand", "separator") in found  # 6 cm wide: the hand opens 8 cm
+    assert not any(c[0] == "can_insert_to" and c[1] == "front_plate" for c in found)
