@@ -202,7 +202,7 @@ _DE: tuple[tuple[str, Tag], ...] = (
     ("mittelgross|mittelgrosst|mittel|halbgross|normal|normalgross", _feat("size:m")),
     ("mittler|mittl|mitte|zentral|zentrum|mittig|innen", _feat(*MID)),
     ("lang|langer|langst|hoh|hoher|hochst", _feat("len:l")),
-    ("kurze|kurzen|kurzer|kurzere|kurzeren|kurzest|niedrig|niedriger|dunn|dunner", _feat("len:s")),
+    ("kurze|kurzen|kurzere|kurzeren|kurzeste|kurzesten|niedrig|niedriger|dunn|dunner", _feat("len:s")),
     ("rot|rotlich", _feat("col:red")),
     ("orange|orangefarben", _feat("col:orange")),
     ("gelb|gold|golden|goldfarben|messing|messingfarben", _feat("col:yellow")),

@@ -97,7 +97,19 @@ def lookup(word: str, language: Language, vocab: Vocabulary) -> tuple[Tag, ...]:
             for candidate in (stem, doubled, silent_e):
                 if candidate and (candidate,) in table:
                     return table[(candidate,)]
-    return ()
+    if len(word) < 5:
+        return ()  # a short unknown word is more often a misheard one than an inflection ("fast" is no "fassen")
+    lemma = _lemma(word, language)
+    return lookup(lemma, language, vocab) if lemma != word else ()
+
+
+@lru_cache(maxsize=65536)
+def _lemma(word: str, language: Language) -> str:
+    """The dictionary form of an inflected word (took → take, hing → hängen, Räder → Rad), folded; simplemma's
+    tables know the irregular forms no suffix rule finds."""
+    import simplemma
+
+    return fold(simplemma.lemmatize(word, lang=language))
 
 
 def _content(tags: tuple[Tag, ...]) -> bool:
