@@ -5,7 +5,8 @@ The pipeline, for 16 kHz mono audio:
 1. reject silence; find the speech regions (energy above the noise floor, pauses ≥ 0.45 s split them);
 2. detect the language (or take the forced one) and refuse anything but en / de / zh, or a doubtful guess;
 3. decode it in chunks of ≤ 28 s cut at pauses, with word timestamps and the initial prompt built from
-   the scene's part and shaft names in that language (so "shaft" is not heard as "chaff", 齿轮 not 尺轮);
+   the scene's names and aliases of its parts and fixed objects in that language, after a neutral lead-in
+   (so the gearset's "shaft" is not heard as "chaff", 齿轮 not 尺轮);
 4. drop words that fall in no speech region (hallucinated tails), and decode again only the speech
    regions no word covers (Whisper sometimes ends a window early when primed);
 5. one segment per speech region, its start/end the region's (Whisper's own times drift by ~0.3 s);
@@ -46,10 +47,12 @@ ProgressFn = Callable[[float, float], None]
 """Called with (seconds transcribed, total seconds)."""
 
 _PROMPT_LEAD: dict[Language, str] = {
-    "en": "Gear assembly narration. Parts and shafts: ",
-    "de": "Montage eines Getriebes. Teile und Wellen: ",
-    "zh": "齿轮装配讲解。零件和轴：",
+    "en": "Assembly narration. Parts: ",
+    "de": "Erklärung einer Montage. Teile: ",
+    "zh": "装配讲解。零件：",
 }
+"""What the prompt starts with, per language: words about narrating an assembly, none of which names a part or a
+fixture of any assembly (those come from the scene, :func:`vocabulary`)."""
 _PROMPT_SEP: dict[Language, str] = {"en": ", ", "de": ", ", "zh": "，"}
 _PROMPT_END: dict[Language, str] = {"en": ".", "de": ".", "zh": "。"}
 
@@ -73,7 +76,7 @@ class _Word:
 
 
 def vocabulary(scene: Scene, language: Language) -> list[str]:
-    """The scene's names for parts and shafts in ``language`` (aliases of kind part / fixed), in spec order."""
+    """The scene's names for its parts and fixed objects in ``language`` (their aliases), in spec order."""
     names: list[str] = []
     for obj in scene.objects:
         if obj.kind not in ("part", "fixed"):
@@ -85,7 +88,10 @@ def vocabulary(scene: Scene, language: Language) -> list[str]:
 
 
 def vocabulary_prompt(scene: Scene, language: Language) -> str:
-    """The initial prompt that primes Whisper with the scene's vocabulary in ``language``."""
+    """The initial prompt that primes Whisper with the scene's vocabulary in ``language``: a lead-in that names no
+    part (:data:`_PROMPT_LEAD`), then the scene's own names (:func:`vocabulary`). Another language than en / de /
+    zh is an :class:`UnsupportedLanguageError` naming the valid ones."""
+    language = check_language(language)
     return _PROMPT_LEAD[language] + _PROMPT_SEP[language].join(vocabulary(scene, language)) + _PROMPT_END[language]
 
 

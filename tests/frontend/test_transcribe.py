@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 from pathlib import Path
 
@@ -96,6 +97,39 @@ def test_vocabulary_prompt_uses_only_scene_names():
     assert "Doppelzahnrad" in prompt and "linke Welle" in prompt
     assert "Parallelgreifer" not in prompt  # tools are not narrated parts
     assert "左边的轴" in vocabulary_prompt(scene, "zh")
+    with pytest.raises(UnsupportedLanguageError, match=r"'fr'.*\['en', 'de', 'zh'\]"):
+        vocabulary_prompt(scene, "fr")  # type: ignore[arg-type]
+
+
+def _names(scene_name: str, language: str) -> set[str]:
+    """The words (en, de) or the names (zh) of a scene's parts and fixed objects."""
+    scene = load_scene(scene_name)
+    names = {a for o in scene.objects if o.kind in ("part", "fixed") for a in o.aliases.get(language, ())}
+    if language == "zh":
+        return names
+    return {w.lower() for a in names for w in re.findall(r"\w+", a)}
+
+
+def _heard(prompt: str, language: str) -> set[str]:
+    return {prompt} if language == "zh" else {w.lower() for w in re.findall(r"\w+", prompt)}
+
+
+@pytest.mark.parametrize("language", ["en", "de", "zh"])
+@pytest.mark.parametrize(("own", "other"), [("cranfield", "gearset"), ("gearset", "cranfield")])
+def test_each_assembly_primes_whisper_with_its_own_names_and_none_of_the_other(own: str, other: str, language: str):
+    """Issue 28: the prompt holds every name the scene gives its parts and fixed objects, and no word that only
+    the other assembly uses (no "gear" in the Cranfield prompt, no "pendulum" in the gearset's)."""
+    scene = load_scene(own)
+    prompt = vocabulary_prompt(scene, language)  # type: ignore[arg-type]
+    for obj in scene.objects:
+        if obj.kind in ("part", "fixed"):
+            assert all(alias in prompt for alias in obj.aliases.get(language, ())), (obj.id, prompt)
+    foreign = _names(other, language) - _names(own, language)
+    if language == "zh":  # a name of the other's that is part of one of its own (轴 in 左边的轴) is its own too
+        foreign = {n for n in foreign if not any(n in mine for mine in _names(own, language))}
+        assert not [n for n in foreign if n in prompt], prompt
+    else:
+        assert not _heard(prompt, language) & foreign, prompt
 
 
 def test_unsupported_languages_are_refused():
