@@ -1,6 +1,7 @@
 """Which camera filmed a demonstration: register it on the scene's fixed objects, or say that it cannot.
 
-The base plate and its shafts never move and their geometry is known, so they pin down the camera.
+The fixed objects (a base plate and its shafts, a back plate and its pegs: whatever the scene fixes) never move
+and their geometry is known, so they pin down the camera.
 Method (analysis by synthesis, as for the movements):
 
 1. Render the initial arrangement ω_0 from every named camera of the scene (:func:`sim.model.demonstration_cameras`:
@@ -34,7 +35,8 @@ from numpy.typing import NDArray
 
 from evidence.errors import EvidenceError
 from evidence.render import State, StateRenderer
-from schemas.scene import PlateGeometry, Scene, ShaftGeometry
+from schemas.scene import Scene
+from schemas.shapes import bounds, total_height
 from sim.model import CameraSpec
 
 MAX_FIT_ERROR = 0.05
@@ -97,26 +99,21 @@ def fit_error(
 
 
 def fixed_outline(scene: Scene) -> NDArray[np.float64]:
-    """World points (N×3) whose convex hull holds the scene's fixed objects: each fixed plate's footprint at its
-    bottom and at the height of the tallest fixed object (the shaft tops)."""
-    top = 0.0
-    for o in scene.objects:
-        if o.kind == "fixed" and isinstance(o.geometry, ShaftGeometry):
-            top = max(top, o.pose.position[2] + o.geometry.height)
-        elif o.kind == "fixed" and isinstance(o.geometry, PlateGeometry):
-            top = max(top, o.pose.position[2] + o.geometry.size[2])
+    """World points (N×3) whose convex hull holds the scene's fixed objects, whatever their shapes: each one's
+    footprint (the rectangle of its main shape, turned by its yaw) at its bottom and at the height of the tallest
+    fixed object (the tops of pegs and shafts, of stand-offs)."""
+    fixed = [o for o in scene.objects if o.kind == "fixed"]
+    if not fixed:
+        raise EvidenceError(f"scene {scene.name!r} has no fixed object to register a camera on")
+    top = max(o.pose.position[2] + total_height(o.solid) for o in fixed)
     points = []
-    for o in scene.objects:
-        if o.kind != "fixed" or not isinstance(o.geometry, PlateGeometry):
-            continue
+    for o in fixed:
         (x, y, z), yaw = o.pose.position, o.pose.yaw
-        hx, hy = o.geometry.size[0] / 2, o.geometry.size[1] / 2
+        hx, hy, _ = bounds(o.solid)
         c, s = math.cos(yaw), math.sin(yaw)
         for dx, dy in ((hx, hy), (-hx, hy), (hx, -hy), (-hx, -hy)):
             for h in (z, top):
                 points.append((x + c * dx - s * dy, y + s * dx + c * dy, h))
-    if not points:
-        raise EvidenceError(f"scene {scene.name!r} has no fixed plate to register a camera on")
     return np.asarray(points, float)
 
 

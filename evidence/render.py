@@ -1,4 +1,4 @@
-"""Hypothesis renders for visual evidence: the gearset as it would look from the demonstrator's camera.
+"""Hypothesis renders for visual evidence: the scene as it would look from the demonstrator's camera.
 
 The scene spec (part geometry, initial poses, named viewpoints) is prior knowledge a real deployment
 also has; which camera filmed a video is not: :mod:`evidence.camera` registers it and sets it here.
@@ -18,8 +18,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+os.environ.setdefault("MUJOCO_GL", "egl")  # before sim.poses imports mujoco (through mink): render headless
+
 from evidence.errors import EvidenceError
-from schemas.scene import GearGeometry, PlateGeometry, Scene
+from schemas.scene import Scene, SceneObject
+from schemas.shapes import bounds, footprint_radius
+from sim.poses import planar_point
 
 if TYPE_CHECKING:
     import mujoco
@@ -67,48 +71,72 @@ def initial_state(scene: Scene) -> dict[str, PartPose]:
 
 
 def part_height(scene: Scene, part: str) -> float:
-    """A part's total height (all gear layers, or the plate thickness)."""
-    geo = scene.object(part).geometry
-    if isinstance(geo, GearGeometry):
-        return geo.thickness + sum(layer[1] for layer in geo.layers)
-    if isinstance(geo, PlateGeometry):
-        return geo.size[2]
-    return 0.0
+    """A part's height above its bottom face: its main shape's (all gear layers, a plate's thickness, a pin's
+    length…), as the relations measure stacking (:func:`schemas.shapes.bounds`)."""
+    return bounds(scene.object(part).solid)[2]
 
 
 def part_reach(scene: Scene, part: str) -> float:
-    """Horizontal half-extent of a part (outer gear radius, or half the plate's diagonal), m."""
-    geo = scene.object(part).geometry
-    if isinstance(geo, GearGeometry):
-        return geo.radius * (1.0 + 2.0 / geo.teeth)
-    if isinstance(geo, PlateGeometry):
-        return 0.5 * math.hypot(geo.size[0], geo.size[1])
-    return 0.0
+    """Horizontal reach of a part about its origin (the radius of its footprint: tooth tips, a plate's half
+    diagonal), m."""
+    return footprint_radius(scene.object(part).solid)
 
 
-def rest_height(scene: Scene, part: str, xy: tuple[float, float], state: State) -> float:
-    """Where ``part`` comes to rest when lowered at ``xy``: on the highest other part under it (gears on the same
-    axis, anything under a plate), else on the base plate if over it, else on the table (z = 0)."""
-    geo = scene.object(part).geometry
-    plate = isinstance(geo, PlateGeometry)
+AXIS_SPREAD = 0.01
+"""Another part counts as under a round part only this close to its axis (m): round parts side by side (gears in
+mesh) stand beside each other, not on each other."""
+
+
+def is_round(scene: Scene, part: str) -> bool:
+    """Whether a part's footprint is a disc about its origin (a gear, a pin, a cylinder): turning it about its axis
+    changes nothing that matters for where it rests."""
+    hx, hy, _ = bounds(scene.object(part).solid)
+    return math.isclose(hx, hy) and math.isclose(footprint_radius(scene.object(part).solid), hx)
+
+
+def spread(scene: Scene, part: str) -> float:
+    """How far from a part's axis another part counts as under it: its reach, or :data:`AXIS_SPREAD` when round."""
+    return AXIS_SPREAD if is_round(scene, part) else part_reach(scene, part)
+
+
+def _over(obj: SceneObject, xy: tuple[float, float]) -> bool:
+    """Whether ``xy`` lies over the main shape's footprint of a fixed object (its bounding rectangle, turned)."""
+    hx, hy, _ = bounds(obj.solid)
+    dx, dy = xy[0] - obj.pose.position[0], xy[1] - obj.pose.position[1]
+    c, s = math.cos(obj.pose.yaw), math.sin(obj.pose.yaw)
+    return abs(c * dx + s * dy) <= hx and abs(-s * dx + c * dy) <= hy
+
+
+def fixed_top(obj: SceneObject, xy: tuple[float, float]) -> float | None:
+    """The height a part lowered at ``xy`` meets on a fixed object: the foot of its peg when ``xy`` is on a peg's
+    axis (the part's hole goes over the peg), else its main top; None when ``xy`` is not over it."""
+    if not _over(obj, xy):
+        return None
+    for peg in obj.pegs():
+        x, y = planar_point(obj.pose.position, obj.pose.yaw, peg.position)
+        if math.hypot(x - xy[0], y - xy[1]) <= peg.radius:
+            return obj.pose.position[2] + peg.position[2]
+    return obj.pose.position[2] + bounds(obj.solid)[2]
+
+
+def rest_height(scene: Scene, part: str, xy: tuple[float, float], state: State, through: str | None = None) -> float:
+    """Where ``part`` comes to rest when lowered at ``xy``: on the highest other part under it (on the same axis
+    for a round part, anywhere under its footprint else, :func:`spread`), else on what a fixed object offers there
+    (:func:`fixed_top`; not ``through``, whose hole a pin passes), else on the table (z = 0)."""
     z = 0.0
     for o in scene.objects:
-        if o.kind == "fixed" and isinstance(o.geometry, PlateGeometry):
-            hx, hy = o.geometry.size[0] / 2, o.geometry.size[1] / 2
-            if abs(xy[0] - o.pose.position[0]) <= hx and abs(xy[1] - o.pose.position[1]) <= hy:
-                z = max(z, o.pose.position[2] + o.geometry.size[2])
+        top = fixed_top(o, xy) if o.kind == "fixed" and o.id != through else None
+        if top is not None:
+            z = max(z, top)
+    reach = spread(scene, part)
     for other, pose in state.items():
-        if other == part:
-            continue
-        d = math.hypot(pose.x - xy[0], pose.y - xy[1])
-        under = d < (part_reach(scene, part) if plate else 0.01)
-        if under:
+        if other != part and math.hypot(pose.x - xy[0], pose.y - xy[1]) < reach:
             z = max(z, pose.z + part_height(scene, other))
     return z
 
 
 class StateRenderer:
-    """Renders arrangements of the parts from one camera of the gearset world (parts-only model)."""
+    """Renders arrangements of the parts from one camera of the scene's world (parts-only model)."""
 
     def __init__(self, scene: Scene, width: int, height: int, camera: str | CameraSpec = "demo") -> None:
         os.environ.setdefault("MUJOCO_GL", "egl")
@@ -136,9 +164,7 @@ class StateRenderer:
         self.model.vis.global_.offheight = max(height, self.model.vis.global_.offheight)
         self.data = mujoco.MjData(self.model)
         self.parts = tuple(o.id for o in scene.objects if o.kind == "part")
-        self._reach = {
-            p: part_reach(scene, p) if isinstance(scene.object(p).geometry, PlateGeometry) else 0.01 for p in self.parts
-        }
+        self._reach = {p: spread(scene, p) for p in self.parts}
         self._adr = {p: int(self.model.joint(f"{p}_free").qposadr[0]) for p in self.parts}
         dof = {p: int(self.model.joint(f"{p}_free").dofadr[0]) for p in self.parts}
         self._dof = {p: slice(d, d + 6) for p, d in dof.items()}

@@ -1,9 +1,9 @@
 """Hypothesis search for visual evidence: where could the moved part have gone, and which render fits best.
 
-A *site* is a place a part can be put (a shaft, a plate; the base plate's centre is the middle shaft's
-site). A *hypothesis* is "part p went to site L" (or "nothing moved"), rendered from the demo camera and
-scored by its mean absolute difference to the observed still frame. Targets are named from the site with
-the scene's constraints.
+A *site* is a place a part can be put, read from the fixed objects' features (:mod:`evidence.sites`: a peg's or
+hole's axis, a support face). A *hypothesis* is "part p went to site L" (or "nothing moved"), rendered from the
+demo camera and scored by its mean absolute difference to the observed still frame. Targets are named from the
+site with the scene's constraints.
 """
 
 from __future__ import annotations
@@ -15,21 +15,27 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from evidence.render import HIDDEN, PartPose, State, StateRenderer, part_height, rest_height
-from schemas.scene import PlateGeometry, Scene, ShaftGeometry
+from evidence.render import HIDDEN, PartPose, State, StateRenderer, is_round, part_height, rest_height
+from evidence.sites import SAME_SITE_M, Site, name_target, placement, sites, stacked_at
+from schemas.scene import Scene
 
-RELATIONS = ("can_engage_with", "can_insert_to", "can_place_on")
-SAME_SITE_M = 0.012
-"""Two places closer than this (m) are one site; a part this close to a site's axis sits on it."""
-
-
-@dataclass(frozen=True)
-class Site:
-    """A place a part can be put: an xy position and the fixed objects there (a shaft, a plate, or both)."""
-
-    name: str
-    xy: tuple[float, float]
-    objects: tuple[str, ...]
+__all__ = [
+    "SAME_SITE_M",
+    "Hypothesis",
+    "Registration",
+    "SettleCache",
+    "Site",
+    "best_step",
+    "confidence",
+    "explained",
+    "free_placement",
+    "hypotheses",
+    "image_error",
+    "name_target",
+    "register",
+    "sites",
+    "stacked_at",
+]
 
 
 @dataclass(frozen=True)
@@ -43,49 +49,6 @@ class Hypothesis:
     pose: PartPose | None
     error: float
     render: NDArray[np.uint8] | None = field(default=None, compare=False, repr=False)
-
-
-def sites(scene: Scene) -> tuple[Site, ...]:
-    """Every shaft and fixed plate as a place to put a part; a plate whose centre is on a shaft shares its site."""
-    found: list[Site] = []
-    fixed = [o for o in scene.objects if o.kind == "fixed"]
-    fixed.sort(key=lambda o: 0 if isinstance(o.geometry, ShaftGeometry) else 1)
-    for o in fixed:
-        if not isinstance(o.geometry, ShaftGeometry | PlateGeometry):
-            continue
-        xy = (o.pose.position[0], o.pose.position[1])
-        for i, s in enumerate(found):
-            if math.dist(s.xy, xy) < SAME_SITE_M:
-                found[i] = Site(s.name, s.xy, (*s.objects, o.id))
-                break
-        else:
-            found.append(Site(o.id, xy, (o.id,)))
-    return tuple(found)
-
-
-def stacked_at(state: State, xy: tuple[float, float], exclude: str = "") -> tuple[str, ...]:
-    """Parts resting on the axis through ``xy``, top first."""
-    here = [(p.z, name) for name, p in state.items() if name != exclude and math.dist((p.x, p.y), xy) < SAME_SITE_M]
-    return tuple(name for _, name in sorted(here, reverse=True))
-
-
-def name_target(scene: Scene, part: str, site: Site, state: State) -> tuple[str, bool]:
-    """The object ``part`` was put onto at ``site``, and whether the scene's constraints allow it.
-
-    Candidates in order: the top part already stacked there, the other stacked parts, the site's fixed
-    objects. The first that a ``can_engage_with``/``can_insert_to``/``can_place_on`` fact pairs with
-    ``part`` wins; otherwise a plate goes onto the fixed plate and a gear onto the top part or the shaft.
-    """
-    candidates = (*stacked_at(state, site.xy, exclude=part), *site.objects)
-    allowed = {f.args[1] for f in scene.constraints if f.predicate in RELATIONS and f.args[:1] == (part,)}
-    for c in candidates:
-        if c in allowed:
-            return c, True
-    if isinstance(scene.object(part).geometry, PlateGeometry):
-        plates = [o for o in site.objects if isinstance(scene.object(o).geometry, PlateGeometry)]
-        if plates:
-            return plates[0], False
-    return candidates[0], False
 
 
 def image_error(render: NDArray[np.uint8], observed: NDArray[np.float32]) -> float:
@@ -113,23 +76,23 @@ def explained(before: NDArray[np.uint8], after: NDArray[np.uint8], observed: NDA
 
 
 SettleCache = dict[tuple[str, str, tuple[tuple[str, PartPose], ...]], PartPose]
-"""Settled plate poses by (part, site, the others' poses): the belief changes only at a movement."""
+"""Settled poses by (part, site, the others' poses): the belief changes only at a movement."""
 REFINE_TOP = 3
-"""A plate hypothesis among this many best is settled by physics and scored again."""
+"""A hypothesis of a part that is not round among this many best is settled by physics and scored again."""
 
 
 def hypotheses(scene: Scene, state: State, site_list: Sequence[Site]) -> Iterator[tuple[str, Site, PartPose]]:
-    """Every (part, site, resting pose) a single step could lead to from ``state``, by geometry alone: a gear
-    stacked on the site's axis, a plate laid flat over it on the tallest part under it."""
+    """Every (part, site, resting pose) a single step could lead to from ``state``, by geometry alone
+    (:func:`evidence.sites.placement`: a hole over the site's peg, a pin in its hole, or laid on its face). A pose
+    the part already has, or one another site already led to, is not repeated."""
     for part, pose in state.items():
-        plate = isinstance(scene.object(part).geometry, PlateGeometry)
+        seen: list[PartPose] = [pose]
         for site in site_list:
-            if math.dist((pose.x, pose.y), site.xy) < SAME_SITE_M:
+            new = placement(scene, part, site, state).pose
+            if any(math.dist((new.x, new.y), (q.x, q.y)) < SAME_SITE_M and abs(new.z - q.z) < 1e-3 for q in seen):
                 continue
-            others = {k: v for k, v in state.items() if k != part}
-            z = rest_height(scene, part, site.xy, others)
-            yaw = next((scene.object(o).pose.yaw for o in site.objects), 0.0) if plate else pose.yaw
-            yield part, site, PartPose(site.xy[0], site.xy[1], z, yaw)
+            seen.append(new)
+            yield part, site, new
 
 
 def best_step(
@@ -142,8 +105,9 @@ def best_step(
 ) -> list[Hypothesis]:
     """All hypotheses for one still frame, best (lowest error) first; "nothing moved" is among them.
 
-    A plate among the :data:`REFINE_TOP` best is then settled by physics (it may rest on stand-offs or tilt
-    over a gear) and scored again; its settled pose replaces the geometric one.
+    The best hypothesis of a part that is not round (:func:`evidence.render.is_round`: a plate, a bar, a box) among
+    the :data:`REFINE_TOP` best is then settled by physics (it may rest on stand-offs or tilt over a part under
+    it) and scored again; its settled pose replaces the geometric one.
     """
     still = renderer.render(state)
     out = [Hypothesis(None, None, None, image_error(still, observed), still)]
@@ -155,10 +119,10 @@ def best_step(
     for i, h in enumerate(out[:REFINE_TOP]):
         if h.part is None or h.site is None or h.pose is None:
             continue
-        if not isinstance(scene.object(h.part).geometry, PlateGeometry):
+        if is_round(scene, h.part):
             continue
-        if any(isinstance(scene.object(o.part).geometry, PlateGeometry) for o in out[:i] if o.part):
-            break  # only the best plate hypothesis is worth the physics
+        if any(not is_round(scene, o.part) for o in out[:i] if o.part):
+            break  # only the best hypothesis of a part that may tilt is worth the physics
         others = {k: v for k, v in state.items() if k != h.part}
         key = (h.part, h.site.name, tuple(sorted(others.items())))
         if key not in cache:

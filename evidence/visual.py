@@ -6,17 +6,19 @@ Method (analysis by synthesis, from prior knowledge only: the scene spec and its
 1. Decode the video onto a working grid (≤ 320 px wide) and find *still runs* (:mod:`evidence.frames`): between
    steps the scene is still and the hand is out of view, so each still run shows one arrangement of the parts.
 2. Register the camera (:mod:`evidence.camera`): render the initial arrangement ω_0 from each named camera, fit
-   the best one's pose locally to the first settled frames on the base plate and shafts. When no pose explains
+   the best one's pose locally to the first settled frames on the scene's fixed objects. When no pose explains
    them well enough (the footage is not of this scene, or from a camera far from every known one), the evidence
    ABSTAINS: no movements, ``used`` False and a reason. Otherwise every render below is from the fitted camera.
-3. Keep a belief of where every part rests (ω_0 from the scene spec). For each still run, render every hypothesis
-   "part p went to site L" (sites: the shafts and the base plate; a gear stacked on the site's axis, a plate
-   settled by physics) and "nothing moved", and keep the hypothesis whose render is closest to the observed
+3. Keep a belief of where every part rests (ω_0 from the scene spec). For each still run that differs from the
+   last settled one by at least part of the smallest part's image (:func:`min_change_px`), render every
+   hypothesis "part p went to site L" (sites from the fixed objects' features, :mod:`evidence.sites`: a hole over
+   a peg, a pin in a hole, a part on a support face; a part that may tilt settled by physics) and "nothing
+   moved", and keep the hypothesis whose render is closest to the observed
    frame. A run no hypothesis explains better than "nothing moved" adds no movement; a run whose best render
    still misfits (the hand in view during a pause) is skipped; when no site fits, the part may have been put
    down elsewhere: the region the render misses is ray-cast onto the table (target None).
-4. Name the target from the site: among the parts already stacked there, the shaft and the plate, the first one
-   the scene's constraints let this part go onto (``can_engage_with`` / ``can_insert_to`` / ``can_place_on``).
+4. Name the target from the site: among the parts already stacked there and the site's fixed objects, the first
+   one the scene's constraints let this part go onto (``can_insert_to(separator, left_peg)``).
    Confidence comes from the margins between the best hypothesis and the best one with another part, or the
    same part at another site, and from how well the best one fits.
 
@@ -30,11 +32,12 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from evidence.camera import MAX_FIT_ERROR, CameraFit, register_camera
 from evidence.errors import EvidenceError
-from evidence.frames import STILL_THRESHOLD, StillRun, decode_frames, grey_small, keyframe_runs, still_runs
-from evidence.render import PartPose, State, StateRenderer, initial_state
+from evidence.frames import STILL_THRESHOLD, StillRun, decode_frames, keyframe_runs, still_runs
+from evidence.render import HIDDEN, PartPose, State, StateRenderer, initial_state
 from evidence.search import (
     Hypothesis,
     Registration,
@@ -67,6 +70,32 @@ LONG_STILL_S = 1.0
 """A still run this long is no pause mid-motion: if no single move fits it, two moves are tried."""
 BASELINE_RUNS = 3
 """The first arrangement is looked for among this many first still runs (a video may start mid-motion)."""
+MIN_CHANGE_SHARE = 0.25
+"""A still run shows a new arrangement when at least this share of the smallest part's image area changed
+(:func:`min_change_px`); two still runs of one arrangement differ in no pixel by that much (video noise)."""
+MIN_CHANGE_FLOOR_PX = 6
+"""…and at least this many pixels, however small the parts look."""
+
+
+def _grey(image: NDArray[np.float32]) -> NDArray[np.float32]:
+    import cv2
+
+    grey = np.clip(image, 0, 255) @ np.array([0.299, 0.587, 0.114], np.float32)
+    return np.asarray(cv2.GaussianBlur(grey, (5, 5), 1.0), dtype=np.float32)
+
+
+def changed_px(a: NDArray[np.float32], b: NDArray[np.float32]) -> int:
+    """Pixels whose blurred grey level differs by more than :data:`STILL_THRESHOLD` between two frames."""
+    return int((np.abs(_grey(a) - _grey(b)) > STILL_THRESHOLD).sum())
+
+
+def min_change_px(scene: Scene, state: State, renderer: StateRenderer) -> int:
+    """The fewest changed pixels that count as a new arrangement from the renderer's camera: a share of the image
+    area of the smallest part in view (each part's area: where ω_0's render changes when it is hidden)."""
+    start = renderer.render(state).astype(np.float32)
+    areas = [changed_px(start, renderer.render({**state, p: HIDDEN}).astype(np.float32)) for p in state]
+    seen = [a for a in areas if a > 0]
+    return max(MIN_CHANGE_FLOOR_PX, round(MIN_CHANGE_SHARE * min(seen))) if seen else MIN_CHANGE_FLOOR_PX
 
 
 def _ranked(
@@ -117,13 +146,13 @@ def movements_from_runs(
     runs = [replace(r, image=registration.apply(r.image)) for r in runs]
     floor = image_error(start, runs[base].image)
     since = runs[base].end_s
-    seen = grey_small(runs[base].image.astype(np.uint8))
+    seen = runs[base].image
+    least = min_change_px(scene, state, renderer)
     out: list[Movement] = []
     for run in runs[base + 1 :]:
         if run.n_frames > 1 and run.end_s - run.start_s < min_span:
             continue  # a pause mid-motion (a key frame, one frame, was chosen as still already)
-        small = grey_small(run.image.astype(np.uint8))
-        if float(np.abs(small - seen).max()) < STILL_THRESHOLD:
+        if changed_px(run.image, seen) < least:
             since = run.end_s  # the same arrangement as the last settled one
             continue
         limit = floor * (1.0 + FIT_TOLERANCE) + FIT_SLACK
@@ -137,7 +166,7 @@ def movements_from_runs(
         if best.error > limit:
             continue  # the hand is in view, or something this model cannot explain: not a settled arrangement
         if best.part is None or best.pose is None:
-            since, seen = run.end_s, small
+            since, seen = run.end_s, run.image
             continue
         moves = []
         for ranked_i, state_i in steps:
@@ -151,7 +180,7 @@ def movements_from_runs(
                 conf *= 1.0 if admissible else 0.5
             moves.append((h, target, conf))
         if len(steps) == 1 and moves[0][2] < min_explained:
-            since, seen = run.end_s, small  # no clear winner over "nothing moved" or a rival: noise, not a step
+            since, seen = run.end_s, run.image  # no clear winner over "nothing moved" or a rival: noise, not a step
             continue
         for h, target, conf in moves:
             assert h.part is not None and h.pose is not None
@@ -166,7 +195,7 @@ def movements_from_runs(
             )
             state[h.part] = h.pose
         floor = min(floor, best.error)
-        since, seen = run.end_s, small
+        since, seen = run.end_s, run.image
     return tuple(out)
 
 
@@ -175,7 +204,7 @@ def visual_evidence(
 ) -> VisualEvidence:
     """Which part moved where, and when, in a demonstration video, or why the video cannot tell (abstains).
 
-    Uses only the frames and prior knowledge (the scene spec and the named cameras of the gearset world). The
+    Uses only the frames and prior knowledge (the scene spec and the named cameras of its world). The
     camera is registered among those cameras and refined near the best one; with ``camera``, that named camera
     is only checked, not searched for. ``keyframes`` with images are used when the video has no still stretch of
     its own (each key frame then stands for one arrangement of the parts). Raises :class:`EvidenceError` for an
