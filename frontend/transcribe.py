@@ -14,8 +14,9 @@ The pipeline, for 16 kHz mono audio:
    function word glued onto a scene word is split off ("aufwelle" → "auf Welle");
 6. Chinese is written in Simplified characters with full-width punctuation.
 
-Measured on the 15 shared narrations (mean WER en / de, CER zh): primed 1.7 % / 5.0 % / 6.8 %,
-unprimed 2.6 % / 12.3 % / 12.5 %; language right on 15/15; every sentence start within 0.7 s.
+Measured on the 15 shared narrations (mean WER en / de, CER zh): primed 0.9 % / 5.8 % / 7.7 % with the neutral
+lead-in (1.7 % / 5.0 % / 6.8 % when it named gears and shafts), unprimed 2.6 % / 12.3 % / 12.5 %; language right
+on 15/15; every sentence start within 0.7 s.
 """
 
 from __future__ import annotations
