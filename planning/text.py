@@ -11,16 +11,12 @@ from __future__ import annotations
 
 import difflib
 import re
-import unicodedata
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import TYPE_CHECKING
 
 from planning.lexicon import Tag
+from planning.vocabulary import Vocabulary, fold
 from schemas import Language
-
-if TYPE_CHECKING:
-    from planning.vocabulary import Vocabulary
 
 PUNCT = frozenset(",.;:!?—…，。！？、；：")
 """Punctuation kept as tokens: clause and sentence boundaries matter to the parser."""
@@ -61,16 +57,6 @@ class Token:
 
     def has(self, kind: str, value: str | None = None) -> bool:
         return any(t.kind == kind and (value is None or t.value == value) for t in self.tags)
-
-
-def fold(text: str) -> str:
-    """Lower case, umlauts and accents folded (ä → a, ß → ss), apostrophes and hyphens to spaces."""
-    text = text.casefold().replace("ß", "ss")
-    text = re.sub(r"…+|\.{3,}", ",", text)  # an ellipsis is a pause ("the middle … I mean the right"), no sentence end
-    text = re.sub(r"\s[-–]\s|--|–|—", " — ", text)
-    text = text.replace("’", " ").replace("'", " ").replace("-", " ").replace("_", " ")
-    decomposed = unicodedata.normalize("NFKD", text)
-    return "".join(c for c in decomposed if not unicodedata.combining(c))
 
 
 def _max_len(vocab: Vocabulary, language: Language) -> int:

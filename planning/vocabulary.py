@@ -9,19 +9,30 @@ only it, so a second assembly is understood from its specs alone.
 
 from __future__ import annotations
 
+import re
+import unicodedata
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import TypeVar, cast
 
 from planning.lexicon import LEXICON, Tag
-from planning.text import fold
 from schemas import LANGUAGES, Domain, Language, Scene
 
 Row = tuple[str, Tag]
 Key = tuple[str, ...] | str
 """A table key: a word sequence (English, German) or a character string (Chinese)."""
 T = TypeVar("T")
+
+
+def fold(text: str) -> str:
+    """Lower case, umlauts and accents folded (ä → a, ß → ss), apostrophes and hyphens to spaces."""
+    text = text.casefold().replace("ß", "ss")
+    text = re.sub(r"…+|\.{3,}", ",", text)  # an ellipsis is a pause ("the middle … I mean the right"), no sentence end
+    text = re.sub(r"\s[-–]\s|--|–|—", " — ", text)
+    text = text.replace("’", " ").replace("'", " ").replace("-", " ").replace("_", " ")
+    decomposed = unicodedata.normalize("NFKD", text)
+    return "".join(c for c in decomposed if not unicodedata.combining(c))
 
 
 @dataclass(frozen=True, eq=False)

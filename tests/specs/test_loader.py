@@ -85,7 +85,7 @@ def test_skill_whose_relation_no_action_achieves(spec_tree: Path) -> None:
     with pytest.raises(SpecError, match="no action achieves 'is_placed_on'") as err:
         check_files([domain])
     assert err.value.field == "skills[2].relation"
-    assert err.value.line == _line_of(domain, "{name: place, action: place, relation: is_placed_on}")
+    assert err.value.line == _line_of(domain, "relation: is_placed_on")
 
 
 def test_alias_shared_by_two_objects(spec_tree: Path) -> None:
