@@ -13,6 +13,7 @@ from schemas import Assembly, Domain, Fact, PipelineSpec, Scene
 from schemas.domain import Parameter
 from specs.geometry import check_geometry
 from specs.precedence import OBJECT_ID, check_precedence
+from specs.words import check_verbs, check_words
 
 Problem = tuple[tuple[str | int, ...], str]
 
@@ -95,7 +96,7 @@ def check_domain(domain: Domain) -> list[Problem]:
                     f"{skill.relation}({skill.part_param}, {skill.target_param})",
                 )
             )
-    return problems + check_precedence(domain)
+    return problems + check_verbs(domain) + check_precedence(domain)
 
 
 def check_scene(scene: Scene, domain: Domain) -> list[Problem]:
@@ -111,6 +112,7 @@ def check_scene(scene: Scene, domain: Domain) -> list[Problem]:
                 )
             )
     problems += check_geometry(scene)
+    problems += check_words(scene)
     if kinds[scene.robot] != "robot":
         problems.append((("robot",), f"robot {scene.robot!r} is a {kinds[scene.robot]}, not a robot"))
     for fi, fact in enumerate(scene.initial_state.facts):

@@ -274,3 +274,19 @@ def test_a_file_reference_is_absolute_even_from_its_own_folder(tmp_path: Path, m
     (tmp_path / "p.yaml").write_text(default.replace("scene: gearset", "scene: my_scene.yaml"))
     monkeypatch.chdir(tmp_path)
     assert load_pipeline("p.yaml").scene == str((tmp_path / "my_scene.yaml").resolve())
+
+
+def test_a_word_naming_two_kinds_of_thing(spec_tree: Path) -> None:
+    scene = spec_tree / "scenes" / "gearset.yaml"
+    _edit(scene, "      en: [plate, plates, panel,", "      en: [plate, cog, panel,")
+    with pytest.raises(SpecError, match="'cog' \\(en\\) names two kinds, 'gear' and 'plate'") as err:
+        check_files([scene])
+    assert err.value.field == "words.nouns.plate.en[1]"
+
+
+def test_a_verb_asking_for_two_skills(spec_tree: Path) -> None:
+    domain = spec_tree / "domains" / "gearset.yaml"
+    _edit(domain, "      en: [place, lay, laid,", "      en: [place, mesh, laid,")
+    with pytest.raises(SpecError, match="verb 'mesh' \\(en\\) asks for two skills, 'engage' and 'place'") as err:
+        check_files([domain])
+    assert err.value.line == _line_of(domain, "en: [place, mesh, laid,")
