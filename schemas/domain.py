@@ -85,7 +85,7 @@ class SkillDef(Frozen):
     )
     says: dict[Language, str] = Field(
         default_factory=dict,
-        description="how a reviewer words one such subtask, with {part} and {target}: insert the {part} onto the {target}",
+        description="how a reviewer words one such subtask, e.g. insert the {part} onto the {target}",
     )
 
     @model_validator(mode="after")
