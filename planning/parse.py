@@ -6,19 +6,24 @@ what was just said, a negated phrase is dropped, "pick X up … put it on Y" is 
 apposition names the part again ("the last one, the cover plate"), a phrase naming the part again
 is no target ("the big one … the big gear is on the left shaft"), and talk with no part of its own
 (comments, "that one's in") is no step. Checks, retractions and steps told out of order are read by
-:mod:`planning.discourse`.
+:mod:`planning.discourse`; whether a finished draft is a step at all, by :mod:`planning.keep`.
+
+A :class:`_Reader` walks the sentences once. What lasts across sentences (the drafts done, the draft
+being filled, the parts said) is its state; what lasts one sentence (the preposition pending, a
+negation or correction under way, the clause's "before"/"after") is a :class:`_Clause`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from planning import discourse
 from planning.discourse import placing
 from planning.draft import Draft, StepDraft, apposition, corrected_slot, is_fixed, referent, role, same_part
 from planning.events import Event
 from planning.grounding import Grounding
+from planning.keep import joins_previous, worth_keeping
 from planning.mention import Mention
 
 __all__ = ["Sentence", "StepDraft", "drafts", "is_fixed", "referent"]
@@ -38,297 +43,326 @@ class Sentence:
 def drafts(sentences: Sequence[Sentence], grounding: Grounding, vague: bool = False) -> list[StepDraft]:
     """Step drafts of a narration, in the order the steps were done. With ``vague`` (visual evidence is at
     hand), a placing verb with only a pointing word ("put this one there") is a step too."""
-    done: list[Draft] = []
+    reader = _Reader(grounding, vague)
+    for si, sentence in enumerate(sentences):
+        reader.sentence(si, sentence)
+    reader.flush()
     times = [(s.start_s, s.end_s, s.text) for s in sentences]
-    cur = Draft()
-    last_part: Mention | None = None
-    parts_said: list[Mention] = []
-    flushed_parts: list[Mention] = []
-    taken_back: Draft | None = None  # a step "that's wrong" took back: the next sentence may correct it
+    return [d.frozen(times) for d in discourse.reorder(reader.done)]
 
-    def flush() -> None:
-        nonlocal cur
-        keep = cur.part is not None or (cur.target is not None and bool(placing(cur.verbs)))
-        keep = keep or (vague and cur.deictic and bool(placing(cur.verbs)))
-        bare = cur.part is not None and not cur.part.feats and not cur.part.words and cur.part.rel is None
-        bare = bare and referent(grounding, cur.part) is None
-        if cur.target is None and bare and not vague:
-            keep = False  # a bare "gear" with nowhere to go ("轮，这样就插好了": a misheard filler) says too little
-        if bare and not cur.verbs and cur.target is not None and cur.target.fuzzy and not vague:
-            keep = False  # nothing heard for sure: no verb, no particular part, a place only sounding like one
-        unsure_place = cur.target is None or cur.target.fuzzy
-        passing = cur.part is not None and unsure_place and not cur.verbs and not cur.pron and cur.unknown
-        if cur.part is None and cur.target is not None and cur.target.fuzzy and not vague:
-            keep = (
-                False  # "schreib den Plan nach …" heard as "schieb … Stab": no part, and the place only sounds like one
-            )
-        if passing and not cur.handled and not vague and not cur.foreign:
-            # "today we're assembling this little gearbox": a part named in passing. Not so the object of 把:
-            # "把中翅轮跌在双层翅轮上面" does something to it, though Whisper misheard the verb (叠 → 跌).
-            keep = False
-        if cur.pron and cur.part is not None and any(same_part(grounding, cur.part, m) for m in flushed_parts):
-            keep = False  # "yeah, that one's in": the part already has its step
-        if (
-            keep
-            and cur.part is None
-            and cur.target is not None
-            and done
-            and done[-1].target is None
-            and done[-1].part is not None
-            and cur.sentences
-            and done[-1].sentences
-            and min(cur.sentences) - max(done[-1].sentences) <= 1
-        ):
+
+@dataclass
+class _Clause:
+    """What one sentence carries from event to event."""
+
+    prep: str | None = None
+    neg: bool = False
+    corr: bool = False
+    negated: Mention | None = None
+    prev_side: bool = False
+    placed: list[str] = field(default_factory=list)
+    before: Draft | None = None  # the anchor of "before that"
+    before_used: bool = False
+    in_before: bool = False  # inside a "before …" clause
+    in_after: bool = False  # inside an "after …" clause
+    said_own: bool = False
+    prev_kind: str = ""
+    clause_verb: bool = False  # a verb in this clause
+    boundary: bool = False  # a comma or "then" since the part was named
+    carried_verbs: set[str] = field(default_factory=set)  # what the step carried over was said to do
+
+
+class _Reader:
+    """The drafts of one narration, read sentence by sentence."""
+
+    def __init__(self, grounding: Grounding, vague: bool) -> None:
+        self.grounding, self.vague = grounding, vague
+        self.done: list[Draft] = []
+        self.cur = Draft()
+        self.last_part: Mention | None = None
+        self.parts_said: list[Mention] = []
+        self.flushed_parts: list[Mention] = []
+        self.taken_back: Draft | None = None  # a step "that's wrong" took back: the next sentence may correct it
+
+    # --- drafts done ---------------------------------------------------------------------------------------------
+
+    def flush(self) -> None:
+        """End the draft being filled: keep it as a step, give its place to the step before, or drop it."""
+        cur, done = self.cur, self.done
+        keep = worth_keeping(cur, self.grounding, self.vague, self.flushed_parts)
+        if keep and joins_previous(cur, done):
             # "中等大小的齿轮放上去" / "跟两层齿轮啮合": the place of the step just before
             done[-1].target = cur.target
             done[-1].verbs |= cur.verbs
             done[-1].sentences += cur.sentences
-            cur = Draft()
-            return
-        if keep:
+        elif keep:
             done.append(cur)
             if cur.part is not None:
-                flushed_parts.append(cur.part)
-        cur = Draft()
+                self.flushed_parts.append(cur.part)
+        self.cur = Draft()
 
-    def take_back(si: int, own: bool) -> None:
+    def _pop(self) -> Draft:
+        d = self.done.pop()
+        self.flushed_parts[:] = [m for m in self.flushed_parts if m is not d.part]
+        return d
+
+    def take_back(self, si: int, own: bool) -> None:
         """Drop what sentence ``si`` said (``own``), or else the step said just before it."""
-        nonlocal cur, taken_back
-
-        def pop() -> Draft:
-            d = done.pop()
-            flushed_parts[:] = [m for m in flushed_parts if m is not d.part]
-            return d
-
+        cur, done = self.cur, self.done
         if own:
             while done and done[-1].sentences and min(done[-1].sentences) == si:
-                pop()
-            cur = Draft()
+                self._pop()
+            self.cur = Draft()
             return
         if cur.part is not None and cur.part_si < si and not cur.pron:
-            cur = Draft()  # "Put the small gear. That's wrong.": the step not even finished
+            self.cur = Draft()  # "Put the small gear. That's wrong.": the step not even finished
             return
         if cur.sentences and si in cur.sentences and not cur.last:
-            cur = Draft()  # only a pronoun ("das ist falsch")
+            self.cur = Draft()  # only a pronoun ("das ist falsch")
         if done and done[-1].sentences and max(done[-1].sentences) >= si - 1:
-            taken_back = pop()
+            self.taken_back = self._pop()
 
-    for si, sentence in enumerate(sentences):
+    # --- one sentence --------------------------------------------------------------------------------------------
+
+    def sentence(self, si: int, sentence: Sentence) -> None:
+        """Read one sentence's events into the drafts."""
         evs = sentence.events
-        if taken_back is not None:
+        corr_next = False
+        if self.taken_back is not None:
             first = next((e for e in evs if e.kind in ("mention", "verb", "pron")), None)
-            if first is not None and first.kind == "mention":
-                done.append(taken_back)  # "That's wrong. The middle shaft.": a correction after all
-            taken_back = None
             corr_next = first is not None and first.kind == "mention"
-        else:
-            corr_next = False
-        if discourse.about_error(evs) or _enumeration(sentence, grounding):
-            continue  # "a common mistake is …"; "here we have the large gear, the double gear and …"
+            if corr_next:
+                self.done.append(self.taken_back)  # "That's wrong. The middle shaft.": a correction after all
+            self.taken_back = None
+        if discourse.about_error(evs) or _enumeration(sentence, self.grounding):
+            return  # "a common mistake is …"; "here we have the large gear, the double gear and …"
         skip = discourse.skipped(evs, sentence.language)
         wrong_at = discourse.retraction(evs)
-        prep: str | None = None
-        neg, corr = False, corr_next
-        negated: Mention | None = None
-        prev_side = False
-        placed: list[str] = []
-        before: Draft | None = None  # the anchor of "before that"
-        before_used = False
-        in_before = in_after = False  # inside a "before …" / "after …" clause
-        said_own = False
-        prev_kind = ""
-        clause_verb = False  # a verb in this clause
-        boundary = False  # a comma or "then" since the part was named
-        carried_verbs = set(cur.verbs)  # what the step carried over from earlier sentences was said to do
+        c = _Clause(corr=corr_next, carried_verbs=set(self.cur.verbs))
         for ei, ev in enumerate(evs):
-            kind, prev_kind = ev.kind, (evs[ei - 1].kind if ei else "")
+            c.prev_kind = evs[ei - 1].kind if ei else ""
             if ei in skip:
-                if kind == "mention" and ev.mention is not None and not is_fixed(grounding, ev.mention):
-                    last_part = ev.mention  # "I turn the medium gear … it meshes": "it" is still that gear
+                if ev.kind == "mention" and ev.mention is not None and not is_fixed(self.grounding, ev.mention):
+                    self.last_part = ev.mention  # "I turn the medium gear … it meshes": "it" is still that gear
                 continue
             if ei == wrong_at:
-                take_back(si, said_own)
+                self.take_back(si, c.said_own)
                 break
-            if kind == "order":
-                corr = False  # "wait, before that …": a step was left out, nothing said is replaced
-            if kind == "order" and ev.value == "after":
-                in_after = not discourse.pronominal(evs, ei)  # "after that" is only "then"
-                prep = None
-                continue
-            if kind == "order":
-                if discourse.anaphoric_before(evs, ei, sentence.language):
-                    if cur.part is not None or cur.target is not None:
-                        flush()  # "mesh X with Y, but first …": X's step is the anchor
-                    before = done[-1] if done else None
-                elif ev.value == "before_post":
-                    cur.later = bool(cur.sentences) and si in cur.sentences  # 在盖上盖板之前，…
-                else:
-                    in_before = True
-                prep = None
-                continue
-            if kind == "pron" and prev_kind == "order" and evs[ei - 1].value in ("before", "after"):
-                continue  # the "that" of "before that"
-            if kind == "verb":
-                clause_verb = True
-                prep = None  # "going to take X": a preposition before a verb is no place phrase
-                cur.verbs.add(ev.value)
-                cur.sentences.append(si)
-            elif kind == "prep":
-                if ev.value == "ofpost" and placed:
-                    # Chinese "X上的Y": X only locates Y
-                    slot = placed.pop()
-                    setattr(cur, slot, None)
-                else:
-                    prep = ev.value
-            elif kind == "pron":
-                earlier = next((m for m in reversed(parts_said) if not same_part(grounding, m, cur.part)), None)
-                if prep in ("target", "with") and cur.part is not None and cur.target is None and earlier is not None:
-                    cur.target, cur.last = earlier, "target"  # "put the medium gear onto it"
-                    cur.sentences.append(si)
-                elif cur.part is None:
-                    cur.part, cur.pron = last_part, last_part is not None
-                    cur.deictic = last_part is None
-                    cur.sentences.append(si)
-                    cur.part_si = si
-                    if before is not None and cur.earlier is None:
-                        cur.earlier = before
-                prep = None
-            elif kind == "corr":
-                corr, neg = True, False
-                clause_verb = False
-            elif kind == "neg":
-                neg = True
-            elif kind == "seq":
-                boundary = True
-                if before_used:
-                    before = None  # "在那之前…，之后…": the told-out-of-order part is over
-            elif kind in ("punct", "conj"):
-                prep = None
-                if kind == "punct":
-                    boundary = True
-                    in_before = in_after = False
-                    if cur.part_clause:
-                        cur.part_clause, cur.unknown = False, ev.number
-                    if corr and (clause_verb or ev.number):
-                        corr = False  # "等一下，我的电话响了": a clause of its own came between, no correction follows
-                    clause_verb = False
-                    if neg and negated is None:
-                        corr, neg = True, False
-            elif kind == "noise":
-                prep = None
-            elif kind == "edit" and ev.value == "delete":
-                # "remove the big gear", "lösche …", "删除…": asked for, but no skill does it; drafted so that the
-                # feasibility check drops it with a diagnostic instead of the part being read as some other step
-                cur.foreign = cur.foreign or ev.text
-                cur.sentences.append(si)
-                prep = None
-            elif kind == "mention" and ev.mention is not None:
-                m = ev.mention
-                if prep in ("source", "of") or (prev_side and sentence_language_genitive(prep)):
-                    prep, prev_side = None, False
-                    continue
-                said_own = True
-                prev_side = m.side
-                if m.rel is not None and m.rel.pronoun:  # "next to it": the part said before this step's own
-                    it = next((x for x in reversed(parts_said) if not same_part(grounding, x, cur.part)), None)
-                    m = replace(m, rel=replace(m.rel, landmark=it, pronoun=False))
-                if (m.side or prep == "with") and m.head is None and m.rel is None and cur.last:
-                    slot_mention = getattr(cur, cur.last)
-                    if slot_mention is not None:
-                        setattr(cur, cur.last, slot_mention.merged(m))
-                        prep = None
-                        continue
-                if neg:
-                    negated, neg = m, False
-                    prep = None
-                    continue
-                if m.head is None and negated is not None and negated.head is not None:
-                    m = m.with_head(negated.head)
-                if corr:
-                    if not cur.last and done:
-                        cur = done.pop()
-                        if cur.part is not None and flushed_parts and flushed_parts[-1] is cur.part:
-                            flushed_parts.pop()
-                    slot = corrected_slot(grounding, m, prep, cur)
-                    old = getattr(cur, slot) if slot in ("part", "target") else None
-                    if m.head is None and old is not None:
-                        m = m.with_head(old.head)
-                    if slot == "new":
-                        slot = "part"
-                    setattr(cur, slot, m)
-                    corr = False
-                elif apposition(grounding, cur, m, prev_kind, prep):
-                    slot = "part"  # "the last one, the cover plate, …": the same thing, named better
-                    cur.part = m
-                else:
-                    slot = role(grounding, m, prep, cur, si)
-                    if slot == "target" and prep is None and boundary and not is_fixed(grounding, m):
-                        slot = "new"  # "the small gear, then the big gear": a part given no place is another step's
-                    if slot == "same":
-                        if cur.part is not None and cur.part.head is None and m.head is not None:
-                            cur.part = m  # "the big one … the big gear": the part named again, not its place
-                        prep = None
-                        continue
-                    if slot == "new" or (slot == "part" and cur.part is not None and not cur.pron):
-                        moved = cur.verbs - carried_verbs if cur.part_si < si else set()
-                        cur.verbs -= (
-                            moved  # "… this little gearbox. | I grab the biggest gear": the verb is the new one's
-                        )
-                        flush()
-                        cur.verbs |= moved
-                        slot = "part"
-                    if (
-                        slot == "target"
-                        and cur.target is not None
-                        and cur.part is not None
-                        and prep is None
-                        and m.head is not None
-                        and is_fixed(grounding, m)
-                        and cur.last == "part"
-                    ):
-                        flush()  # "the left shaft gets the large gear, and the right shaft gets …"
-                    if slot == "target" and cur.target is not None:
-                        if (cur.target.head is None or (cur.target.fuzzy and not cur.target.feats)) and m.head:
-                            cur.target = m  # "中到最左边的轴": a stray or misheard word gives way to a real phrase
-                        elif m.head is None and m.feats and not cur.target.feats:
-                            cur.target = cur.target.merged(m)  # "die Welle ganz links"
-                        prep = None
-                        continue  # a second place phrase locates the first
-                    setattr(cur, slot, m)
-                    if slot == "part":
-                        cur.pron = False
-                        cur.handled = prep == "obj"
-                cur.last = slot
-                placed.append(slot)
-                cur.sentences.append(si)
-                if slot == "part":
-                    last_part = cur.part
-                    parts_said.append(m)
-                    cur.part_si, cur.part_clause = si, True
-                    boundary = False
-                if before is not None and cur.earlier is None:
-                    cur.earlier, before_used = before, True
-                if in_before:
-                    cur.later = True
-                if in_after:
-                    cur.sooner = True
-                prep = None
-                negated = None
-        # end of sentence
+            self._event(si, sentence, ei, c)
+        self._end_of_sentence()
+
+    def _event(self, si: int, sentence: Sentence, ei: int, c: _Clause) -> None:
+        evs, ev, cur = sentence.events, sentence.events[ei], self.cur
+        kind = ev.kind
+        if kind == "order":
+            self._order(si, sentence, ei, c)
+        elif kind == "pron" and c.prev_kind == "order" and evs[ei - 1].value in ("before", "after"):
+            pass  # the "that" of "before that"
+        elif kind == "verb":
+            c.clause_verb = True
+            c.prep = None  # "going to take X": a preposition before a verb is no place phrase
+            cur.verbs.add(ev.value)
+            cur.sentences.append(si)
+        elif kind == "prep":
+            if ev.value == "ofpost" and c.placed:
+                setattr(cur, c.placed.pop(), None)  # Chinese "X上的Y": X only locates Y
+            else:
+                c.prep = ev.value
+        elif kind == "pron":
+            self._pronoun(si, c)
+        elif kind == "corr":
+            c.corr, c.neg, c.clause_verb = True, False, False
+        elif kind == "neg":
+            c.neg = True
+        elif kind == "seq":
+            c.boundary = True
+            if c.before_used:
+                c.before = None  # "在那之前…，之后…": the told-out-of-order part is over
+        elif kind in ("punct", "conj"):
+            self._boundary(ev, c)
+        elif kind == "noise":
+            c.prep = None
+        elif kind == "edit" and ev.value == "delete":
+            # "remove the big gear", "lösche …", "删除…": asked for, but no skill does it; drafted so that the
+            # feasibility check drops it with a diagnostic instead of the part being read as some other step
+            cur.foreign = cur.foreign or ev.text
+            cur.sentences.append(si)
+            c.prep = None
+        elif kind == "mention" and ev.mention is not None:
+            self._mention(si, ev.mention, c)
+
+    def _order(self, si: int, sentence: Sentence, ei: int, c: _Clause) -> None:
+        """ "before …", "after …", "before that", 之前: which step is done when."""
+        evs, ev = sentence.events, sentence.events[ei]
+        c.corr = False  # "wait, before that …": a step was left out, nothing said is replaced
+        c.prep = None
+        if ev.value == "after":
+            c.in_after = not discourse.pronominal(evs, ei)  # "after that" is only "then"
+        elif discourse.anaphoric_before(evs, ei, sentence.language):
+            if self.cur.part is not None or self.cur.target is not None:
+                self.flush()  # "mesh X with Y, but first …": X's step is the anchor
+            c.before = self.done[-1] if self.done else None
+        elif ev.value == "before_post":
+            self.cur.later = bool(self.cur.sentences) and si in self.cur.sentences  # 在盖上盖板之前，…
+        else:
+            c.in_before = True
+
+    def _pronoun(self, si: int, c: _Clause) -> None:
+        """ "it": the place just named before ("put the medium gear onto it"), else the part said last."""
+        cur = self.cur
+        earlier = next((m for m in reversed(self.parts_said) if not same_part(self.grounding, m, cur.part)), None)
+        if c.prep in ("target", "with") and cur.part is not None and cur.target is None and earlier is not None:
+            cur.target, cur.last = earlier, "target"
+            cur.sentences.append(si)
+        elif cur.part is None:
+            cur.part, cur.pron = self.last_part, self.last_part is not None
+            cur.deictic = self.last_part is None
+            cur.sentences.append(si)
+            cur.part_si = si
+            if c.before is not None and cur.earlier is None:
+                cur.earlier = c.before
+        c.prep = None
+
+    def _boundary(self, ev: Event, c: _Clause) -> None:
+        """A comma, a sentence mark or "and": a clause ends."""
+        c.prep = None
+        if ev.kind != "punct":
+            return
+        c.boundary = True
+        c.in_before = c.in_after = False
+        if self.cur.part_clause:
+            self.cur.part_clause, self.cur.unknown = False, ev.number
+        if c.corr and (c.clause_verb or ev.number):
+            c.corr = False  # "等一下，我的电话响了": a clause of its own came between, no correction follows
+        c.clause_verb = False
+        if c.neg and c.negated is None:
+            c.corr, c.neg = True, False
+
+    # --- a noun phrase -------------------------------------------------------------------------------------------
+
+    def _mention(self, si: int, m: Mention, c: _Clause) -> None:
+        """Put a noun phrase in the slot it fills: the part, the target, or a new step's part."""
+        cur, grounding = self.cur, self.grounding
+        if c.prep in ("source", "of") or (c.prev_side and c.prep is None):
+            c.prep, c.prev_side = None, False  # "from the table", "the left side of the plate"
+            return
+        c.said_own = True
+        c.prev_side = m.side
+        if m.rel is not None and m.rel.pronoun:  # "next to it": the part said before this step's own
+            it = next((x for x in reversed(self.parts_said) if not same_part(grounding, x, cur.part)), None)
+            m = replace(m, rel=replace(m.rel, landmark=it, pronoun=False))
+        if (m.side or c.prep == "with") and m.head is None and m.rel is None and cur.last:
+            slot_mention = getattr(cur, cur.last)
+            if slot_mention is not None:
+                setattr(cur, cur.last, slot_mention.merged(m))
+                c.prep = None
+                return
+        if c.neg:
+            c.negated, c.neg, c.prep = m, False, None
+            return
+        if m.head is None and c.negated is not None and c.negated.head is not None:
+            m = m.with_head(c.negated.head)
+        if c.corr:
+            slot, m = self._corrected(m, c)
+        elif apposition(grounding, cur, m, c.prev_kind, c.prep):
+            slot = "part"  # "the last one, the cover plate, …": the same thing, named better
+            cur.part = m
+        else:
+            found = self._placed(si, m, c)
+            if found is None:
+                c.prep = None
+                return
+            slot = found
+        self._filled(si, slot, m, c)
+
+    def _corrected(self, m: Mention, c: _Clause) -> tuple[str, Mention]:
+        """ "no, sorry, the middle one": the phrase replaces the slot it corrects."""
+        if not self.cur.last and self.done:
+            self.cur = self.done.pop()
+            if self.cur.part is not None and self.flushed_parts and self.flushed_parts[-1] is self.cur.part:
+                self.flushed_parts.pop()
+        slot = corrected_slot(self.grounding, m, c.prep, self.cur)
+        old = getattr(self.cur, slot) if slot in ("part", "target") else None
+        if m.head is None and old is not None:
+            m = m.with_head(old.head)
+        slot = "part" if slot == "new" else slot
+        setattr(self.cur, slot, m)
+        c.corr = False
+        return slot, m
+
+    def _placed(self, si: int, m: Mention, c: _Clause) -> str | None:
+        """The slot an ordinary phrase fills; None when it only names again what is there."""
+        grounding, cur = self.grounding, self.cur
+        slot = role(grounding, m, c.prep, cur, si)
+        if slot == "target" and c.prep is None and c.boundary and not is_fixed(grounding, m):
+            slot = "new"  # "the small gear, then the big gear": a part given no place is another step's
+        if slot == "same":
+            if cur.part is not None and cur.part.head is None and m.head is not None:
+                cur.part = m  # "the big one … the big gear": the part named again, not its place
+            return None
+        if slot == "new" or (slot == "part" and cur.part is not None and not cur.pron):
+            # "… this little gearbox. | I grab the biggest gear": the verb is the new one's
+            moved = cur.verbs - c.carried_verbs if cur.part_si < si else set()
+            cur.verbs -= moved
+            self.flush()
+            self.cur.verbs |= moved
+            cur, slot = self.cur, "part"
+        if (
+            slot == "target"
+            and cur.target is not None
+            and cur.part is not None
+            and c.prep is None
+            and m.head is not None
+            and is_fixed(grounding, m)
+            and cur.last == "part"
+        ):
+            self.flush()  # "the left shaft gets the large gear, and the right shaft gets …"
+            cur = self.cur
+        if slot == "target" and cur.target is not None:
+            if (cur.target.head is None or (cur.target.fuzzy and not cur.target.feats)) and m.head:
+                cur.target = m  # "中到最左边的轴": a stray or misheard word gives way to a real phrase
+            elif m.head is None and m.feats and not cur.target.feats:
+                cur.target = cur.target.merged(m)  # "die Welle ganz links"
+            return None  # a second place phrase locates the first
+        setattr(cur, slot, m)
+        if slot == "part":
+            cur.pron = False
+            cur.handled = c.prep == "obj"
+        return slot
+
+    def _filled(self, si: int, slot: str, m: Mention, c: _Clause) -> None:
+        """Bookkeeping after a phrase filled ``slot`` of the current draft."""
+        cur = self.cur
+        cur.last = slot
+        c.placed.append(slot)
+        cur.sentences.append(si)
+        if slot == "part":
+            self.last_part = cur.part
+            self.parts_said.append(m)
+            cur.part_si, cur.part_clause = si, True
+            c.boundary = False
+        if c.before is not None and cur.earlier is None:
+            cur.earlier, c.before_used = c.before, True
+        cur.later = cur.later or c.in_before
+        cur.sooner = cur.sooner or c.in_after
+        c.prep = None
+        c.negated = None
+
+    def _end_of_sentence(self) -> None:
+        """A draft with a part and a place is done; one with a part and a particular verb too; the rest waits."""
+        cur = self.cur
         if cur.part is not None and (cur.target is not None or cur.foreign):
-            flush()
+            self.flush()
         elif cur.part is not None and not cur.pron:
             if placing(cur.verbs) - {"put"}:
-                flush()
+                self.flush()
         elif cur.part is not None or cur.target is not None or cur.deictic:
-            if (cur.target is not None or (vague and cur.deictic)) and placing(cur.verbs):
-                flush()
+            if (cur.target is not None or (self.vague and cur.deictic)) and placing(cur.verbs):
+                self.flush()
             else:
-                cur = Draft()
+                self.cur = Draft()
         else:
-            cur = Draft()
-    flush()
-    return [d.frozen(times) for d in discourse.reorder(done)]
+            self.cur = Draft()
 
 
 def _enumeration(sentence: Sentence, grounding: Grounding) -> bool:
@@ -345,8 +379,3 @@ def _enumeration(sentence: Sentence, grounding: Grounding) -> bool:
     if any(e.kind == "seq" for e in sentence.events[first:]):
         return False  # "first the small one, then the big gear": steps in turn, not a list
     return not any(grounding.fixed_kind(m.head) or is_fixed(grounding, m) for m in mentions)
-
-
-def sentence_language_genitive(prep: str | None) -> bool:
-    """A phrase right after "… side" with no preposition of its own is a genitive ("der Grundplatte")."""
-    return prep is None
