@@ -9,7 +9,7 @@ without a code change. Frames: the origin is the centre of the bottom face, z up
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal
+from typing import Annotated, Literal, NamedTuple
 
 from pydantic import Field, model_validator
 
@@ -206,3 +206,62 @@ def footprint_radius(geometry: SolidGeometry) -> float:
     if isinstance(geometry, GearGeometry | ShaftGeometry | CylinderGeometry):
         return hx
     return math.hypot(hx, hy)
+
+
+ROUND_SHAPES: tuple[str, ...] = ("gear", "shaft", "peg", "pin", "cylinder")
+"""Shapes whose main shape is a solid of revolution about z: a camera cannot see their yaw."""
+
+
+def is_round(geometry: SolidGeometry) -> bool:
+    """True for a solid of revolution about its z axis (gear, shaft/peg/pin, cylinder): round seen from above."""
+    return geometry.shape in ROUND_SHAPES
+
+
+class Tier(NamedTuple):
+    """One stacked layer of a solid's main shape as seen from above (a compound gear has one per gear, every
+    other shape one), from the bottom up."""
+
+    top: float
+    """Height of its top face above the solid's bottom face (m)."""
+    half: tuple[float, float]
+    """Half extents (x, y) of its outline; a round tier's outer radius twice (a gear: its tip circle)."""
+    area: float
+    """Top-view area of its outline, holes not removed (a gear: its pitch disc, between roots and tips)."""
+    rim: float
+    """Round tiers: the radius at which its outline is seen (a gear: a quarter module inside the pitch
+    circle, where the teeth average out); 0 for rectangular ones."""
+
+
+def tiers(geometry: SolidGeometry) -> tuple[Tier, ...]:
+    """The layers of a solid's main shape from the bottom up (attachments excluded); a mesh is its bounding box."""
+    if isinstance(geometry, GearGeometry):
+        out, z = [], 0.0
+        for radius, thickness, teeth in ((geometry.radius, geometry.thickness, geometry.teeth), *geometry.layers):
+            z += thickness
+            tip = radius * (1 + 2 / teeth)
+            out.append(Tier(z, (tip, tip), math.pi * radius**2, radius - 0.25 * radius / teeth))
+        return tuple(out)
+    if isinstance(geometry, ShaftGeometry | CylinderGeometry):
+        r = geometry.radius
+        return (Tier(geometry.height, (r, r), math.pi * r**2, r),)
+    sx, sy, sz = geometry.size
+    return (Tier(sz, (0.5 * sx, 0.5 * sy), sx * sy, 0.0),)
+
+
+def wrap_period(angle: float, period: float) -> float:
+    """``angle`` modulo ``period`` in (−period/2, period/2]; unchanged for a period of 0 (no symmetry to use)
+    or 2π and more (in (−π, π])."""
+    if period <= 0:
+        return angle
+    period = min(period, 2 * math.pi)
+    a = (angle + period / 2) % period - period / 2
+    return a if a > -period / 2 else a + period
+
+
+def footprint_period(geometry: SolidGeometry) -> float:
+    """The turn (rad) modulo which a camera can tell the solid's yaw from its top-view outline: 0 for a round
+    solid (it cannot), π/2 for a square outline, π for any other rectangle (a mesh: its bounding box)."""
+    if is_round(geometry):
+        return 0.0
+    hx, hy, _ = bounds(geometry)
+    return 0.5 * math.pi if abs(hx - hy) < 1e-6 else math.pi
