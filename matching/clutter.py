@@ -23,7 +23,8 @@ from numpy.typing import NDArray
 from matching.base import part_names
 from matching.errors import MatchError
 from matching.placement import Disc, TrialConfig, apart, in_free_area, part_discs, place_rest
-from schemas.scene import PlateGeometry, Scene, SceneObject
+from schemas.scene import Scene, SceneObject
+from schemas.shapes import bounds, is_round
 
 if TYPE_CHECKING:
     import mujoco
@@ -211,9 +212,9 @@ def sample_distractors(
     clutter: ClutterConfig,
     layout: dict[str, tuple[float, float, float]],
 ) -> list[Distractor]:
-    """``clutter.count`` random distractors on the free table area, off fixed plates, clear of the parts."""
+    """``clutter.count`` random distractors on the free table area, off the fixtures, clear of the parts."""
     taken = [d for n, p in layout.items() for d in part_discs(scene, n, p)]
-    plates = [o for o in scene.objects if o.kind == "fixed" and isinstance(o.geometry, PlateGeometry)]
+    fixtures = [o for o in scene.objects if o.kind == "fixed" and o.parent is None]
     want = int(rng.integers(clutter.count[0], clutter.count[1] + 1))
     out: list[Distractor] = []
     for _ in range(400):
@@ -225,7 +226,7 @@ def sample_distractors(
             in_free_area(disc, cfg)
             and apart([disc], taken, clutter.part_clearance)
             and apart([disc], [(o.x, o.y, o.radius) for o in out], 0.0)
-            and all(_off_plate(disc, o, clutter.part_clearance) for o in plates)
+            and all(_off_fixture(disc, o, clutter.part_clearance) for o in fixtures)
         ):
             out.append(d)
     if len(out) < clutter.count[0]:
@@ -297,11 +298,13 @@ def _yaw(rng: np.random.Generator) -> float:
     return float(rng.uniform(-math.pi, math.pi))
 
 
-def _off_plate(disc: Disc, plate: SceneObject, margin: float) -> bool:
-    """True unless ``disc`` comes within ``margin`` of a fixed plate's rectangle."""
-    assert isinstance(plate.geometry, PlateGeometry)  # the caller picks plates
-    (x, y, r), (px, py, _) = disc, plate.pose.position
-    c, s = math.cos(-plate.pose.yaw), math.sin(-plate.pose.yaw)
+def _off_fixture(disc: Disc, fixture: SceneObject, margin: float) -> bool:
+    """True unless ``disc`` comes within ``margin`` of a fixed object's footprint (a disc for a round one,
+    else its rectangle)."""
+    (x, y, r), (px, py, _) = disc, fixture.pose.position
+    hx, hy, _ = bounds(fixture.solid)
+    if is_round(fixture.solid):
+        return math.hypot(x - px, y - py) > hx + r + margin
+    c, s = math.cos(-fixture.pose.yaw), math.sin(-fixture.pose.yaw)
     lx, ly = c * (x - px) - s * (y - py), s * (x - px) + c * (y - py)
-    gap_x, gap_y = abs(lx) - 0.5 * plate.geometry.size[0], abs(ly) - 0.5 * plate.geometry.size[1]
-    return math.hypot(max(gap_x, 0.0), max(gap_y, 0.0)) > r + margin
+    return math.hypot(max(abs(lx) - hx, 0.0), max(abs(ly) - hy, 0.0)) > r + margin

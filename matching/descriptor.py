@@ -17,28 +17,23 @@ from matching.detect import Detection
 from matching.errors import MatchError
 from matching.features import HIGH_LAYER, Shape, shape
 from schemas.match import MatchResult
-from schemas.scene import GearGeometry, PlateGeometry, Scene
+from schemas.scene import Scene
+from schemas.shapes import tiers
 
 SIGMA = {"log_area": 0.15, "log_major": 0.1, "log_minor": 0.1, "height": 0.003, "high_fraction": 0.12}
 """Tolerances of each feature (log ratios for sizes, metres for height)."""
 
 
 def expected_shape(scene: Scene, name: str) -> Shape:
-    """What :func:`.features.shape` should measure for an unoccluded part, from its spec geometry."""
-    geo = scene.object(name).geometry
-    if isinstance(geo, GearGeometry):
-        tip = geo.radius + 2.0 * geo.radius / geo.teeth
-        layers = [(geo.radius, geo.thickness), *((r, t) for r, t, _ in geo.layers)]
-        height = sum(t for _, t in layers)
-        high = 0.0
-        if height > HIGH_LAYER and geo.layers:
-            top = geo.layers[-1][0]
-            high = (top / geo.radius) ** 2 / (1 + (top / geo.radius) ** 2)
-        return Shape(math.pi * geo.radius**2, 2 * tip, 2 * tip, height, high)
-    if isinstance(geo, PlateGeometry):
-        sx, sy, sz = geo.size
-        return Shape(sx * sy, max(sx, sy), min(sx, sy), sz, 0.0)
-    raise MatchError(f"part {name!r} has shape {geo.shape!r}; the descriptor knows: gear, plate")
+    """What :func:`.features.shape` should measure for an unoccluded part, from its spec geometry: the
+    footprint's area and extents, the height, and the share of the top-view area on faces above
+    :data:`.features.HIGH_LAYER` (a compound gear's upper gear, a tall block) — for any shape of the scene."""
+    layers = tiers(scene.object(name).solid)
+    hx = max(t.half[0] for t in layers)
+    hy = max(t.half[1] for t in layers)
+    total = sum(t.area for t in layers)
+    high = sum(t.area for t in layers if t.top > HIGH_LAYER) / total
+    return Shape(layers[0].area, 2 * max(hx, hy), 2 * min(hx, hy), layers[-1].top, high)
 
 
 def pair_cost(observed: Shape, expected: Shape) -> float:

@@ -19,7 +19,8 @@ from numpy.typing import NDArray
 from matching.errors import MatchError
 from matching.sizes import Surface, part_surfaces, pixel_areas, smallest_top_area, widest_at, xy_span
 from schemas.errors import ExitCode
-from schemas.scene import GripperGeometry, PlateGeometry, RobotGeometry, Scene
+from schemas.scene import GripperGeometry, RobotGeometry, Scene
+from schemas.shapes import bounds, is_round, total_height
 
 
 class DetectionError(MatchError):
@@ -68,6 +69,7 @@ class DetectConfig:
 
     min_height: float = 0.004
     max_height: float = 0.045
+    """Points above this are not a part's (the arm, a tool), unless a part of the scene is taller."""
     workspace_x: tuple[float, float] = (0.08, 0.80)
     workspace_y: tuple[float, float] = (-0.42, 0.42)
     known_margin: float = 0.015
@@ -179,13 +181,19 @@ def candidates(
     footprint, not on the far side of a depth edge (``depth``: already median-filtered)."""
     pts = camera.backproject(depth) if points is None else points
     z = pts[..., 2]
-    cand = (z > cfg.min_height) & (z < cfg.max_height) & (depth > 0)
+    cand = (z > cfg.min_height) & (z < max_height(scene, cfg)) & (depth > 0)
     cand &= (pts[..., 0] > cfg.workspace_x[0]) & (pts[..., 0] < cfg.workspace_x[1])
     cand &= (pts[..., 1] > cfg.workspace_y[0]) & (pts[..., 1] < cfg.workspace_y[1])
     cand &= ~_known_footprints(pts, scene, cfg)
     cand &= ~_depth_edges(depth, cfg.depth_jump)
     opened = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
     return np.asarray(opened, bool)
+
+
+def max_height(scene: Scene, cfg: DetectConfig) -> float:
+    """Points below this height (m) may be a part's: ``cfg.max_height``, or more where a part is taller."""
+    tallest = max((total_height(o.solid) for o in scene.objects if o.kind == "part"), default=0.0)
+    return max(cfg.max_height, tallest + cfg.surface_tolerance)
 
 
 def _reading_key(blob: NDArray[np.bool_]) -> tuple[int, float]:
@@ -202,15 +210,16 @@ def _known_footprints(pts: NDArray[np.float64], scene: Scene, cfg: DetectConfig)
             continue
         ox, oy, _ = obj.pose.position
         geo = obj.geometry
-        if isinstance(geo, PlateGeometry):
+        if isinstance(geo, RobotGeometry | GripperGeometry):
+            out |= (x - ox) ** 2 + (y - oy) ** 2 < cfg.disc_radius**2
+        elif is_round(geo):
+            out |= (x - ox) ** 2 + (y - oy) ** 2 < (bounds(geo)[0] + cfg.known_margin) ** 2
+        else:  # a rectangular footprint (a plate, a block, a mesh's bounding box)
+            hx, hy, _ = bounds(geo)
             c, s = np.cos(-obj.pose.yaw), np.sin(-obj.pose.yaw)
             lx = c * (x - ox) - s * (y - oy)
             ly = s * (x - ox) + c * (y - oy)
-            out |= (np.abs(lx) < 0.5 * geo.size[0] + cfg.known_margin) & (
-                np.abs(ly) < 0.5 * geo.size[1] + cfg.known_margin
-            )
-        elif isinstance(geo, RobotGeometry | GripperGeometry):
-            out |= (x - ox) ** 2 + (y - oy) ** 2 < cfg.disc_radius**2
+            out |= (np.abs(lx) < hx + cfg.known_margin) & (np.abs(ly) < hy + cfg.known_margin)
     return out
 
 

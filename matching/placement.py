@@ -13,7 +13,8 @@ import numpy as np
 
 from matching.base import part_names
 from matching.errors import MatchError
-from schemas.scene import GearGeometry, PlateGeometry, Scene
+from schemas.scene import Scene
+from schemas.shapes import bounds, is_round
 
 Disc = tuple[float, float, float]
 """(x, y, radius) of a footprint disc, metres."""
@@ -42,20 +43,20 @@ class TrialConfig:
 
 
 def footprint_discs(scene: Scene, name: str) -> list[Disc]:
-    """Discs (x, y, r) in the part frame covering its top-view footprint."""
-    geo = scene.object(name).geometry
-    if isinstance(geo, GearGeometry):
-        return [(0.0, 0.0, geo.radius + 2.0 * geo.radius / geo.teeth)]
-    if isinstance(geo, PlateGeometry):
-        sx, sy = geo.size[0], geo.size[1]
-        long_y = sy >= sx
-        length, short = (sy, sx) if long_y else (sx, sy)
-        n = max(2, math.ceil(length / short) + 1)
-        step = (length - short) / (n - 1)
-        r = math.hypot(0.5 * short, 0.5 * step + 1e-9) + 0.002
-        offs = [-0.5 * (length - short) + k * step for k in range(n)]
-        return [(0.0, o, r) if long_y else (o, 0.0, r) for o in offs]
-    raise MatchError(f"part {name!r} has shape {geo.shape!r}; layouts know: gear, plate")
+    """Discs (x, y, r) in the part frame covering its top-view footprint: one for a round part, a row along
+    the long side for a rectangular one (a plate, a bar, a block, a mesh's bounding box)."""
+    geo = scene.object(name).solid
+    hx, hy, _ = bounds(geo)
+    if is_round(geo):
+        return [(0.0, 0.0, hx)]
+    sx, sy = 2 * hx, 2 * hy
+    long_y = sy >= sx
+    length, short = (sy, sx) if long_y else (sx, sy)
+    n = max(2, math.ceil(length / short) + 1)
+    step = (length - short) / (n - 1)
+    r = math.hypot(0.5 * short, 0.5 * step + 1e-9) + 0.002
+    offs = [-0.5 * (length - short) + k * step for k in range(n)]
+    return [(0.0, o, r) if long_y else (o, 0.0, r) for o in offs]
 
 
 def part_discs(scene: Scene, name: str, pose: tuple[float, float, float]) -> list[Disc]:

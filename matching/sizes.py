@@ -13,7 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from schemas.scene import GearGeometry, PlateGeometry, Scene
+from schemas.scene import Scene
+from schemas.shapes import footprint_radius, tiers
 
 
 @dataclass(frozen=True)
@@ -25,36 +26,19 @@ class Surface:
 
 
 def part_surfaces(scene: Scene) -> tuple[Surface, ...]:
-    """Every top face of every part (a compound gear has one per layer), with the part's span (m)."""
+    """Every top face of every part (one per stacked layer: a compound gear has two), with the part's widest
+    span (m): the diameter of the upright cylinder that holds its footprint."""
     out: list[Surface] = []
     for obj in scene.objects:
-        if obj.kind != "part":
-            continue
-        geo = obj.geometry
-        if isinstance(geo, GearGeometry):
-            span = 2.0 * (geo.radius + 2.0 * geo.radius / geo.teeth)  # tip circle: a module of addendum
-            top = geo.thickness
-            out.append(Surface(top, span))
-            for _, thickness, _ in geo.layers:
-                top += thickness
-                out.append(Surface(top, span))
-        elif isinstance(geo, PlateGeometry):
-            out.append(Surface(geo.size[2], math.hypot(geo.size[0], geo.size[1])))
+        if obj.kind == "part":
+            span = 2.0 * footprint_radius(obj.solid)
+            out.extend(Surface(t.top, span) for t in tiers(obj.solid))
     return tuple(out)
 
 
 def smallest_top_area(scene: Scene) -> float:
-    """The top-view area (m²) of the smallest part: a gear's tip disc, a plate's rectangle."""
-    areas = []
-    for obj in scene.objects:
-        geo = obj.geometry
-        if obj.kind != "part":
-            continue
-        if isinstance(geo, GearGeometry):
-            areas.append(math.pi * geo.radius**2)
-        elif isinstance(geo, PlateGeometry):
-            areas.append(geo.size[0] * geo.size[1])
-    return min(areas, default=0.0)
+    """The top-view area (m²) of the smallest part's footprint (a gear's pitch disc, a plate's rectangle …)."""
+    return min((tiers(o.solid)[0].area for o in scene.objects if o.kind == "part"), default=0.0)
 
 
 def widest_at(surfaces: tuple[Surface, ...], height: float, tolerance: float) -> float:

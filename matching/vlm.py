@@ -23,7 +23,8 @@ from matching.base import assign, part_names
 from matching.detect import Detection
 from matching.errors import MatchError
 from schemas.match import MatchResult
-from schemas.scene import GearGeometry, PlateGeometry, Scene
+from schemas.scene import GearGeometry, Scene
+from schemas.shapes import bounds, is_round
 
 DEFAULT_MODEL = "openai/gpt-4o"
 
@@ -47,19 +48,41 @@ class AnswerInvalid(MatchError):
         self.problems = problems
 
 
+NOUNS = {"plate": "flat plate", "bar": "flat bar", "box": "block", "mesh": "part", "cylinder": "cylinder"}
+"""How :func:`describe` names each shape without gear-specific words (a gear, shaft, peg or pin is itself)."""
+
+
 def describe(scene: Scene, name: str) -> str:
-    """A one-line size/shape description of a part from its spec geometry."""
-    geo = scene.object(name).geometry
+    """A one-line size, shape and finish description of a part from its spec (any shape of the schema)."""
+    obj = scene.object(name)
+    geo = obj.solid
     if isinstance(geo, GearGeometry):
         text = f"spur gear, {2000 * geo.radius:.0f} mm pitch diameter, {geo.teeth} teeth"
         text += f", {1000 * geo.thickness:.0f} mm thick"
         for r, t, n in geo.layers:
             text += f", with a second {2000 * r:.0f} mm gear ({n} teeth, {1000 * t:.0f} mm) stacked on top"
-        return text
-    if isinstance(geo, PlateGeometry):
-        sx, sy, sz = (1000 * v for v in geo.size)
-        return f"flat plate {max(sx, sy):.0f} × {min(sx, sy):.0f} × {sz:.0f} mm with {len(geo.holes)} holes"
-    return geo.shape
+    elif is_round(geo):
+        r, _, h = bounds(geo)
+        text = f"{NOUNS.get(geo.shape, geo.shape)}, {2000 * r:.0f} mm diameter, {1000 * h:.0f} mm tall"
+    else:
+        hx, hy, h = bounds(geo)
+        a, b = sorted((2000 * hx, 2000 * hy), reverse=True)
+        text = f"{NOUNS[geo.shape]} {a:.0f} × {b:.0f} × {1000 * h:.0f} mm"
+    holes = [f for f in obj.holes() if f.type == "hole"]  # a gear's bore is part of being a gear
+    if holes or geo.shape in ("plate", "bar"):
+        text += f" with {len(holes)} hole{'' if len(holes) == 1 else 's'}"
+    return f"{text}; {obj.appearance.material.replace('_', ' ')} finish"
+
+
+def same_looks(scene: Scene, saturation: float = 0.2) -> bool:
+    """True when every part is a grey of about the same finish (no colour above ``saturation``): the model is
+    told to go by size and shape; else colour is a cue as well."""
+    for o in scene.objects:
+        if o.kind == "part":
+            r, g, b, _ = o.appearance.rgba
+            if max(r, g, b) > 0 and (max(r, g, b) - min(r, g, b)) / max(r, g, b) > saturation:
+                return False
+    return True
 
 
 def parse_answer(
@@ -148,6 +171,7 @@ class VlmMatcher:
             masks=list(detection.numbers),
             parts=[{"name": n, "description": describe(scene, n)} for n in names],
             constraints=dict(constraints),
+            same_looks=same_looks(scene),
         )
         content: list[dict[str, Any]] = [{"type": "text", "text": text}]
         content.append({"type": "text", "text": "Camera image with numbered masks:"})
