@@ -4,11 +4,13 @@ The masked depth pixels are back-projected with the camera's pinhole model (intr
 MjModel camera's ``fovy`` and the render size, extrinsics from the camera pose) into world
 points. The part's *top surface* (the points within ``top_band`` of the highest ones) gives the
 position: its xy centroid is the part's axis, its height minus the part's CAD height (scene spec)
-is the bottom face. Occlusion biases that centroid, so a gear's centre comes from a circle of known
-radius fitted to its visible rim, and a plate's centre and yaw (modulo π: a plate is symmetric) from
-a rectangle of known size fitted to its visible outline (:mod:`perception.plate_fit`); edges next to
-something closer (a finger, the arm) are the occluder's and are left out. Gears are rotationally
-symmetric, so their yaw is reported as 0.
+is the bottom face. Occlusion biases that centroid, so the template depends only on the footprint of
+the part's shape (:func:`schemas.shapes.tiers`): a round part's centre (a gear, a cylinder, a pin) comes
+from a circle of known radius fitted to its visible rim, per stacked layer; any other part's centre and
+yaw (a plate, a bar, a block, a mesh's bounding box) from a rectangle of known size fitted to its visible
+outline (:mod:`perception.plate_fit`), the yaw modulo the outline's symmetry (π; π/2 for a square); edges
+next to something closer (a finger, the arm) are the occluder's and are left out. Round parts are
+rotationally symmetric, so their yaw is reported as 0.
 
 The error is realistic because the depth is: :class:`DepthNoise` adds D435-like noise growing
 with the square of the distance (default σ = 2.5 mm · z², i.e. ≈1.6 mm per pixel at 0.8 m) plus
@@ -28,7 +30,8 @@ from numpy.typing import NDArray
 
 from perception.masks import InstanceMask, PerceptionError
 from perception.plate_fit import fit_rectangle
-from schemas.scene import GearGeometry, PlateGeometry, Pose, Scene, SceneObject
+from schemas.scene import Pose, Scene, SceneObject
+from schemas.shapes import SolidGeometry, bounds, footprint_period, is_round, tiers, wrap_period
 from sim.parts import height
 
 FloatArray = NDArray[np.float64]
@@ -108,7 +111,7 @@ class PoseConfig:
     top_percentile: float = 95.0
     """Percentile of the point heights taken as the top (robust to depth noise)."""
     min_arc: float = 0.35
-    """A gear's centre comes from its rim when at least this fraction of the rim is seen, else the centroid."""
+    """A round part's centre comes from its rim when at least this fraction of the rim is seen, else the centroid."""
     occluder_gap: float = 0.005
     """An outline pixel next to something this much closer (m) is an occluder's edge, not the rim."""
 
@@ -119,7 +122,7 @@ class PoseEstimate:
 
     name: str
     pose: Pose
-    """Bottom-face centre (the part frame's origin) and yaw (gears: 0, symmetric)."""
+    """Bottom-face centre (the part frame's origin) and yaw (round parts: 0, symmetric)."""
     t: float
     points: int
     """Top-surface points used."""
@@ -127,12 +130,13 @@ class PoseEstimate:
     """Visible top-surface pixels / pixels the CAD top face covers at this pose (≈1 fully seen)."""
     top_z: float
     fit: str = "centroid"
-    """How the position was found: "circle" (a gear's rim, known radius), "rect" (a plate's outline, known
+    """How the position was found: "circle" (a round part's rim, known radius), "rect" (a rectangular outline, known
     size, sides seen enough to fix it) or "centroid" (of the top)."""
     arc: float = 0.0
     """For a circle fit, the fraction of the rim (0…1) seen unoccluded; for a rectangle fit, of the outline."""
-    gear: bool = False
-    """True for a gear (its trust rests on the rim fit), False for a plate."""
+    round: bool = False
+    """True for a round part (gear, cylinder, pin …: its trust rests on the circle fit), False for one with a
+    rectangular footprint (its yaw is known modulo the footprint's symmetry: π, or π/2 for a square)."""
 
     @property
     def position(self) -> FloatArray:
@@ -151,22 +155,22 @@ PoseEstimates = dict[str, PoseEstimate | None]
 def top_outline(
     obj: SceneObject, center: FloatArray, yaw: float, top_z: float, radius: float | None = None
 ) -> tuple[FloatArray, float]:
-    """World polygon (N, 3) of the CAD top face at a pose (a gear: of the layer of ``radius``, default
-    the top one), and the fraction of it that is material."""
-    g = obj.geometry
-    if isinstance(g, GearGeometry):
-        radius = radius or (g.layers[-1][0] if g.layers else g.radius)
+    """World polygon (N, 3) of the CAD top face at a pose, and the fraction of it that is material (its
+    holes left out): a circle for a round part (of the layer of ``radius``, default the top one), else the
+    rectangle of its top layer."""
+    g = obj.solid
+    holes = obj.holes()
+    top = tiers(g)[-1]
+    if is_round(g):
+        radius = radius or math.sqrt(top.area / math.pi)
         a = np.linspace(0, 2 * math.pi, 48, endpoint=False)
         pts = np.stack([center[0] + radius * np.cos(a), center[1] + radius * np.sin(a), np.full(48, top_z)], axis=1)
-        return pts, 1.0 - (g.bore_radius / radius) ** 2
-    if isinstance(g, PlateGeometry):
-        sx, sy = 0.5 * g.size[0], 0.5 * g.size[1]
-        c, s = math.cos(yaw), math.sin(yaw)
-        corners = np.array([[sx, sy], [-sx, sy], [-sx, -sy], [sx, -sy]]) @ np.array([[c, s], [-s, c]])
-        pts = np.column_stack([corners + center[:2], np.full(4, top_z)])
-        holes = sum((2 * r) ** 2 for _, _, r in g.hole_list())
-        return pts, 1.0 - holes / (g.size[0] * g.size[1])
-    raise PerceptionError(f"no pose template for {obj.id!r} ({g.shape}); valid shapes: gear, plate")
+        return pts, 1.0 - sum((h.radius / radius) ** 2 for h in holes)
+    sx, sy = top.half
+    c, s = math.cos(yaw), math.sin(yaw)
+    corners = np.array([[sx, sy], [-sx, sy], [-sx, -sy], [sx, -sy]]) @ np.array([[c, s], [-s, c]])
+    pts = np.column_stack([corners + center[:2], np.full(4, top_z)])
+    return pts, 1.0 - sum((2 * h.radius) ** 2 for h in holes) / top.area
 
 
 class PoseEstimator:
@@ -204,20 +208,21 @@ class PoseEstimator:
         weight = d[band] ** 3 / np.maximum(np.abs(self.camera.pos[2] - top[:, 2]), 1e-3)
         center = (top * weight[:, None]).sum(axis=0) / weight.sum()
         top_z = float(np.median(top[:, 2]))
-        yaw = _plate_yaw(obj, top) if isinstance(obj.geometry, PlateGeometry) else 0.0
+        g = obj.solid
+        round_part = is_round(g)
+        yaw = 0.0 if round_part else _outline_yaw(g, top)
         fit, arc, below_top, layer_radius = "centroid", 0.0, height(obj), None
-        g = obj.geometry
-        if isinstance(g, GearGeometry):
-            rim = self._rim_points(mask, depth, us[ok][band], vs[ok][band])
-            best = self._fit_layers(g, rim[:, :2], center[:2]) if len(rim) else None
+        rim = self._rim_points(mask, depth, us[ok][band], vs[ok][band])
+        if round_part:
+            best = self._fit_tiers(g, rim[:, :2], center[:2]) if len(rim) else None
             if best is not None:
                 center[:2], arc, below_top, layer_radius = best
                 fit = "circle"
-        elif isinstance(g, PlateGeometry):
-            rim = self._rim_points(mask, depth, us[ok][band], vs[ok][band])
-            rect = fit_rectangle(rim[:, :2], (0.5 * g.size[0], 0.5 * g.size[1]), center[:2], yaw, top[:, :2])
+        else:
+            rect = fit_rectangle(rim[:, :2], tiers(g)[-1].half, center[:2], yaw, top[:, :2])
             if rect is not None and rect.determined:
-                center[:2], yaw, arc, fit = rect.center, wrap_half_turn(rect.yaw), rect.coverage, "rect"
+                center[:2], yaw, arc, fit = rect.center, rect.yaw, rect.coverage, "rect"
+            yaw = wrap_period(yaw, footprint_period(g))
         bottom = top_z - below_top
         expected = self._expected_pixels(obj, center, yaw, top_z, layer_radius)
         completeness = len(top) / max(1.0, expected * _valid_fraction(ok))
@@ -230,25 +235,24 @@ class PoseEstimator:
             top_z=top_z,
             fit=fit,
             arc=arc,
-            gear=isinstance(g, GearGeometry),
+            round=round_part,
         )
 
-    def _fit_layers(
-        self, g: GearGeometry, rim: FloatArray, start: FloatArray
+    def _fit_tiers(
+        self, g: SolidGeometry, rim: FloatArray, start: FloatArray
     ) -> tuple[FloatArray, float, float, float] | None:
-        """The best circle fit over the gear's layers: the visible top may be a lower layer's when a
-        gear stacked on it hides the upper one. Returns (centre, arc, height of that layer's top, radius)."""
+        """The best circle fit over a round part's layers: the visible top may be a lower layer's when a
+        part stacked on it hides the upper one. Returns (centre, arc, height of that layer's top, radius)."""
         best: tuple[FloatArray, float, float, float] | None = None
         best_score = 0.0
-        z = 0.0
-        for radius, thick, teeth in [(g.radius, g.thickness, g.teeth), *g.layers]:
-            z += thick
-            fitted = fit_circle(rim, radius - 0.25 * radius / teeth, start)
+        for tier in tiers(g):
+            fitted = fit_circle(rim, tier.rim, start)
             if fitted is None or fitted[1] < self.config.min_arc:
                 continue
             score = fitted[1] * fitted[2]
+            z = tier.top
             if score > best_score + 0.05 or (best is not None and score > best_score - 0.05 and z > best[2]):
-                best, best_score = (fitted[0], fitted[1], z, radius), max(score, best_score)
+                best, best_score = (fitted[0], fitted[1], z, math.sqrt(tier.area / math.pi)), max(score, best_score)
         return best
 
     def _rim_points(
@@ -334,16 +338,15 @@ def _valid_fraction(ok: NDArray[np.bool_]) -> float:
     return float(np.count_nonzero(ok)) / max(1, ok.size)
 
 
-def _plate_yaw(obj: SceneObject, top: FloatArray) -> float:
-    """Yaw of a plate from the main axis of its top surface, modulo π, in (−π/2, π/2]."""
-    g = obj.geometry
-    assert isinstance(g, PlateGeometry)
+def _outline_yaw(g: SolidGeometry, top: FloatArray) -> float:
+    """Yaw of a rectangular footprint from the main axis of its top surface, modulo π, in (−π/2, π/2]."""
+    hx, hy, _ = bounds(g)
     xy = top[:, :2] - top[:, :2].mean(axis=0)
     w, v = np.linalg.eigh(np.cov(xy.T))
     major = v[:, int(np.argmax(w))]
     angle = math.atan2(major[1], major[0])
-    if g.size[1] > g.size[0]:
-        angle -= math.pi / 2  # the plate's long side is its local y
+    if hy > hx:
+        angle -= math.pi / 2  # the long side is the part's local y
     return wrap_half_turn(angle)
 
 

@@ -25,11 +25,12 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from perception.pose import PoseEstimate, PoseEstimates, wrap_half_turn
+from perception.pose import PoseEstimate, PoseEstimates
 from perception.tracker import MaskObservation
 from schemas.bt import Action
-from schemas.features import PegFeature
-from schemas.scene import GearGeometry, PlateGeometry, Scene, SceneObject
+from schemas.features import GearMeshFeature, PegFeature
+from schemas.scene import Scene, SceneObject
+from schemas.shapes import footprint_period, wrap_period
 from schemas.world import Fact, WorldState
 from sim.parts import height, support_top
 from sim.poses import planar_point
@@ -116,7 +117,7 @@ def trusted(est: PoseEstimate | None, rules: UpdateRules) -> bool:
     rim for the circle fit), and not so much that the mask must be fused with a neighbour's."""
     if est is None or est.completeness > rules.max_completeness:
         return False
-    if est.gear:  # a gear seen well always shows enough rim for the circle fit
+    if est.round:  # a round part seen well always shows enough rim for the circle fit
         return est.fit == "circle" and est.arc >= rules.min_arc and est.completeness >= rules.min_completeness_rim
     if est.fit == "rect":  # a plate whose visible sides fix its outline
         return est.completeness >= rules.min_completeness_outline
@@ -370,7 +371,6 @@ def relation_holds(
     else:
         return None
     offset = float(np.linalg.norm(p[:2] - t_pos[:2]))
-    g = target.geometry
     if predicate == "is_inserted_to":
         fit = part_obj.best_fit(target)
         if fit is None:
@@ -394,27 +394,37 @@ def relation_holds(
         tol = rules.place_xy_tol * (2.0 if keep else 1.0)
         level = bool(abs(p[2] - top) <= rules.z_tol * (2.0 if keep else 1.0))
         yaw_ok = True
-        if isinstance(g, PlateGeometry) and target.kind == "fixed":
-            yaw_ok = abs(wrap_half_turn(part.pose.yaw - t_yaw)) <= rules.place_yaw_tol * (2.0 if keep else 1.0)
+        period = footprint_period(part_obj.solid)  # what the camera tells of the part's yaw (0: nothing)
+        if target.kind == "fixed" and period > 0 and footprint_period(target.solid) > 0:
+            yaw_ok = abs(wrap_period(part.pose.yaw - t_yaw, period)) <= rules.place_yaw_tol * (2.0 if keep else 1.0)
         return bool(offset <= tol and level and yaw_ok)
     if predicate == "is_engaged_with":
-        if not isinstance(g, GearGeometry):
+        meshes = _meshes(target)
+        if not meshes:
             return None
         scale = 1.5 if keep else 1.0
         top = t_pos[2] + height(target)
         stacked = offset <= rules.stack_xy_tol * scale and abs(p[2] - top) <= rules.z_tol * scale
-        return bool(stacked) or _meshing(offset, part_obj, p, t_pos, rules.mesh_tol * scale, g)
+        return bool(stacked) or _meshing(offset, part_obj, p, t_pos, rules.mesh_tol * scale, meshes)
     return None
 
 
-def _meshing(offset: float, part: SceneObject, p: np.ndarray, t_pos: np.ndarray, tol: float, g: GearGeometry) -> bool:
-    """True when the part's pitch circle touches a target layer's at the observed centre distance and height."""
-    pg = part.geometry
-    if not isinstance(pg, GearGeometry):
+def _meshes(obj: SceneObject) -> list[GearMeshFeature]:
+    """The object's toothed layers (declared, or a gear's own), from the bottom up."""
+    return sorted((f for f in obj.all_features() if isinstance(f, GearMeshFeature)), key=lambda f: f.z)
+
+
+def _meshing(
+    offset: float, part: SceneObject, p: np.ndarray, t_pos: np.ndarray, tol: float, layers: list[GearMeshFeature]
+) -> bool:
+    """True when the part's bottom pitch circle touches one of the target's toothed ``layers`` at the observed
+    centre distance and height."""
+    own = _meshes(part)
+    if not own:
         return False
-    z = t_pos[2]
-    for r, thick, _ in [(g.radius, g.thickness, g.teeth), *g.layers]:
-        if abs(offset - (r + pg.radius)) <= tol and z - 0.01 <= float(p[2]) <= z + thick:
+    radius = own[0].radius
+    for layer in layers:
+        z = t_pos[2] + layer.z
+        if abs(offset - (layer.radius + radius)) <= tol and z - 0.01 <= float(p[2]) <= z + layer.thickness:
             return True
-        z += thick
     return False

@@ -17,13 +17,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from perception.pose import CameraModel, PoseEstimate
-from schemas.scene import GearGeometry, PlateGeometry, Scene, SceneObject
+from schemas.scene import Scene, SceneObject
+from schemas.shapes import is_round, tiers
 from sim.parts import height
 
 FloatArray = NDArray[np.float64]
 
 RING_POINTS = 16
-"""Sample points on a gear's top face (a ring clear of the bore and the teeth)."""
+"""Sample points on a round part's top face (a ring clear of the bore and the rim)."""
+HOLE_MARGIN = 0.002
+"""Face samples stay this far (m) outside a hole's edge."""
 THROUGH_FRACTION = 0.7
 """Share of the valid samples that must read farther than the face for the place to count as empty."""
 MIN_SAMPLES = 8
@@ -31,21 +34,28 @@ MIN_SAMPLES = 8
 
 
 def face_points(obj: SceneObject, est: PoseEstimate) -> FloatArray:
-    """World points on the top face of ``obj`` as last seen (``est``), away from bores, holes and edges."""
+    """World points on the top face of ``obj`` as last seen (``est``), away from bores, holes and edges: a
+    ring between the central hole and the rim of a round part's top layer; a grid over a rectangular top
+    face (a plate, a bar, a block) without the points over a hole."""
     x, y, _ = est.pose.position
     z = est.top_z
-    g = obj.geometry
-    if isinstance(g, GearGeometry):
-        r = 0.5 * (g.bore_radius + min([g.radius, *(layer[0] for layer in g.layers)]))
+    g = obj.solid
+    holes = obj.holes()
+    top = tiers(g)[-1]
+    if is_round(g):
+        inner = max([h.radius for h in holes if math.hypot(h.position[0], h.position[1]) < 1e-6] + [0.0])
+        r = 0.5 * (inner + min(math.sqrt(t.area / math.pi) for t in tiers(g)))
         a = np.linspace(0, 2 * math.pi, RING_POINTS, endpoint=False)
         return np.stack([x + r * np.cos(a), y + r * np.sin(a), np.full_like(a, z)], axis=1)
-    if isinstance(g, PlateGeometry):
-        hx, hy = 0.5 * g.size[0], 0.5 * g.size[1]
-        lx, ly = np.meshgrid([-0.6 * hx, 0.6 * hx], np.linspace(-0.8 * hy, 0.8 * hy, 8))
-        c, s = math.cos(est.pose.yaw), math.sin(est.pose.yaw)
-        px, py = lx.ravel(), ly.ravel()
-        return np.stack([x + c * px - s * py, y + s * px + c * py, np.full(px.size, z)], axis=1)
-    return np.array([[x, y, z]])
+    hx, hy = top.half
+    lx, ly = np.meshgrid(np.linspace(-0.6 * hx, 0.6 * hx, 4), np.linspace(-0.8 * hy, 0.8 * hy, 8))
+    px, py = lx.ravel(), ly.ravel()
+    clear = np.ones(px.size, bool)
+    for h in holes:  # the camera looks through a hole whether or not the part is there
+        clear &= np.hypot(px - h.position[0], py - h.position[1]) > h.radius + HOLE_MARGIN
+    px, py = px[clear], py[clear]
+    c, s = math.cos(est.pose.yaw), math.sin(est.pose.yaw)
+    return np.stack([x + c * px - s * py, y + s * px + c * py, np.full(px.size, z)], axis=1)
 
 
 def looks_through(obj: SceneObject, est: PoseEstimate, depth: NDArray[np.float32], camera: CameraModel) -> bool | None:

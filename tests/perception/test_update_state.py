@@ -61,7 +61,7 @@ def est(
         top_z=p[2],
         fit="circle" if gear else "centroid",
         arc=arc if gear else 0.0,
-        gear=gear,
+        round=gear,
     )
 
 

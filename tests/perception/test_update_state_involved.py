@@ -30,7 +30,7 @@ def _beside_shaft1() -> PoseEstimate:
     p = (x + 0.02, y, base.pose.position[2] + height(base))
     return PoseEstimate(
         name="gear1", pose=Pose(position=p, yaw=0.0), t=1.0, points=200, completeness=1.0,
-        top_z=p[2], fit="circle", arc=0.9, gear=True,
+        top_z=p[2], fit="circle", arc=0.9, round=True,
     )  # fmt: skip
 
 
