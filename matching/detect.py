@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from matching.errors import MatchError
+from matching.holes import holed_faces, join_holed
 from matching.sizes import Surface, part_surfaces, pixel_areas, smallest_top_area, widest_at, xy_span
 from schemas.errors import ExitCode
 from schemas.scene import GripperGeometry, RobotGeometry, Scene
@@ -161,6 +162,14 @@ def detect(
     big_enough = _SizeRule(areas, cfg.min_area_px, cfg.min_part_share * smallest_top_area(scene))
     surfaces = part_surfaces(scene)
     labels = _merge_occluded(_components(cand, cfg, big_enough, pts, surfaces), depth, pts, surfaces, cfg)
+    labels = join_holed(
+        labels,
+        pts,
+        holed_faces(scene),
+        same_top=cfg.same_top,
+        face_tolerance=cfg.surface_tolerance,
+        margin=cfg.span_margin,
+    )
     gray = rgb.astype(np.float64).mean(axis=2) / 255.0
     blobs = [labels == k for k in range(1, int(labels.max()) + 1)]
     blobs = [b for b in blobs if big_enough(b)]

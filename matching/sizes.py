@@ -66,3 +66,14 @@ def xy_span(points: NDArray[np.float64]) -> float:
     hull = cv2.convexHull(xy).reshape(-1, 2).astype(np.float64)
     diff = hull[:, None, :] - hull[None, :, :]
     return float(np.sqrt((diff**2).sum(-1)).max())
+
+
+def xy_extents(points: NDArray[np.float64]) -> tuple[float, float]:
+    """Extents (m) of the points seen from above along their principal axes, longest first (0.5–99.5 %)."""
+    xy = points[:, :2] - points[:, :2].mean(axis=0)
+    if len(xy) < 3:
+        return 0.0, 0.0
+    _, vecs = np.linalg.eigh(np.cov(xy.T))
+    local = xy @ vecs[:, ::-1]
+    lo, hi = np.percentile(local, 0.5, axis=0), np.percentile(local, 99.5, axis=0)
+    return float(hi[0] - lo[0]), float(hi[1] - lo[1])

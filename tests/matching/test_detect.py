@@ -129,3 +129,21 @@ def test_touching_gears_on_a_busy_bench_are_two_masks(scene: Scene) -> None:
             assert detection_right(gt, set(scene.ids("part"))), (seed, gt)
     finally:
         tw.close()
+
+
+def test_a_bar_cut_in_two_by_its_own_hole_is_one_mask() -> None:
+    """The pendulum's hole leaves 3.5 mm strips either side, which the depth filter and opening drop: the two
+    halves are joined because together they have the bar's extents and the gap is no wider than its hole."""
+    from matching.holes import holed_faces
+
+    cranfield = load_scene("cranfield")
+    bar = next(f for f in holed_faces(cranfield) if f.major == pytest.approx(0.11))
+    assert (bar.minor, bar.hole) == (pytest.approx(0.024), pytest.approx(0.017))
+    tw = TrialWorld(cranfield)
+    try:
+        cap = tw.capture(22)  # the pendulum lies free, seen whole
+    finally:
+        tw.close()
+    det = detect(cap.rgb, cap.depth, cap.camera, cranfield)
+    gt = truth(tuple((m.number, m.pixels) for m in det.masks), cap)
+    assert sorted(n for n in gt.values() if n) == sorted(cranfield.ids("part"))
