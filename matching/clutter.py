@@ -1,4 +1,4 @@
-"""Cluttered gearset views, harder than the plain ones of :mod:`.layouts` (like a real bench).
+"""Cluttered views of a scene's parts, harder than the plain ones of :mod:`.layouts` (like a real bench).
 
 2–4 non-part distractors (boxes, cylinders, thin discs, small L-brackets, some in the parts' metallic
 greys) stand on the free table area, parts may touch (sometimes a pair side by side), the arm hides a

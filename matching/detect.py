@@ -272,7 +272,7 @@ def _components(
         if not big_enough(blob):
             continue
         seen = points[blob]
-        widest = widest_at(surfaces, float(np.median(seen[:, 2])), cfg.surface_tolerance)
+        widest = widest_at(surfaces, _face(seen), cfg.surface_tolerance)
         too_wide = xy_span(seen) > widest + cfg.span_margin
         for part in _split(blob, big_enough, cfg.split_solidity, too_wide):
             out[part] = nxt
@@ -308,6 +308,7 @@ def _merge_occluded(
         boxes.append((max(0, ys.min() - b), min(h, ys.max() + b + 1), max(0, xs.min() - b), min(w, xs.max() + b + 1)))
     med = [float(np.median(depth[labels == k])) for k in range(1, n + 1)]
     tops = [float(np.median(points[..., 2][labels == k])) for k in range(1, n + 1)]
+    faces = [_face(points[labels == k]) for k in range(1, n + 1)]
     parent = list(range(n))
 
     def root(i: int) -> int:
@@ -338,7 +339,7 @@ def _merge_occluded(
                     continue
             group = [k + 1 for k in range(n) if root(k) in (root(i), root(j))]
             together = points[np.isin(labels, group)]
-            widest = widest_at(surfaces, 0.5 * (tops[i] + tops[j]), cfg.surface_tolerance)
+            widest = widest_at(surfaces, max(faces[i], faces[j]), cfg.surface_tolerance)
             if xy_span(together) <= widest + cfg.span_margin:
                 parent[root(j)] = root(i)
     out = np.zeros_like(labels)
@@ -346,6 +347,12 @@ def _merge_occluded(
         out[labels == k] = root(k - 1) + 1
     _, compact = np.unique(out, return_inverse=True)
     return compact.reshape(labels.shape).astype(np.int32)
+
+
+def _face(points: NDArray[np.float64]) -> float:
+    """The height of the highest face a blob shows (90th percentile of its heights): a part of that height
+    must hold all of the blob; two touching parts of different heights show the taller one's face."""
+    return float(np.percentile(points[:, 2], 90))
 
 
 def _fill_holes(blob: NDArray[np.bool_]) -> NDArray[np.bool_]:

@@ -1,4 +1,4 @@
-"""Randomized gearset views in MuJoCo, for training the learned matcher and for the matching study.
+"""Randomized views of a scene's parts in MuJoCo, for training the learned matcher and for the matching study.
 
 A trial places the parts at random positions and yaws on the free table area (with clearance),
 jitters the lights and the camera pose, sometimes poses the arm between the camera and a part
@@ -51,7 +51,7 @@ class Capture:
 
 
 class TrialWorld:
-    """A gearset SimWorld (with the Panda) restaged for each randomized view.
+    """The scene's SimWorld (with the Panda) restaged for each randomized view.
 
     With ``clutter`` the world also holds a pool of distractor bodies and every view is cluttered;
     without it no distractor exists and the views are the plain ones.
