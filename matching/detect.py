@@ -17,9 +17,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from matching.errors import MatchError
+from matching.holes import holed_faces, join_holed
 from matching.sizes import Surface, part_surfaces, pixel_areas, smallest_top_area, widest_at, xy_span
 from schemas.errors import ExitCode
-from schemas.scene import GripperGeometry, PlateGeometry, RobotGeometry, Scene
+from schemas.scene import GripperGeometry, RobotGeometry, Scene
+from schemas.shapes import bounds, is_round, total_height
 
 
 class DetectionError(MatchError):
@@ -68,6 +70,7 @@ class DetectConfig:
 
     min_height: float = 0.004
     max_height: float = 0.045
+    """Points above this are not a part's (the arm, a tool), unless a part of the scene is taller."""
     workspace_x: tuple[float, float] = (0.08, 0.80)
     workspace_y: tuple[float, float] = (-0.42, 0.42)
     known_margin: float = 0.015
@@ -159,6 +162,14 @@ def detect(
     big_enough = _SizeRule(areas, cfg.min_area_px, cfg.min_part_share * smallest_top_area(scene))
     surfaces = part_surfaces(scene)
     labels = _merge_occluded(_components(cand, cfg, big_enough, pts, surfaces), depth, pts, surfaces, cfg)
+    labels = join_holed(
+        labels,
+        pts,
+        holed_faces(scene),
+        same_top=cfg.same_top,
+        face_tolerance=cfg.surface_tolerance,
+        margin=cfg.span_margin,
+    )
     gray = rgb.astype(np.float64).mean(axis=2) / 255.0
     blobs = [labels == k for k in range(1, int(labels.max()) + 1)]
     blobs = [b for b in blobs if big_enough(b)]
@@ -179,13 +190,19 @@ def candidates(
     footprint, not on the far side of a depth edge (``depth``: already median-filtered)."""
     pts = camera.backproject(depth) if points is None else points
     z = pts[..., 2]
-    cand = (z > cfg.min_height) & (z < cfg.max_height) & (depth > 0)
+    cand = (z > cfg.min_height) & (z < max_height(scene, cfg)) & (depth > 0)
     cand &= (pts[..., 0] > cfg.workspace_x[0]) & (pts[..., 0] < cfg.workspace_x[1])
     cand &= (pts[..., 1] > cfg.workspace_y[0]) & (pts[..., 1] < cfg.workspace_y[1])
     cand &= ~_known_footprints(pts, scene, cfg)
     cand &= ~_depth_edges(depth, cfg.depth_jump)
     opened = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
     return np.asarray(opened, bool)
+
+
+def max_height(scene: Scene, cfg: DetectConfig) -> float:
+    """Points below this height (m) may be a part's: ``cfg.max_height``, or more where a part is taller."""
+    tallest = max((total_height(o.solid) for o in scene.objects if o.kind == "part"), default=0.0)
+    return max(cfg.max_height, tallest + cfg.surface_tolerance)
 
 
 def _reading_key(blob: NDArray[np.bool_]) -> tuple[int, float]:
@@ -202,15 +219,16 @@ def _known_footprints(pts: NDArray[np.float64], scene: Scene, cfg: DetectConfig)
             continue
         ox, oy, _ = obj.pose.position
         geo = obj.geometry
-        if isinstance(geo, PlateGeometry):
+        if isinstance(geo, RobotGeometry | GripperGeometry):
+            out |= (x - ox) ** 2 + (y - oy) ** 2 < cfg.disc_radius**2
+        elif is_round(geo):
+            out |= (x - ox) ** 2 + (y - oy) ** 2 < (bounds(geo)[0] + cfg.known_margin) ** 2
+        else:  # a rectangular footprint (a plate, a block, a mesh's bounding box)
+            hx, hy, _ = bounds(geo)
             c, s = np.cos(-obj.pose.yaw), np.sin(-obj.pose.yaw)
             lx = c * (x - ox) - s * (y - oy)
             ly = s * (x - ox) + c * (y - oy)
-            out |= (np.abs(lx) < 0.5 * geo.size[0] + cfg.known_margin) & (
-                np.abs(ly) < 0.5 * geo.size[1] + cfg.known_margin
-            )
-        elif isinstance(geo, RobotGeometry | GripperGeometry):
-            out |= (x - ox) ** 2 + (y - oy) ** 2 < cfg.disc_radius**2
+            out |= (np.abs(lx) < hx + cfg.known_margin) & (np.abs(ly) < hy + cfg.known_margin)
     return out
 
 
@@ -254,7 +272,7 @@ def _components(
         if not big_enough(blob):
             continue
         seen = points[blob]
-        widest = widest_at(surfaces, float(np.median(seen[:, 2])), cfg.surface_tolerance)
+        widest = widest_at(surfaces, _face(seen), cfg.surface_tolerance)
         too_wide = xy_span(seen) > widest + cfg.span_margin
         for part in _split(blob, big_enough, cfg.split_solidity, too_wide):
             out[part] = nxt
@@ -290,6 +308,7 @@ def _merge_occluded(
         boxes.append((max(0, ys.min() - b), min(h, ys.max() + b + 1), max(0, xs.min() - b), min(w, xs.max() + b + 1)))
     med = [float(np.median(depth[labels == k])) for k in range(1, n + 1)]
     tops = [float(np.median(points[..., 2][labels == k])) for k in range(1, n + 1)]
+    faces = [_face(points[labels == k]) for k in range(1, n + 1)]
     parent = list(range(n))
 
     def root(i: int) -> int:
@@ -320,7 +339,7 @@ def _merge_occluded(
                     continue
             group = [k + 1 for k in range(n) if root(k) in (root(i), root(j))]
             together = points[np.isin(labels, group)]
-            widest = widest_at(surfaces, 0.5 * (tops[i] + tops[j]), cfg.surface_tolerance)
+            widest = widest_at(surfaces, max(faces[i], faces[j]), cfg.surface_tolerance)
             if xy_span(together) <= widest + cfg.span_margin:
                 parent[root(j)] = root(i)
     out = np.zeros_like(labels)
@@ -328,6 +347,12 @@ def _merge_occluded(
         out[labels == k] = root(k - 1) + 1
     _, compact = np.unique(out, return_inverse=True)
     return compact.reshape(labels.shape).astype(np.int32)
+
+
+def _face(points: NDArray[np.float64]) -> float:
+    """The height of the highest face a blob shows (90th percentile of its heights): a part of that height
+    must hold all of the blob; two touching parts of different heights show the taller one's face."""
+    return float(np.percentile(points[:, 2], 90))
 
 
 def _fill_holes(blob: NDArray[np.bool_]) -> NDArray[np.bool_]:
