@@ -142,7 +142,10 @@ def _relations(evs: list[Event], language: Language) -> list[Event]:
                     continue
             first = e.mention.feats[0] if e.mention is not None and e.mention.feats else frozenset()
             m = e.mention
-            if prev is not None and prev.head and m is not None and (m.head == prev.head or (m.head is None and m.one)):
+            same_kind = m is not None and (m.head == prev.head or (m.head is None and m.one)) if prev else False
+            # 两个销中间的轴: a thing of another kind between two of a kind
+            between_others = m is not None and m.head is not None and "pos:m" in first
+            if prev is not None and prev.head and m is not None and (same_kind or between_others):
                 kind = "between" if "pos:m" in first else side_of(Mention(feats=(first,)))
                 if kind is not None:  # 中间那根轴右边的轴, 另外两根轴中间的那根
                     out[-1] = Event("mention", mention=_with_rel(m, Relation(kind, prev), True))
