@@ -16,7 +16,8 @@ import numpy as np
 from demo.mesh import meshing_yaw
 from demo.motion import Grip, HandPose, Placement, quat_yaw, yaw_quat
 from demo.values import DemoError
-from schemas.scene import GearGeometry, PlateGeometry, Scene
+from schemas.scene import Scene
+from schemas.shapes import bounds, is_round, total_height
 from schemas.task import Subtask
 
 PALM, FINGER_A, FINGER_B, FOREARM = "demo_palm", "demo_finger_a", "demo_finger_b", "demo_forearm"
@@ -95,18 +96,14 @@ def set_hand(model: mujoco.MjModel, data: mujoco.MjData, hand: HandPose) -> None
 
 
 def part_grip(scene: Scene, part: str, start: Placement) -> Grip:
-    """How the hand takes ``part``: fingertips at mid-height, pinching along world x (across the arm), a plate
-    across its short side."""
-    geo = scene.object(part).geometry
-    tip = FINGER_DROP + FINGER_HALF + FINGER_RADIUS
-    if isinstance(geo, GearGeometry):
-        height = geo.thickness + sum(layer[1] for layer in geo.layers)
-        outer = geo.radius + 2.0 * geo.radius / geo.teeth  # tip circle
-        yaw = -quat_yaw(start.quat)
-        return Grip(height=0.5 * height + tip, spread=outer + FINGER_RADIUS, yaw=yaw)
-    if isinstance(geo, PlateGeometry):
-        return Grip(height=0.5 * geo.size[2] + tip, spread=0.5 * geo.size[0] + FINGER_RADIUS, yaw=0.0)
-    raise DemoError(f"the demo hand cannot take {part!r} (shape {geo.shape!r}); valid shapes: gear, plate")
+    """How the hand takes ``part``: fingertips at mid-height, pinching along world x (across the arm); a round
+    part across its outer circle (turning with it), any other across its x extent."""
+    geo = scene.object(part).solid
+    hx, _, _ = bounds(geo)
+    height = 0.5 * total_height(geo) + FINGER_DROP + FINGER_HALF + FINGER_RADIUS
+    if is_round(geo):
+        return Grip(height=height, spread=hx + FINGER_RADIUS, yaw=-quat_yaw(start.quat))
+    return Grip(height=height, spread=hx + FINGER_RADIUS, yaw=0.0)
 
 
 def placement(data: mujoco.MjData, body: str) -> Placement:
