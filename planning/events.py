@@ -74,123 +74,143 @@ class _Phrase:
 
 def events(tokens: Sequence[Token], language: Language, mode: Mode = "narration") -> list[Event]:
     """The events of a token sequence (one sentence or more)."""
-    out: list[Event] = []
-    cur: _Phrase | None = None
-    unknown = 0
+    reader = _EventReader(tokens, language, mode)
+    for i, tok in enumerate(tokens):
+        reader.token(i, tok)
+    reader.close()
+    return reader.out
 
-    def close() -> None:
-        nonlocal cur
+
+class _EventReader:
+    """Tokens to events, left to right: a noun phrase grows until a word ends it."""
+
+    def __init__(self, tokens: Sequence[Token], language: Language, mode: Mode) -> None:
+        self.tokens, self.language, self.mode = tokens, language, mode
+        self.out: list[Event] = []
+        self.cur: _Phrase | None = None
+        self.unknown = 0  # words no entry knew since the last clause boundary
+
+    def close(self) -> None:
+        """End the noun phrase being built (a bare "那个" in Chinese points, like a pronoun)."""
+        cur = self.cur
         if cur is not None:
             m = cur.mention()
             if m.head is None and cur.one and not m.feats and not m.words:
-                if language == "zh":
-                    out.append(Event("pron"))
+                if self.language == "zh":
+                    self.out.append(Event("pron"))
             elif not m.empty:
-                out.append(Event("mention", mention=m))
-        cur = None
+                self.out.append(Event("mention", mention=m))
+        self.cur = None
 
-    def phrase() -> _Phrase:
-        nonlocal cur
-        if cur is None:
-            cur = _Phrase()
-        return cur
+    def phrase(self, closing_head: bool = False) -> _Phrase:
+        """The phrase being built, a new one if none (``closing_head``: a phrase that has its noun ends first)."""
+        if closing_head and self.cur is not None and self.cur.head is not None:
+            self.close()
+        if self.cur is None:
+            self.cur = _Phrase()
+        return self.cur
 
-    for i, tok in enumerate(tokens):
+    def token(self, i: int, tok: Token) -> None:
+        """Read one token: into the phrase being built, or as an event of its own."""
         if tok.punct:
-            close()  # a clause boundary counts the words before it that no entry knew ("我的电话响了")
-            out.append(Event("punct", "end" if tok.sentence_end else ",", number=unknown))
-            unknown = 0
-            continue
-        head, num, ordinal, feat = tok.tag("head"), tok.tag("num"), tok.tag("ord"), tok.tag("feat")
+            self.close()  # a clause boundary counts the words before it that no entry knew ("我的电话响了")
+            self.out.append(Event("punct", "end" if tok.sentence_end else ",", number=self.unknown))
+            self.unknown = 0
+        elif not (self._feedback_word(i, tok) or self._in_phrase(i, tok)):
+            self._other(tok)
+
+    def _feedback_word(self, i: int, tok: Token) -> bool:
+        """In feedback, "step", "delete", "last" … are events, unless they are part of a noun phrase."""
+        head, ordinal = tok.tag("head"), tok.tag("ord")
         if (
-            mode == "feedback"
-            and tok.tag("edit", "where", "step")
-            and not (head and head.value != "one")
-            and not (ordinal and _before_phrase(tokens, i, language))
+            self.mode != "feedback"
+            or not tok.tag("edit", "where", "step")
+            or (head and head.value != "one")
+            or (ordinal and _before_phrase(self.tokens, i, self.language))
         ):
-            close()
-            t = tok.tag(*_FEEDBACK)
-            assert t is not None
-            out.append(Event(t.kind, t.value))  # type: ignore[arg-type]
-            continue
-        if num and cur is not None and cur.after_head and not _preposition(tokens, i):
-            cur.feats.append(num.feats)
+            return False
+        self.close()
+        t = tok.tag(*_FEEDBACK)
+        assert t is not None
+        self.out.append(Event(t.kind, t.value))  # type: ignore[arg-type]
+        return True
+
+    def _in_phrase(self, i: int, tok: Token) -> bool:
+        """A noun, "one", an index or a modifier: the noun phrase grows (or a new one starts)."""
+        head, num, ordinal, feat = tok.tag("head"), tok.tag("num"), tok.tag("ord"), tok.tag("feat")
+        cur = self.cur
+        if num and cur is not None and cur.after_head and not _preposition(self.tokens, i):
+            cur.feats.append(num.feats)  # "shaft two"
             cur.texts.append(tok.text)
             cur.after_head = False
-            continue
-        if head and head.value != "one":
+        elif head and head.value != "one":
             if cur is not None and cur.head is not None and (cur.head != head.value or not cur.after_head):
-                close()
-            p = phrase()
+                self.close()
+            p = self.phrase()
             p.head = head.value
             if head.feats:
                 p.feats.append(head.feats)
             p.texts.append(tok.text)
             p.fuzzy = p.fuzzy or tok.fuzzy
             p.after_head = True
-            continue
-        if head and (num is None or (cur is not None and (cur.feats or cur.words))):
-            if cur is not None and cur.head is not None:
-                close()
-            p = phrase()
+        elif head and (num is None or (cur is not None and (cur.feats or cur.words))):
+            p = self.phrase(closing_head=True)  # "the little one"
             p.one = True
             p.texts.append(tok.text)
             p.after_head = False
-            continue
-        if ordinal:
-            if _before_phrase(tokens, i, language):
-                if cur is not None and cur.head is not None:
-                    close()
-                p = phrase()
-                p.feats.append(ordinal.feats)
-                p.texts.append(tok.text)
-                continue
-            close()
-            out.append(Event("num", number=ordinal.number) if mode == "feedback" else Event("seq"))
-            continue
-        if feat:
-            if cur is not None and cur.head is not None:
-                close()
-            p = phrase()
+        elif ordinal and _before_phrase(self.tokens, i, self.language):
+            p = self.phrase(closing_head=True)  # "the first shaft": an index
+            p.feats.append(ordinal.feats)
+            p.texts.append(tok.text)
+        elif ordinal:
+            self.close()  # "First, …": a sequencing word (in feedback, a step number)
+            self.out.append(Event("num", number=ordinal.number) if self.mode == "feedback" else Event("seq"))
+        elif feat:
+            p = self.phrase(closing_head=True)
             p.feats.append(feat.feats)
             p.texts.append(tok.text)
             p.fuzzy = p.fuzzy or tok.fuzzy
             p.after_head = False
-            continue
-        generic = tok.tag(*(_FEEDBACK if mode == "feedback" else _GENERIC))
-        if num and generic is None:
-            close()
-            if mode == "feedback":
-                out.append(Event("num", number=num.number))
-            continue  # a count before a head ("three shafts") says nothing about which one
+        else:
+            return False
+        return True
+
+    def _other(self, tok: Token) -> None:
+        """Any other word: a count, "darauf", a side, an unknown word, a filler, or an event of its own."""
+        cur = self.cur
+        generic = tok.tag(*(_FEEDBACK if self.mode == "feedback" else _GENERIC))
+        if tok.tag("num") and generic is None:
+            self.close()
+            num = tok.tag("num")
+            if self.mode == "feedback" and num is not None:
+                self.out.append(Event("num", number=num.number))
+            return  # a count before a head ("three shafts") says nothing about which one
         if tok.has("pron", "target") and generic is not None and generic.kind in ("prep", "pron"):
-            close()  # German "darauf", "darin": onto it, into it
-            out += [Event("prep", "target"), Event("pron")]
-            continue
+            self.close()  # German "darauf", "darin": onto it, into it
+            self.out += [Event("prep", "target"), Event("pron")]
+            return
         side = tok.tag("side")
         if side and cur is not None and generic is side:
             cur.side = True
             cur.texts.append(tok.text)
-            close()
-            continue
+            self.close()
+            return
         if not tok.tags:
-            unknown += 1 if tok.text.isalpha() else 0
+            self.unknown += 1 if tok.text.isalpha() else 0
             if cur is not None and cur.head is None:
                 cur.words.append(tok.text)
                 cur.texts.append(tok.text)
             else:
-                close()
-            continue
+                self.close()
+            return
         if generic is None:  # only "stop" meanings: articles, fillers, classifiers
             if cur is not None and cur.head is not None and not tok.has("stop", "cls"):
-                close()  # "gear number 3" keeps its number
+                self.close()  # "gear number 3" keeps its number
             elif cur is not None and (cur.feats or cur.words) and tok.has("stop", "art"):
-                close()  # "auf die mittlere | das Doppelzahnrad": an article starts a new phrase
-            continue
-        close()
-        out.append(Event(generic.kind, generic.value, text=tok.text))  # type: ignore[arg-type]
-    close()
-    return out
+                self.close()  # "auf die mittlere | das Doppelzahnrad": an article starts a new phrase
+            return
+        self.close()
+        self.out.append(Event(generic.kind, generic.value, text=tok.text))  # type: ignore[arg-type]
 
 
 def _before_phrase(tokens: Sequence[Token], i: int, language: Language) -> bool:
