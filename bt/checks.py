@@ -22,7 +22,7 @@ from bt.svr import check_svr, parse_tree, schema_diagnostics
 from bt.virtual_tick import TraceEvent, virtual_tick
 from bt.world import Outcome
 from schemas import Action, BTNode, BTPlan, Domain, Fact, Requirement, Scene, Subtask, WorldState
-from schemas.bt import too_deep
+from schemas.bt import too_big, too_deep
 
 __all__ = ["Diagnostic", "LogicCheck", "PlanCheck", "StageCheck", "check_lcr", "check_plan", "check_svr"]
 
@@ -147,7 +147,7 @@ def check_plan(
     plan: BTPlan | Mapping[str, Any] | str, domain: Domain, scene: Scene, *, max_ticks: int = 500
 ) -> PlanCheck:
     """SVR and LCR of every subtree b_i of Π, chaining ω_i through the virtual tick."""
-    deep = too_deep(plan) if isinstance(plan, str) else None
+    deep = (too_big(len(plan.encode("utf-8"))) or too_deep(plan)) if isinstance(plan, str) else None
     if deep:
         return PlanCheck(plan=(Diagnostic(path="plan", rule="schema", message=f"the plan {deep}"),))
     if not isinstance(plan, BTPlan):

@@ -87,9 +87,12 @@ def _export(args: argparse.Namespace) -> int:
 
 def _read_json(path: Path) -> Any:
     from bt import BTError
-    from schemas.bt import too_deep
+    from schemas.bt import too_big, too_deep
 
     try:
+        big = too_big(path.stat().st_size)
+        if big:
+            raise BTError(f"{path} {big}")
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise BTError(f"cannot read plan {path}: {exc}") from None

@@ -129,8 +129,11 @@ def _load_plan(arg: Path) -> Any:
     if arg.suffix == ".json":
         if not arg.is_file():
             raise ExecutionError(f"no plan file {arg}")
-        from schemas.bt import too_deep
+        from schemas.bt import too_big, too_deep
 
+        big = too_big(arg.stat().st_size)
+        if big:
+            raise ExecutionError(f"{arg} {big}")
         text = arg.read_text(encoding="utf-8", errors="replace")
         deep = too_deep(text)
         if deep:

@@ -85,6 +85,18 @@ def json_depth(text: str) -> int:
     return deepest
 
 
+MAX_PLAN_BYTES = 8 * 2**20
+"""How large a plan file may be: a synthesized 5-subtask plan is ~0.1 MB; a file far larger is broken or hostile
+and is refused before it is read."""
+
+
+def too_big(size: int) -> str | None:
+    """Why a plan of ``size`` bytes must not be read (``is 12.0 MB; …``), or None when its size is fine."""
+    if size <= MAX_PLAN_BYTES:
+        return None
+    return f"is {size / 1e6:.1f} MB; a plan file may be at most {MAX_PLAN_BYTES // 2**20} MiB"
+
+
 def too_deep(text: str) -> str | None:
     """Why a plan's JSON text must not be parsed (``nests N levels deep; …``), or None when its depth is fine."""
     depth = json_depth(text)

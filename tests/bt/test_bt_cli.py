@@ -96,3 +96,24 @@ def test_a_plan_nested_absurdly_deep_is_refused_before_parsing(
         err = capsys.readouterr().err
         assert f"nests {2 * n + 4} levels deep" in err and f"at most {MAX_JSON_DEPTH}" in err, err
     assert json_depth('{"a": "[[{{", "b": ["\\"]]"]}') == 2  # brackets inside strings, escaped quotes
+
+
+def test_a_plan_file_too_large_is_refused_before_it_is_read(
+    plan_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from bt.checks import check_plan
+    from schemas.bt import MAX_PLAN_BYTES
+    from specs import load_domain, load_scene
+
+    assert plan_file.stat().st_size < MAX_PLAN_BYTES // 20  # a synthesized plan is far below the bound
+    path = tmp_path / "huge.json"
+    with path.open("wb") as f:  # a sparse file: large on paper, no time to write
+        f.write(plan_file.read_bytes())
+        f.truncate(MAX_PLAN_BYTES + 1)
+    for argv, code in ((["bt", "check"], ExitCode.BT), (["bt", "export", "--format", "btcpp"], ExitCode.BT),
+                       (["execute"], ExitCode.EXECUTION)):  # fmt: skip
+        assert main([*argv, str(path)]) == code
+        err = capsys.readouterr().err
+        assert "is 8.4 MB; a plan file may be at most 8 MiB" in err, err
+    check = check_plan(" " * (MAX_PLAN_BYTES + 1), load_domain(), load_scene())
+    assert check.plan and "at most 8 MiB" in check.plan[0].message
