@@ -12,6 +12,8 @@ xllamacpp is an optional extra (``pip install 'video2bt[local-model]'``); llm-sm
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import importlib.util
 import os
 import socket
@@ -59,6 +61,23 @@ def gguf_path(model: str) -> Path:
         if f.read(4) != b"GGUF":
             raise LLMError(f"{model}: {path} is not a GGUF model file (it does not start with 'GGUF')")
     return path
+
+
+def gguf_sha256(model: str) -> str:
+    """The sha256 of the GGUF file ``local:…`` names (what a cached answer depends on, wherever the file lies);
+    read once per file version (path, size, modification time) in a process."""
+    path = gguf_path(model)
+    st = path.stat()
+    return _file_sha256(str(path.resolve()), st.st_size, st.st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=32)
+def _file_sha256(path: str, size: int, mtime_ns: int) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
 
 
 def default_threads() -> int:

@@ -51,7 +51,8 @@ def stage_task(
     ``reads``: the files the stage reads that its spec parameters (``scene``, ``domain`` … see
     :data:`tasks.spec_contents.SPEC_PARAMETERS`) do not name; their contents key the cache.
     ``uncached``: arguments that do not key the cache — how to reach a model (a local server's port changes
-    every run; the ``backend`` argument names the model, which is what the answer depends on).
+    every run), or a value a declared source keys instead (``backend``: :class:`tasks.spec_contents.Model`
+    keys a remote model by its name, a local GGUF by its contents).
     """
 
     def wrap(fn: Callable[P, R]) -> Task[P, R]:

@@ -11,10 +11,10 @@ from llm.endpoints import Endpoint
 from schemas import Domain, KeyFrame, Scene, TaskPlan, Transcript
 from schemas.evidence import VisualEvidence, usable
 from tasks.conventions import stage_task
-from tasks.spec_contents import Prompts
+from tasks.spec_contents import Model, Prompts
 
 
-@stage_task("interpret", reads=(Prompts("backend"),), uncached=("endpoint",))
+@stage_task("interpret", reads=(Prompts("backend"), Model("backend")), uncached=("endpoint", "backend"))
 def interpret_stage(
     transcript: Transcript,
     keyframes: tuple[KeyFrame, ...] = (),
@@ -44,7 +44,7 @@ def interpret_stage(
     return _feasible(draft, scn, dom)
 
 
-@stage_task("refine", reads=(Prompts("backend"),), uncached=("endpoint",))
+@stage_task("refine", reads=(Prompts("backend"), Model("backend")), uncached=("endpoint", "backend"))
 def refine_stage(
     plan: TaskPlan,
     feedback: str,

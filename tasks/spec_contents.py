@@ -10,7 +10,8 @@ spec. :class:`SpecContents` hashes the bytes of each file instead, found from th
 - :class:`PlanSpecs`: the domain and scene a plan argument names (``BTPlan.domain`` / ``.scene``);
 - :class:`Shipped`: a spec the stage loads by its default name (``load_scene()``);
 - :class:`Prompts`: every prompt template, only when the stage asks a model;
-- :class:`Sidecar`: a file beside a path argument (the key-frame sidecar next to the video).
+- :class:`Sidecar`: a file beside a path argument (the key-frame sidecar next to the video);
+- :class:`Model`: the model a parameter names, a local GGUF by its contents.
 
 Parameters named in :data:`SPEC_PARAMETERS` get a :class:`SpecArg` without being declared; a stage
 declares one itself to read only part of a spec (a ``view``), e.g. transcription reads only the names.
@@ -240,7 +241,28 @@ class Sidecar:
             return [f"sidecar:{self.parameter}:unreadable"]
 
 
-Source = SpecArg | PlanSpecs | Shipped | Prompts | Sidecar
+@dataclass(frozen=True)
+class Model:
+    """The model that parameter ``parameter`` names: the name itself, or for a local GGUF (``local:PATH``) the
+    file's sha256, so that the same model found at another path (another host, a moved file) hits the cache and
+    a replaced file does not. The stage lists ``parameter`` as ``uncached`` so its raw value keys nothing."""
+
+    parameter: str
+
+    def digests(self, inputs: Mapping[str, Any]) -> list[str]:
+        from llm.errors import LLMError
+        from llm.local import gguf_sha256, is_local
+
+        value = inputs.get(self.parameter)
+        if not isinstance(value, str) or not is_local(value):
+            return [f"model:{value}"]
+        try:
+            return [f"model:gguf:{gguf_sha256(value)}"]
+        except (LLMError, OSError):  # no such file: the stage fails with the reason, the key stays stable
+            return [f"model:unreadable:{value}"]
+
+
+Source = SpecArg | PlanSpecs | Shipped | Prompts | Sidecar | Model
 """What a stage can read besides its arguments' values."""
 
 

@@ -10,10 +10,10 @@ from __future__ import annotations
 from llm.endpoints import Endpoint
 from schemas import BTPlan, TaskPlan
 from tasks.conventions import stage_task
-from tasks.spec_contents import Prompts
+from tasks.spec_contents import Model, Prompts
 
 
-@stage_task("synthesize", reads=(Prompts("backend"),), uncached=("endpoint",))
+@stage_task("synthesize", reads=(Prompts("backend"), Model("backend")), uncached=("endpoint", "backend"))
 def synthesize_stage(
     task: TaskPlan,
     domain: str | None = None,

@@ -12,7 +12,7 @@ from prefect import flow
 
 from specs import SPECS_ROOT
 from tasks.conventions import stage_task
-from tasks.spec_contents import PlanSpecs, Prompts, Shipped, Sidecar, SpecArg, SpecContents
+from tasks.spec_contents import Model, PlanSpecs, Prompts, Shipped, Sidecar, SpecArg, SpecContents
 
 TOOL_ALIAS = ("[wide gripper, large gripper]", "[wide gripper, large gripper, broad gripper]")
 PART_ALIAS = ("[small gear, little gear,", "[small gear, little gear, wee gear,")
@@ -164,7 +164,12 @@ def test_spec_parameters_need_no_declaration() -> None:
     from tasks.execute import execute_stage
     from tasks.interpret import interpret_stage
 
-    assert _sources(interpret_stage) == (SpecArg("domain", "domains"), SpecArg("scene", "scenes"), Prompts("backend"))
+    assert _sources(interpret_stage) == (
+        SpecArg("domain", "domains"),
+        SpecArg("scene", "scenes"),
+        Prompts("backend"),
+        Model("backend"),
+    )
     assert _sources(execute_stage) == (SpecArg("disturbance", "disturbances"), PlanSpecs("plan"))
 
 
@@ -189,3 +194,26 @@ def test_a_real_stage_reruns_after_its_scene_file_changes_and_only_then(tmp_path
     _edit(root / "scenes/gearset.yaml", *TOOL_ALIAS)
     assert _count(scene) == "Completed"
     assert _count(scene) == "Cached"
+
+
+def test_a_local_model_keys_the_cache_by_its_contents_not_its_path(tmp_path: Path) -> None:
+    from prefect.cache_policies import Inputs
+
+    from tasks.interpret import interpret_stage, refine_stage
+    from tasks.synthesize import synthesize_stage
+
+    here, moved, other = tmp_path / "a.gguf", tmp_path / "elsewhere" / "b.gguf", tmp_path / "c.gguf"
+    moved.parent.mkdir()
+    here.write_bytes(b"GGUF" + bytes(range(256)) * 4)
+    moved.write_bytes(here.read_bytes())  # the same model on another host, or moved
+    other.write_bytes(b"GGUF" + bytes(reversed(range(256))) * 4)
+    policy = SpecContents(sources=(Model("backend"),))
+    assert _key(policy, backend=f"local:{here}") == _key(policy, backend=f"local:{moved}")
+    assert _key(policy, backend=f"local:{here}") != _key(policy, backend=f"local:{other}")
+    here.write_bytes(b"GGUF" + b"retrained" * 100)  # the file replaced under the same path
+    assert _key(policy, backend=f"local:{here}") != _key(policy, backend=f"local:{moved}")
+    assert policy.digests({"backend": "openai/gpt-4o"}) == ["model:openai/gpt-4o"]  # a remote model: its name
+    for stage in (interpret_stage, refine_stage, synthesize_stage):
+        assert Model("backend") in _sources(stage)
+        inputs = next(p for p in stage.cache_policy.policies if isinstance(p, Inputs))
+        assert "backend" in inputs.exclude  # the path itself keys nothing
