@@ -164,7 +164,8 @@ class _EventReader:
             p.texts.append(tok.text)
         elif ordinal:
             self.close()  # "First, …": a sequencing word (in feedback, a step number)
-            self.out.append(Event("num", number=ordinal.number) if self.mode == "feedback" else Event("seq"))
+            ordinal_event = Event("num", "ord", number=ordinal.number)  # in feedback: "second" (a place in the plan)
+            self.out.append(ordinal_event if self.mode == "feedback" else Event("seq"))
         elif feat:
             p = self.phrase(closing_head=True)
             p.feats.append(feat.feats)

@@ -20,15 +20,30 @@ from planning.wording import describe
 from schemas import LANGUAGES, Domain, Language, Scene, Subtask
 
 _EXAMPLES: dict[Language, tuple[str, ...]] = {
-    "en": ("swap steps 1 and 2", "step 2 should be: {a}", "drop the last step", "after step 1, add: {b}", "looks good"),
+    "en": (
+        "swap steps 1 and 2",
+        "step 2 should be: {a}",
+        "drop the last step",
+        "after step 1, add: {b}",
+        "move step 2 before step 1",
+        "looks good",
+    ),
     "de": (
         "tausche Schritt 1 und 2",
         "Schritt 2 sollte sein: {a}",
         "lösche den letzten Schritt",
         "am Ende fehlt: {b}",
+        "Schritt 2 vor Schritt 1",
         "passt",
     ),
-    "zh": ("交换第一步和第二步", "第二步应该是：{a}", "删除最后一步", "在最后加上：{b}", "可以"),
+    "zh": (
+        "交换第一步和第二步",
+        "第二步应该是：{a}",
+        "删除最后一步",
+        "在最后加上：{b}",
+        "把第二步移到第一步前面",
+        "可以",
+    ),
 }
 
 

@@ -175,10 +175,10 @@ _EN: tuple[tuple[str, Tag], ...] = (
     ),
     ("add|missing|forgot|forgotten|missed|append|include|lacks|lacking", _t("edit", "add")),
     ("approve|approved|correct|fine|perfect|good|great|looks good|all good|lgtm|ok|okay", _t("edit", "approve")),
-    ("last|final|ultimate", _t("where", "last")),
+    ("last|final|ultimate|to the end|at the end|the very end|very last", _t("where", "last")),
     ("before|ahead of|prior to", _t("where", "before")),
     ("after|following|behind", _t("where", "after")),
-    ("beginning|front|start", _t("where", "start")),
+    ("beginning|front|start|to the front|to the start|at the start", _t("where", "start")),
     (
         "all right|whole|entire|everything|am|the|a|an|so|i|im|m|ill|ll|ive|ve|id|we|you|me|my|your|our|"
         "is|are|was|were|be|been|being|s|re|d|"
@@ -215,7 +215,7 @@ _DE: tuple[tuple[str, Tag], ...] = (
     ("link|linker hand|links|ganz links", _feat("pos:l")),
     ("recht|rechter hand|rechts|ganz rechts", _feat("pos:r")),
     ("eins|1|nummer eins|nr 1", _n("num", 1)),
-    ("zwei|2|zwo|nummer zwei|nr 2", _n("num", 2)),
+    ("zwei|2|zwo|nummer zwei|nr 2|beiden|beide", _n("num", 2)),
     ("drei|3|nummer drei|nr 3", _n("num", 3)),
     ("nummer|nr", _t("stop", "cls")),
     ("der|die|das|den|dem|des|ein|eine|einen|einem|einer|eines", _t("stop", "art")),
@@ -288,10 +288,13 @@ _DE: tuple[tuple[str, Tag], ...] = (
         "passt|gut|richtig|korrekt|ok|okay|einverstanden|genehmigt|stimmt|perfekt|prima|alles gut|in ordnung",
         _t("edit", "approve"),
     ),
-    ("letzt|letzten", _t("where", "last")),
+    (
+        "letzt|letzten|ans ende|an das ende|nach hinten|ganz nach hinten|zuletzt|zum schluss|ganz hinten",
+        _t("where", "last"),
+    ),
     ("vor", _t("where", "before")),
     ("nach|hinter", _t("where", "after")),
-    ("anfang|beginn|vorne", _t("where", "start")),
+    ("anfang|beginn|vorne|nach vorne|ganz nach vorne|zuerst", _t("where", "start")),
     (
         "der|die|das|den|dem|des|ein|also|so|ich|wir|du|man|mir|mich|uns|dir|noch mal|nochmal|mal|ja|"
         "genau|na|okay|ok|gut|jetzt|hier|da|dort|hab|habe|hat|haben|ist|sind|war|wird|werden|wurde|sein|"
@@ -369,7 +372,7 @@ _ZH: tuple[tuple[str, Tag], ...] = (
     ("最后|末尾|最后面", _t("where", "last")),
     ("前|前面|之前|以前", _t("where", "before")),
     ("后|后面|之后|以后", _t("where", "after")),
-    ("开头|最前面|最前|开始", _t("where", "start")),
+    ("开头|最前面|最前|开始|先做|最先", _t("where", "start")),
     (
         "的|了|着|过|我|我们|你|您|咱们|好|嗯|啊|呃|哦|吧|呢|吗|就|是|也|都|还|一下|一个|一根|"
         "然后呢|这样|那样|这么|那么|这里|那里|这儿|那儿|里|面上|上面|上去|下去|进去|下|下来|起来|来|去|"

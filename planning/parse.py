@@ -29,6 +29,10 @@ from planning.mention import Mention
 __all__ = ["Sentence", "StepDraft", "drafts", "is_fixed", "referent"]
 
 
+_POSTPOSITIONS = frozenset({"上", "里"})
+"""Chinese place words that follow their noun (轴上, 盒子里)."""
+
+
 @dataclass(frozen=True)
 class Sentence:
     """One sentence of the narration: its events and where it was said."""
@@ -166,6 +170,8 @@ class _Reader:
         elif kind == "prep":
             if ev.value == "ofpost" and c.placed:
                 setattr(cur, c.placed.pop(), None)  # Chinese "X上的Y": X only locates Y
+            elif sentence.language == "zh" and c.prev_kind == "mention" and ev.text in _POSTPOSITIONS:
+                c.prep = None  # "轴上有…": 上 closes its own place phrase; what follows is no place
             else:
                 c.prep = ev.value
         elif kind == "pron":

@@ -6,7 +6,9 @@ is one edit; step numbers always refer to the plan the reviewer saw:
 - replace: "the second step is the small gear onto the right shaft", "step 3 goes on the middle
   shaft" (only the target changes), "Schritt 2: kleines Zahnrad auf die rechte Welle", "第二步是…";
 - delete: "drop the last step", "remove step 3", "lösche den letzten Schritt", "删除最后一步";
-- swap: "swap steps 2 and 3", "tausche Schritt 2 und 3", "交换第二步和第三步";
+- swap: "swap steps 2 and 3", "swap the first two", "tausche Schritt 2 und 3", "交换第二步和第三步", "前两步对调";
+- move: "move step 2 before step 1", "put the last step first", "Schritt 3 nach vorne", "第四步挪到第一步后面"
+  (the others keep their order); a step named by its part moves too ("do the cover plate last");
 - add: "after step 1, add: insert the double gear onto the middle shaft", "am Ende fehlt: …", "在最后加上…";
 - approve: "looks good", "passt", "可以".
 
@@ -40,13 +42,15 @@ class _Edits:
     delete: set[int] = field(default_factory=set)
     swap: list[tuple[int, int]] = field(default_factory=list)
     add: list[tuple[float, StepDraft]] = field(default_factory=list)
+    move: list[tuple[int, float]] = field(default_factory=list)
+    """(step, the key it moves to): a key between two steps' indices puts it between them."""
     approve: bool = False
     unparsed: list[str] = field(default_factory=list)
     """Sentences of the feedback that asked for nothing this parser knows."""
 
     def any(self) -> bool:
         """True when the feedback asks for at least one change."""
-        return bool(self.replace or self.delete or self.swap or self.add)
+        return bool(self.replace or self.delete or self.swap or self.add or self.move)
 
 
 def refine_offline(plan: TaskPlan, feedback: str, language: Language | None, scene: Scene, domain: Domain) -> TaskPlan:
@@ -70,14 +74,18 @@ def refine_offline(plan: TaskPlan, feedback: str, language: Language | None, sce
             others = [s for j, (_, s) in enumerate(steps) if j not in pending and s is not None]
             chosen = _choose(draft, grounding, others, old, allow=others)
             twin = next((j for j, (_, s) in enumerate(steps) if j != i and j not in pending and s == chosen), None)
-            if twin is not None:  # "step 3 should be X" where X is step 2: the two are swapped
-                steps[twin] = (steps[twin][0], old)
-            steps[i] = (float(i), chosen)
+            if twin is not None:  # "step 5 should be X" where X is step 3: X moves there, the rest keep their order
+                steps[twin] = (i + 0.5 if twin < i else i - 0.5, chosen)
+            else:
+                steps[i] = (float(i), chosen)
             pending.discard(i)
     for i, j in edits.swap:
         if 0 <= i < len(steps) and 0 <= j < len(steps):
             (ki, si), (kj, sj) = steps[i], steps[j]
             steps[i], steps[j] = (ki, sj), (kj, si)
+    for i, key in edits.move:
+        if 0 <= i < len(steps):
+            steps[i] = (key, steps[i][1])
     kept = [(k, s) for j, (k, s) in enumerate(steps) if j not in edits.delete]
     for position, draft in edits.add:
         others = [s for _, s in kept if s is not None]
@@ -165,13 +173,28 @@ def _refs(evs: Sequence[Event], n_steps: int) -> list[int]:
             out.extend(reversed(run))
         elif prev is not None and prev.kind == "where" and prev.value == "last":
             out.append(n_steps - 1)
-        if nxt is not None and nxt.kind == "num" and not (prev is not None and prev.kind == "num"):
+        if (
+            prev is not None
+            and prev.kind == "num"
+            and k >= 2
+            and evs[k - 2].kind == "where"
+            and evs[k - 2].value == "before"
+        ):
+            out[-1:] = list(range(prev.number))  # 前两步: the first two steps
+        if (
+            nxt is not None
+            and nxt.kind == "num"
+            and nxt.value != "ord"
+            and not (prev is not None and prev.kind == "num")
+        ):
             out.append(nxt.number - 1)
             for later in evs[k + 2 :]:
                 if later.kind == "num":
                     out.append(later.number - 1)
                 elif later.kind not in ("prep", "step"):
                     break
+    if not out and any(e.kind == "edit" and e.value == "swap" for e in evs):
+        out = [e.number - 1 for e in evs if e.kind == "num"]  # "swap the first two", "swap 1 and 2"
     if not out and any(e.kind == "where" and e.value == "last" for e in evs):
         out.append(n_steps - 1)
     seen: list[int] = []
@@ -192,17 +215,68 @@ def _position(evs: Sequence[Event], refs: list[int], n_steps: int) -> float:
     return n_steps - 0.5 + 1
 
 
+def _move(evs: Sequence[Event], refs: list[int], n_steps: int) -> tuple[int, float] | None:
+    """A step moved elsewhere, the others keeping their order: "move step 2 before step 1", "put the last step
+    first", "Schritt 3 nach vorne", "第四步挪到第一步后面" — (the step, the key it moves to), or None."""
+    if not refs:
+        return None
+    moved, key = refs[0], None
+    for k, e in enumerate(evs):
+        nxt = evs[k + 1] if k + 1 < len(evs) else None
+        prev = evs[k - 1] if k > 0 else None
+        if e.kind == "where" and e.value == "last" and nxt is not None and nxt.kind == "step":
+            continue  # "the last step": which step, not where it goes
+        if e.kind == "where" and e.value == "start":
+            key = -1.0
+        elif e.kind == "where" and e.value == "last" and k > 0:
+            key = n_steps + 0.0
+        elif e.kind == "where" and e.value in ("before", "after"):
+            anchor = _anchor(evs, k, refs, moved)
+            if anchor is not None:
+                key = anchor + (-0.5 if e.value == "before" else 0.5)
+        elif e.kind == "num" and e.value == "ord" and _place_word(prev, nxt) and e.number - 1 != moved:
+            place = e.number - 1  # "so it comes second": that place in the plan
+            key = place - 0.5 if place < moved else place + 0.5
+    return (moved, key) if key is not None else None
+
+
+def _place_word(prev: Event | None, nxt: Event | None) -> bool:
+    """An ordinal that says where a step goes ("… comes second"), not which step ("the second step")."""
+    return not (prev is not None and prev.kind == "where") and not (nxt is not None and nxt.kind == "step")
+
+
+def _anchor(evs: Sequence[Event], k: int, refs: list[int], moved: int) -> int | None:
+    """The step a "before"/"after" at ``k`` is measured from: the step named next ("before step 1", "after the
+    second"), or in Chinese the step named just before it (第一步前面)."""
+    others = [r for r in refs if r != moved]
+    after = evs[k + 1 :]
+    if any(e.kind == "step" for e in after[:3]) and others:
+        return others[0]
+    nxt = after[0] if after else None
+    if nxt is not None and nxt.kind == "num":
+        return nxt.number - 1
+    before = evs[:k]
+    if before and before[-1].kind == "step" and others:
+        return others[-1]  # 第一步前面: a postposition
+    return None
+
+
 def _parse_sentence(evs: list[Event], n_steps: int, grounding: Grounding, edits: _Edits) -> None:
     kinds = {e.value for e in evs if e.kind == "edit"}
     refs = _refs(evs, n_steps)
     content = [e for e in evs if e.kind not in ("step", "num", "edit", "where")]
     draft = _draft(content, grounding)
+    # a move names steps by number only: no phrase for a part, or one only heard as a sound-alike ("comes")
+    vague = draft is None or (draft.target is None and (draft.part is None or draft.part.fuzzy))
+    move = _move(evs, refs, n_steps) if vague else None
     if "swap" in kinds and len(refs) >= 2:
         edits.swap.append((refs[0], refs[1]))
     elif "delete" in kinds and refs and draft is None:
         edits.delete.update(refs)
     elif "add" in kinds and draft is not None:
         edits.add.append((_position(evs, refs, n_steps), draft))
+    elif move is not None:
+        edits.move.append(move)
     elif draft is not None and refs:
         edits.replace.append((refs[0], draft))
     elif draft is not None and "delete" in kinds:
