@@ -32,6 +32,9 @@ def configure(home: Path | None = None, *, capture_logs: bool = False, verbose: 
     }
     for key, value in defaults.items():
         os.environ.setdefault(key, value)
+    from flows.server import guard_ephemeral_servers_from_spawn
+
+    guard_ephemeral_servers_from_spawn()  # a private server must not outlive this process, even mid-start-up
     if capture_logs:
         from flows.run_log import capture
 

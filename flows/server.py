@@ -2,13 +2,16 @@
 servers that die with the process that started them.
 
 A server this process starts (:func:`ensure_server`) gets ``PR_SET_PDEATHSIG`` on Linux, and Prefect's
-own ephemeral server (a ``uvicorn`` child started when ``PREFECT_API_URL`` is unset) gets a watchdog
-(:func:`guard_ephemeral_server`): after a ``kill -9`` of ``video2bt plan`` no server is left on its port.
+own ephemeral server (a ``uvicorn`` child started when ``PREFECT_API_URL`` is unset) gets a watchdog the
+moment it is spawned (:func:`guard_ephemeral_servers_from_spawn`, set up by the CLI before Prefect loads):
+after a ``kill -9`` of ``video2bt plan``, even while its server still starts up, no server is left.
 """
 
 from __future__ import annotations
 
 import ctypes
+import importlib.abc
+import importlib.util
 import os
 import signal
 import socket
@@ -18,7 +21,9 @@ import time
 import urllib.request
 from collections.abc import Callable
 from dataclasses import dataclass
+from importlib.machinery import ModuleSpec
 from pathlib import Path
+from types import ModuleType
 
 from schemas.errors import ExitCode, Video2BTError
 from storage.liveness import process_start
@@ -198,6 +203,57 @@ def watch(pid: int) -> None:
 
 
 _KEEP: list[int] = []  # write ends of the watchdogs' pipes, open for this process's life
+
+
+SERVER_MODULE = "prefect.server.api.server"
+"""Where Prefect's ephemeral server class lives; Prefect imports it only when it starts such a server."""
+
+
+def guard_ephemeral_servers_from_spawn() -> None:
+    """Make every ephemeral server Prefect starts in this process die with it, from the moment it is spawned
+    (a ``kill -9`` while the server still starts up leaves nothing behind). Prefect's server module is heavy,
+    so it is not imported here: the guard is put on its server class when Prefect itself imports it."""
+    module = sys.modules.get(SERVER_MODULE)
+    if module is not None:
+        _guard_spawns(module)
+    elif not any(isinstance(f, _GuardOnImport) for f in sys.meta_path):
+        sys.meta_path.insert(0, _GuardOnImport())
+
+
+def _guard_spawns(module: ModuleType) -> None:
+    cls = getattr(module, "SubprocessASGIServer", None)
+    spawn = getattr(cls, "_run_uvicorn_command", None)
+    if cls is None or spawn is None or getattr(spawn, "_video2bt_guarded", False):
+        return
+
+    def guarded(self: object) -> subprocess.Popen[bytes]:
+        proc: subprocess.Popen[bytes] = spawn(self)
+        watch(proc.pid)
+        return proc
+
+    guarded._video2bt_guarded = True  # type: ignore[attr-defined]
+    cls._run_uvicorn_command = guarded
+
+
+class _GuardOnImport(importlib.abc.MetaPathFinder):
+    """Finds Prefect's server module as the other finders do, and guards its class once the module has run."""
+
+    def find_spec(self, fullname: str, path: object = None, target: object = None) -> ModuleSpec | None:
+        if fullname != SERVER_MODULE:
+            return None
+        sys.meta_path.remove(self)  # once: the real finders locate it
+        spec = importlib.util.find_spec(fullname)
+        loader = spec.loader if spec is not None else None
+        if spec is None or loader is None or not hasattr(loader, "exec_module"):
+            return spec
+        run = loader.exec_module
+
+        def exec_module(module: ModuleType) -> None:
+            run(module)
+            _guard_spawns(module)
+
+        loader.exec_module = exec_module  # type: ignore[method-assign]
+        return spec
 
 
 def guard_ephemeral_server() -> None:

@@ -55,3 +55,24 @@ def test_kill_9_during_plan_marks_the_run_crashed_and_leaves_no_server(demo_vide
     with Store(db, read_only=True) as store:
         raw = store._rows("SELECT status FROM runs", [])
     assert raw == [{"status": "crashed"}]
+
+
+def test_kill_9_while_its_server_still_starts_leaves_no_server(demo_video: Path, tmp_path: Path) -> None:
+    env = data_dir_env(tmp_path / "home")
+    plan = start_plan(demo_video, env, tmp_path, "early")
+    try:
+        port = plan.server_port()  # the moment its uvicorn child exists: the server is still starting
+        server = next(c for c in psutil.Process(plan.proc.pid).children() if "uvicorn" in " ".join(c.cmdline()))
+        os.kill(plan.proc.pid, signal.SIGKILL)
+        plan.proc.wait()
+    finally:
+        plan.kill()
+    end = time.monotonic() + 20  # the watchdog notices within ~2 s, the server stops within ~5 s more
+    try:
+        while server.is_running() and server.status() != psutil.STATUS_ZOMBIE and time.monotonic() < end:
+            time.sleep(0.25)
+        assert not server.is_running() or server.status() == psutil.STATUS_ZOMBIE, "the server outlived its plan"
+        assert not listening(port), f"a server still listens on 127.0.0.1:{port} after its plan was killed"
+    finally:
+        if server.is_running():  # the orphan of a failed check: not left for the rest of the suite
+            server.kill()
