@@ -33,15 +33,15 @@ def interpret_stage(
     if backend == "offline":
         from planning.interpret import interpret_offline
 
-        # what the video shows outranks what was said (planning.shown); a model's drafts get the domain check only
         draft = interpret_offline(transcript, scn, dom, keyframes=keyframes, evidence=evidence)
-        return _feasible(draft, scn, dom, usable(evidence))
-    from planning.model import ModelBackend
+    else:
+        from planning.model import ModelBackend
 
-    draft = ModelBackend(backend, accept_draft=True, endpoint=endpoint, attempts=attempts).interpret(
-        transcript, scn, dom, keyframes, evidence
-    )
-    return _feasible(draft, scn, dom)
+        draft = ModelBackend(backend, accept_draft=True, endpoint=endpoint, attempts=attempts).interpret(
+            transcript, scn, dom, keyframes, evidence
+        )
+    # whoever drafted it, what the video shows outranks what was said (planning.shown)
+    return _feasible(draft, scn, dom, usable(evidence))
 
 
 @stage_task("refine", reads=(Prompts("backend"), Model("backend")), uncached=("endpoint", "backend"))

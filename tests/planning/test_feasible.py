@@ -229,3 +229,22 @@ def test_a_model_refinement_that_asks_for_a_forbidden_step_is_repaired(scene: Sc
     plan = make_feasible(refined, scene, domain)
     assert plan.subtasks == _steps("insert gear1 shaft1") and plan.source == "openai/gpt-4o+refined"
     assert plan.diagnostics[0].step == 2 and plan.diagnostics[0].action == "dropped"
+
+
+def test_a_models_draft_is_checked_against_what_the_video_shows(
+    scene: Scene, domain: Domain, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import litellm
+
+    from schemas.evidence import Movement, VisualEvidence
+    from tasks.interpret import interpret_stage
+
+    answered = litellm.completion  # the live call, answered by litellm's own mock_response
+    said = answer_json(_steps("insert gear1 shaft1"))
+    monkeypatch.setattr(litellm, "completion", lambda **kw: answered(**kw, mock_response=said))
+    transcript = transcript_of(["Insert the large gear onto the left shaft."], "en")
+    seen = VisualEvidence(movements=(Movement(start_s=0.6, end_s=2.8, part="gear3", target="shaft3", confidence=0.9),))
+    by_model = interpret_stage.fn(transcript, backend="openai/gpt-4o", evidence=seen)
+    offline = interpret_stage.fn(transcript, evidence=seen)
+    assert by_model.subtasks == offline.subtasks == _steps("insert gear3 shaft3")  # the video, not the words
+    assert [d.kind for d in by_model.diagnostics] == [d.kind for d in offline.diagnostics] == ["contradicted", "shown"]
