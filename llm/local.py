@@ -73,6 +73,7 @@ def gguf_sha256(model: str) -> str:
 
 @functools.lru_cache(maxsize=32)
 def _file_sha256(path: str, size: int, mtime_ns: int) -> str:
+    del size, mtime_ns  # they only key the cache: a file rewritten in place is hashed again
     digest = hashlib.sha256()
     with open(path, "rb") as f:
         for block in iter(lambda: f.read(1 << 20), b""):
