@@ -293,11 +293,15 @@ class Groot2Publisher:
             raise Groot2Error("empty request")
         header = decode_header(parts[0])
         served = self._served
+        kind = header.type
+        if served is None and kind in _NEEDS_A_TREE:
+            # BT.CPP's publisher exists only once its tree does: never an empty tree or status buffer
+            raise Groot2Error("no tree yet: the executor has not built its first tree; ask again")
         uuid = served.uuid if served is not None else bytes(16)
         reply = [reply_header(header, uuid)]
-        kind = header.type
         if kind == Request.FULLTREE:
-            reply.append(served.xml().encode() if served is not None else b"")
+            assert served is not None
+            reply.append(served.xml().encode())
         elif kind == Request.STATUS:
             with self._lock:
                 reply.append(bytes(self._status))
@@ -369,6 +373,10 @@ class Groot2Publisher:
                     out[name] = {k: board[k] for k in sorted(board)} or None
         # BT.CPP answers names it does not know with nothing (msgpack nil when none is known)
         return msgpack.packb({k: out[k] for k in sorted(out)} or None)
+
+
+_NEEDS_A_TREE = frozenset({Request.FULLTREE, Request.STATUS, Request.BLACKBOARD, Request.GET_TRANSITIONS})
+"""Requests whose answer is about the tree: refused with an error reply until the first tree is served."""
 
 
 def _parameters(action: Action | None, publisher: Groot2Publisher) -> dict[str, str]:

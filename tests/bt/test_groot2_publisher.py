@@ -117,7 +117,8 @@ def test_published_xml_numbers_nodes_in_pre_order_with_the_subtree_after_its_nod
 def test_replies_and_errors(stage1: tuple[py_trees.behaviour.Behaviour, BTPlan], domain: Domain) -> None:
     tree, plan = stage1
     with open_publisher(domain) as pub:
-        assert pub.answer([_hdr("T")]) == [_hdr("T") + bytes(16), b""]  # nothing served yet
+        for kind in "TSt":  # nothing served yet: an error reply, never an empty tree or status buffer
+            assert pub.answer([_hdr(kind)])[0] == b"error" and b"no tree yet" in pub.answer([_hdr(kind)])[1]
         pub.stage(tree, plan, 1, domain)
         assert pub.answer([b"\x02T"]) == [b"error", b"wrong request header"]
         assert pub.answer([_hdr("Z")]) == [b"error", b"Request not recognized"]
@@ -315,3 +316,26 @@ def test_a_rollback_serves_a_new_tree_with_a_new_uuid(plan5: BTPlan, domain: Dom
     assert stages[:4] == [0, 1, 2, 3] and stages[4] == 0  # back to stage 0: its tree served again
     assert len({u for _, u, _ in served}) == len(served)  # every tree built, a UUID of its own
     assert 'name="stage_0"' in served[4][2] and 'name="stage_3"' in served[3][2]
+
+
+def test_a_client_that_connects_before_the_first_tree_never_gets_an_empty_one(
+    stage1: tuple[py_trees.behaviour.Behaviour, BTPlan], domain: Domain
+) -> None:
+    tree, plan = stage1
+    with open_publisher(domain) as pub:
+        client = zmq.Context.instance().socket(zmq.REQ)
+        client.setsockopt(zmq.RCVTIMEO, 5000)
+        client.setsockopt(zmq.LINGER, 0)
+        try:
+            client.connect(f"tcp://127.0.0.1:{pub.port}")
+            client.send_multipart([_hdr("T")])  # early: the executor is still building the cell
+            early = client.recv_multipart()
+            assert early[0] == b"error" and b"no tree yet" in early[1]
+            pub.stage(tree, plan, 1, domain)
+            client.send_multipart([_hdr("T")])  # late: the real tree, every node numbered
+            late = client.recv_multipart()
+            assert late[0][:6] == _hdr("T") and "BehaviorTree" in late[1].decode()
+            uids = {e.get("_uid") for e in ET.fromstring(late[1].decode()).iter()} - {None}
+            assert {"1", "2", "3"} <= uids
+        finally:
+            client.close()
