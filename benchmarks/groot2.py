@@ -33,7 +33,7 @@ sock.connect("tcp://127.0.0.1:" + sys.argv[1])
 def ask(kind, *body):
     sock.send_multipart([struct.pack("<BcI", 2, kind, 1), *body])
     return sock.recv_multipart()
-while not ask(b"T")[1]:  # nothing served until the first stage starts
+while ask(b"T")[0] == b"error":  # "no tree yet" until the first stage starts
     time.sleep(0.01)
 print("connected", flush=True)
 ask(b"r", b"start")
