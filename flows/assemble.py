@@ -10,8 +10,9 @@ from pathlib import Path
 from typing import Any
 
 from flows.plan import PlanOptions, plan_stages
-from flows.stages import RunContext, review_point, run_stage
+from flows.stages import RunContext, review_rounds, run_stage
 from schemas import BTPlan, ExecutionReport, MatchOutcome, MatchResult, PipelineSpec, ReviewPolicy, RobotSpec
+from schemas.match import DetectionEdit
 from tasks.execute import execute_stage
 from tasks.match import match_stage
 
@@ -33,8 +34,10 @@ class ExecuteOptions:
 def match_stages(
     ctx: RunContext, pipeline: PipelineSpec, review: ReviewPolicy | None, poll_interval_s: int | None, seed: int = 0
 ) -> MatchOutcome:
-    """Name the parts in the cell's first view; a reviewer's feedback ("3=gear1, gear3 @ 412,230, 4+7=cover_plate,
-    split 5") fixes names and detection for one rematch."""
+    """Name the parts in the cell's first view, reviewed in rounds as the plans are (``review_rounds`` in the
+    pipeline spec): feedback ("3=gear1, gear3 @ 412,230, 4+7=cover_plate, split 5") fixes names and detection for
+    a rematch, which is reviewed again; each round's numbers are the ones its picture shows. Feedback that
+    cannot be read is asked again and never stored."""
     from matching.feedback import parse_feedback
     from specs import load_scene
 
@@ -44,19 +47,24 @@ def match_stages(
         ctx, "match", match_stage, pipeline.scene, spec.backend, (), seed, None, (), spec.fallback(), spec.api_base,
         artifacts=_match_artifacts,
     )  # fmt: skip
-    verdict = review_point(
-        ctx, "match", _match_markdown(outcome), pipeline, review, 0, poll_interval_s,
-        readable=lambda text: parse_feedback(text, scene),
+    pairs: dict[int, str] = {}  # what every round so far asked
+    edits: tuple[DetectionEdit, ...] = ()
+
+    def rematch(_shown: MatchOutcome, feedback: str, n: int) -> MatchOutcome:
+        nonlocal edits
+        fix = parse_feedback(feedback, scene)
+        edits = (*edits, *fix.edits)  # a later round's numbers are those after the earlier rounds' edits
+        pairs.update(fix.pairs)
+        return run_stage(
+            ctx, "rematch" if n == 1 else f"rematch_{n}", match_stage, pipeline.scene, spec.backend,
+            tuple(sorted(pairs.items())), seed, None, edits, spec.fallback(), spec.api_base,
+            artifacts=_match_artifacts,
+        )  # fmt: skip
+
+    return review_rounds(
+        ctx, "match", outcome, lambda o, note: f"{note}\n\n{_match_markdown(o)}" if note else _match_markdown(o),
+        rematch, pipeline, review, poll_interval_s, readable=lambda text: parse_feedback(text, scene), what="match",
     )  # fmt: skip
-    if verdict.approved or not verdict.feedback:
-        return outcome
-    asked = parse_feedback(verdict.feedback, scene)
-    refined: MatchOutcome = run_stage(
-        ctx, "rematch", match_stage, pipeline.scene, spec.backend, asked.pairs, seed, None, asked.edits,
-        spec.fallback(), spec.api_base, artifacts=_match_artifacts,
-    )  # fmt: skip
-    review_point(ctx, "match", _match_markdown(refined), pipeline, review, 1, poll_interval_s, after_feedback=True)
-    return refined
 
 
 def execute_stages(

@@ -76,16 +76,14 @@ def review_point(
     round_: int,
     poll_interval_s: int | None = None,
     *,
-    after_feedback: bool = False,
     readable: Callable[[str], object] | None = None,
     round_note: str = "",
 ) -> Review:
     """One review point under ``policy`` (else the pipeline's for ``stage``), stored with its round.
 
     A review already stored for this run, stage and round is reused, so a rerun asks nobody twice; a review a
-    rerun withdrew (:func:`schemas.review.answered`) is asked again. ``after_feedback`` records the result of a
-    correction automatically (the match review's one correction round; plans get a real review of the
-    correction: :func:`review_rounds`). ``readable`` checks feedback before it is stored (it raises a
+    rerun withdrew (:func:`schemas.review.answered`) is asked again; a correction is reviewed again through
+    :func:`review_rounds`. ``readable`` checks feedback before it is stored (it raises a
     :class:`Video2BTError` saying what is wrong): a person in the UI is asked again with that message; under
     other policies the error ends the run. Unreadable feedback is never stored, so a rerun does not trip over it.
     """
@@ -98,8 +96,6 @@ def review_point(
     # a withdrawn review keeps its record: the new answer takes the stage's next free round number
     slot = max([round_, *(n + 1 for n, r in stored if r.stage == stage)])
     chosen = policy or pipeline.stage(stage).review
-    if after_feedback and chosen == "ui":
-        chosen = "auto"
     shown = markdown
     while True:
         review = request_review(
@@ -130,6 +126,8 @@ def review_rounds(
     poll_interval_s: int | None = None,
     *,
     ignored: Callable[[T, str], Sequence[str]] | None = None,
+    readable: Callable[[str], object] | None = None,
+    what: str = "plan",
 ) -> T:
     """Review ``first`` until it is approved: each feedback is applied by ``refine(current, feedback, round)``
     and the result is reviewed again, at most ``pipeline.review_rounds`` reviews in all.
@@ -138,7 +136,8 @@ def review_rounds(
     Feedback that cannot be applied (``refine`` raises a :class:`planning.errors.PlanningError`) never ends a
     run a person reviews: the same value comes back with what was not understood. Feedback on the last round
     ends the run (:class:`flows.review.ReviewNotApproved`). ``ignored(shown, feedback)``: the parts of feedback
-    that was applied which were not understood (named on the corrected plan's page).
+    that was applied which were not understood (named on the corrected plan's page). ``readable`` checks
+    feedback before it is stored (:func:`review_point`); ``what`` names the value on the review's page.
     """
     from flows.review import ReviewNotApproved
     from planning.errors import PlanningError
@@ -156,7 +155,7 @@ def review_rounds(
         )
         review = review_point(
             ctx, stage, show(current, note + warn), pipeline, policy, round_, poll_interval_s,
-            round_note=f"round {round_ + 1} of {rounds}",
+            round_note=f"round {round_ + 1} of {rounds}", readable=readable,
         )  # fmt: skip
         if review.approved or not review.feedback:
             return current
@@ -174,12 +173,12 @@ def review_rounds(
             print(f"video2bt: review: {stage}: feedback not applied, asking again: {exc}", file=sys.stderr)
             note = (
                 f"**Your feedback could not be applied** (round {round_ + 1}): {exc}\n\n"
-                f"The plan below is unchanged: approve it, or say again what is wrong (English, German or Chinese)."
+                f"The {what} below is unchanged: approve it, or say again what is wrong (English, German or Chinese)."
             )
             continue
         note = (
             f"**Corrected after your feedback** (round {round_ + 1}): \u201c{review.feedback}\u201d. "
-            "Approve the corrected plan below, or say what is still wrong."
+            f"Approve the corrected {what} below, or say what is still wrong."
         )
         skipped = list(ignored(shown, review.feedback)) if ignored is not None else []
         if skipped:

@@ -1,6 +1,6 @@
-"""The match review fixes detection and names in one round: a real Prefect server, the flow paused at the match
-review, resumed by a second client: unreadable feedback is asked again (and never stored), then feedback that merges
-two masks and names them (German and English) is applied."""
+"""The match review works as the planning reviews do: a real Prefect server, the flow paused at the match review,
+resumed by a second client: unreadable feedback is asked again (and never stored), feedback that merges two masks and
+names them (German and English) is applied, and the corrected match is shown again for a second look."""
 
 from __future__ import annotations
 
@@ -68,7 +68,9 @@ def test_feedback_merges_masks_and_names_them_in_one_round(tmp_path: Path) -> No
     _resume_next({"approved": False, "feedback": "1+2 = the banana"})  # unreadable: asked again, not stored
     time.sleep(3)  # let the run leave that pause before looking for the next one
     _resume_next({"approved": False, "feedback": "1+2 = das große Zahnrad, 3 is the small gear"})
-    worker.join(timeout=300)  # the one correction round's result is recorded without a further pause
+    time.sleep(3)
+    _resume_next({"approved": True})  # the corrected match pauses for its own review: approved on a second look
+    worker.join(timeout=300)
     run_id, outcome = result["out"]
     numbers = [p.mask for p in outcome.result.pairs]
     assert 2 not in numbers  # mask 2 was merged into mask 1
@@ -76,5 +78,5 @@ def test_feedback_merges_masks_and_names_them_in_one_round(tmp_path: Path) -> No
     assert "| 1 | `gear1` | 1.000 |" in outcome.summary_markdown
     with Store(read_only=True) as store:
         reviews = [r for _n, r in store.reviews(run_id)]
-        assert [(r.approved, r.reviewer) for r in reviews] == [(False, "ui"), (True, "auto")]
+        assert [(r.approved, r.reviewer) for r in reviews] == [(False, "ui"), (True, "ui")]
         assert "1+2" in reviews[0].feedback
