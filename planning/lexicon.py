@@ -225,7 +225,8 @@ _DE: tuple[tuple[str, Tag], ...] = (
     *_numbers("vier funf sechs sieben acht neun zehn", "viert funft sechst siebt acht neunt zehnt"),
     (
         "setz|gesetzt|aufsetz|aufgesetzt|stell|gestellt|bring|gebracht|kommt|komm|kam|geh|geht|ging|sitz|"
-        "sitzt|saß|sass|gehort|anbring|angebracht|befestig|tu|tue|getan|pack|gepackt|lass|lassen|mach",
+        "sitzt|saß|sass|gehort|anbring|angebracht|befestig|tu|tue|getan|pack|gepackt|lass|lassen|mach|"
+        "bekomm|bekommt|kriegt|krieg|erhalt",
         _t("verb", "put"),
     ),
     (

@@ -171,6 +171,8 @@ def fuzzy_lookup(word: str, language: Language, vocab: Vocabulary) -> tuple[Tag,
     """Tags of the content entry that sounds or looks most like an unknown word, if one is close."""
     if len(word) < 3 or not word.isalpha() or (language == "en" and word.endswith("ly")):
         return ()  # English adverbs ("snugly", "carefully") are never part names
+    if len(word) >= 5 and _lemma(word, language) != word:
+        return ()  # an inflected form the dictionary knows ("parked", "gewandert") was heard right, not misheard
     key = phonetic(word)
     best: tuple[Tag, ...] = ()
     best_score = 0.0
