@@ -37,13 +37,17 @@ def _answer(*triples: str) -> str:
     return json.dumps({"subtasks": [s.model_dump() for s in _steps(*triples)], "constraints": []})
 
 
-def _pipeline(folder: Path, interpret_backend: str) -> str:
-    """The default pipeline with a model interpreting (synthesis stays offline backchaining)."""
+def _pipeline(folder: Path, interpret_backend: str, *, evidence: bool = True) -> str:
+    """The default pipeline with a model interpreting (synthesis stays offline backchaining); ``evidence``
+    False plans from the words alone (what the video shows would fill in the steps a draft lost)."""
     spec = yaml.safe_load((SPECS_ROOT / "pipelines" / "default.yaml").read_text())
     for stage in spec["stages"]:
         if stage["name"] == "interpret":
             stage["backend"] = interpret_backend
-    path = folder / "pipelines" / f"{interpret_backend.replace('/', '_')}.yaml"
+            if not evidence:
+                stage.setdefault("options", {})["evidence"] = False
+    name = interpret_backend.replace("/", "_") + ("" if evidence else "-words")
+    path = folder / "pipelines" / f"{name}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(yaml.safe_dump(spec))
     return str(path)
@@ -213,8 +217,8 @@ def test_a_flow_fails_only_when_nothing_plannable_is_left_with_the_diagnostics(
     demo_video: Path, answers: Answers, tmp_path: Path
 ) -> None:
     answers.queue[:] = [_answer("insert bolt shaft1", "fasten nut bolt")]
-    with pytest.raises(PlanningError) as info:
-        plan_flow(str(demo_video), pipeline=_pipeline(tmp_path, "openai/mock-nothing"), review="auto")
+    with pytest.raises(PlanningError) as info:  # from the words alone: the video would show the steps
+        plan_flow(str(demo_video), pipeline=_pipeline(tmp_path, "openai/mock-nothing", evidence=False), review="auto")
     message = str(info.value)
     assert message.startswith("no plannable step is left of the 2-step draft from openai/mock-nothing")
     assert "step 1 (insert bolt shaft1): dropped [no_skill]: 'bolt' is no movable part" in message
