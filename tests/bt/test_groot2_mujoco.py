@@ -14,6 +14,7 @@ import pytest
 import zmq
 
 from bt.groot2 import Groot2Error, Groot2Publisher
+from bt.groot2.protocol import decode_status
 from bt.synthesize import synthesize_plan
 from execution.executor import execute
 from execution.sim_plant import SimPlant
@@ -137,3 +138,49 @@ def _join_keeping_alive(client: Any, runner: threading.Thread, timeout_s: float)
         runner.join(1.0)
         client.ask("S")
     assert not runner.is_alive(), f"the run did not finish in {timeout_s} s after the release"
+
+
+def test_a_breakpoint_after_insert_ticks_holds_the_running_insert_until_released() -> None:
+    domain, scene = load_domain(), load_scene()
+    plan = synthesize_plan([Subtask(skill="insert", part="gear1", target="shaft1")], domain, scene)
+    plant = SimPlant(domain, scene, seed=0, perception="oracle")
+    first, go = threading.Event(), threading.Event()
+    reports: list[ExecutionReport] = []
+    try:
+        with open_publisher(domain) as pub:
+            client = Client(pub.port)
+            try:
+                runner = threading.Thread(
+                    target=lambda: reports.append(execute(plan, plant, domain, scene, observer=gated(pub, first, go))),
+                    daemon=True,
+                )
+                runner.start()
+                assert first.wait(60)
+                xml = client.ask("T")[1].decode()
+                uid = next(int(e.get("_uid", 0)) for e in ET.fromstring(xml).iter()
+                           if e.get("name", "").startswith("insert("))  # fmt: skip
+                hook = {"enabled": True, "uid": uid, "mode": 0, "once": False, "desired_status": "SKIPPED",
+                        "position": 1}  # fmt: skip  # after the node's tick
+                assert len(client.ask("I", json.dumps(hook).encode())) == 1
+                time.sleep(0.2)  # the SUB socket's subscription reaches the publisher
+                go.set()
+                notice = _notice_keeping_alive(client, 240)
+                assert notice[0][:2] == b"\x02N" and notice[1] == str(uid).encode()
+                held = plant.now()
+                assert held > 1.0  # the arm picked the gear up before insert ticked
+                board: Any = msgpack.unpackb(client.ask("B", b"main")[1])["main"]
+                assert "hold(wide_gripper, gear1)" in board["world"] and board["stage"] == 0
+                assert dict(decode_status(client.ask("S")[1]))  # Groot2's polling is answered meanwhile
+                for _ in range(3):
+                    time.sleep(0.4)
+                    assert plant.now() == held and runner.is_alive()
+                unlock = {"uid": uid, "position": 1, "desired_status": "SKIPPED", "remove_when_done": True}
+                assert len(client.ask("U", json.dumps(unlock).encode())) == 1
+                _join_keeping_alive(client, runner, 240)
+                assert reports and reports[0].success, reports and reports[0].reason
+                assert reports[0].sim_time_s > held
+            finally:
+                go.set()
+                client.close()
+    finally:
+        plant.close()
