@@ -184,3 +184,37 @@ def test_a_breakpoint_after_insert_ticks_holds_the_running_insert_until_released
                 client.close()
     finally:
         plant.close()
+
+
+def test_a_replace_hook_fails_insert_once_and_the_executor_recovers() -> None:
+    domain, scene = load_domain(), load_scene()
+    plan = synthesize_plan([Subtask(skill="insert", part="gear1", target="shaft1")], domain, scene)
+    plant = SimPlant(domain, scene, seed=0, perception="oracle")
+    first, go = threading.Event(), threading.Event()
+    reports: list[ExecutionReport] = []
+    try:
+        with open_publisher(domain) as pub:
+            client = Client(pub.port)
+            try:
+                runner = threading.Thread(
+                    target=lambda: reports.append(execute(plan, plant, domain, scene, observer=gated(pub, first, go))),
+                    daemon=True,
+                )
+                runner.start()
+                assert first.wait(60)
+                xml = client.ask("T")[1].decode()
+                uid = next(int(e.get("_uid", 0)) for e in ET.fromstring(xml).iter()
+                           if e.get("name", "").startswith("insert("))  # fmt: skip
+                hook = {"enabled": True, "uid": uid, "mode": 1, "once": True, "desired_status": "FAILURE",
+                        "position": 0}  # fmt: skip  # replace: insert's first tick fails without running
+                assert len(client.ask("I", json.dumps(hook).encode())) == 1
+                go.set()
+                _join_keeping_alive(client, runner, 240)
+            finally:
+                go.set()
+                client.close()
+    finally:
+        plant.close()
+    assert reports and reports[0].success, reports and reports[0].reason
+    kinds = [e.kind for e in reports[0].events]
+    assert kinds.count("replan") == 1  # the replaced result made the stage fail once; an undisturbed run has none
