@@ -50,24 +50,14 @@ _EXAMPLES: dict[Language, tuple[str, ...]] = {
 def examples(scene: Scene, domain: Domain) -> dict[Language, tuple[str, ...]]:
     """Feedback the offline refiner understands, per language, about this scene's own parts (shown when a
     review comes back): the first two subtasks its constraints allow, in the domain's and scene's words."""
+    from planning.grounding import build  # the scene's feasible (skill, part, target) triples, computed once there
+
+    skills = [sk.name for sk in domain.skills]
     ids = [o.id for o in scene.objects]
-    facts = {(f.predicate, f.args) for f in scene.constraints}
-    allowed = []
-    for skill in domain.skills:
-        checks = [
-            a
-            for a in domain.action(skill.action).preconditions
-            if domain.predicate(a.predicate).category == "constraint"
-        ]
-        for part in scene.ids("part"):
-            for target in ids:
-                binding = {skill.part_param: part, skill.target_param: target}
-                if (
-                    part != target
-                    and checks
-                    and all((a.predicate, tuple(binding.get(x, x) for x in a.args)) in facts for a in checks)
-                ):
-                    allowed.append(Subtask(skill=skill.name, part=part, target=target))
+    triples = sorted(
+        build(scene, domain).feasible, key=lambda t: (skills.index(t[0]), ids.index(t[1]), ids.index(t[2]))
+    )
+    allowed = [Subtask(skill=sk, part=part, target=target) for sk, part, target in triples]
     if not allowed:
         return {lang: tuple(e for e in rows if "{" not in e) for lang, rows in _EXAMPLES.items()}
     a, b = allowed[0], allowed[1] if len(allowed) > 1 else allowed[0]

@@ -49,9 +49,9 @@ def profiles(scene: Scene, read: Reader) -> tuple[tuple[Row, ...], tuple[Profile
     for object_id, (head, feats, words, also) in said.items():
         obj = scene.object(object_id)
         feats = feats | ranks.get(object_id, frozenset()) | _colour(obj.appearance.rgba)
-        if obj.kind == "fixed":
-            feats |= _position(scene, object_id)
         for row in rows:
+            if object_id in row:  # left, middle or right in the row of pegs
+                feats |= {"pos:l" if row[0] == object_id else "pos:r" if row[-1] == object_id else "pos:m"}
             # its place counted from either end among the row's things of its kind ("the second peg from the
             # left" skips the shaft between the pegs)
             same = tuple(i for i in row if said[i][0] == head)
@@ -135,18 +135,6 @@ def _rows(scene: Scene) -> tuple[Row, ...]:
     """Fixed pegs standing side by side, left to right (+y is the demonstrator's left; see the scene spec)."""
     pegs = sorted((-o.pose.position[1], o.id) for o in scene.objects if o.kind == "fixed" and o.pegs())
     return (tuple(i for _, i in pegs),) if len(pegs) >= 2 else ()
-
-
-def _position(scene: Scene, object_id: str) -> set[str]:
-    """Left, middle or right among the fixed pegs."""
-    pegs = sorted(((o.pose.position[1], o.id) for o in scene.objects if o.kind == "fixed" and o.pegs()), reverse=True)
-    if len(pegs) < 2 or object_id not in (i for _, i in pegs):
-        return set()
-    if pegs[0][1] == object_id:
-        return {"pos:l"}
-    if pegs[-1][1] == object_id:
-        return {"pos:r"}
-    return {"pos:m"}
 
 
 HUES: tuple[tuple[float, str], ...] = (

@@ -42,9 +42,3 @@ class SceneWords(Frozen):
 
     _nouns = field_validator("nouns")(_check_lists)
     _modifiers = field_validator("modifiers")(_check_lists)
-
-    def words(self, language: Language) -> tuple[str, ...]:
-        """Every noun, modifier and other word of ``language``, in spec order."""
-        out = [w for by in self.nouns.values() for w in by.get(language, ())]
-        out += [w for by in self.modifiers.values() for w in by.get(language, ())]
-        return (*out, *self.other.get(language, ()))

@@ -7,6 +7,9 @@ import json
 import threading
 import time
 import xml.etree.ElementTree as ET
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import Any
 
 import msgpack
@@ -74,7 +77,21 @@ def gated(pub: Groot2Publisher, first: threading.Event, go: threading.Event) -> 
     return Gate()
 
 
-def test_a_breakpoint_on_insert_pauses_the_simulation_until_released() -> None:
+@dataclass
+class _Run:
+    """An execution of ``insert gear1 shaft1`` on MuJoCo that Groot2 watches, with a hook on its insert node."""
+
+    client: Client
+    runner: threading.Thread
+    plant: SimPlant
+    uid: int
+    reports: list[ExecutionReport]
+
+
+@contextmanager
+def _insert_with_hook(**hook: object) -> Iterator[_Run]:
+    """Run the insert on a thread; its executor waits at its first tree until ``hook`` (a Groot2 hook JSON,
+    the insert node's uid filled in) is set on the publisher, then goes on."""
     domain, scene = load_domain(), load_scene()
     plan = synthesize_plan([Subtask(skill="insert", part="gear1", target="shaft1")], domain, scene)
     plant = SimPlant(domain, scene, seed=0, perception="oracle")
@@ -93,32 +110,66 @@ def test_a_breakpoint_on_insert_pauses_the_simulation_until_released() -> None:
                 xml = client.ask("T")[1].decode()
                 uid = next(int(e.get("_uid", 0)) for e in ET.fromstring(xml).iter()
                            if e.get("name", "").startswith("insert("))  # fmt: skip
-                hook = {"enabled": True, "uid": uid, "mode": 0, "once": False, "desired_status": "SKIPPED",
-                        "position": 0}  # fmt: skip
-                assert len(client.ask("I", json.dumps(hook).encode())) == 1
+                assert len(client.ask("I", json.dumps({"enabled": True, "uid": uid, **hook}).encode())) == 1
                 time.sleep(0.2)  # the SUB socket's subscription reaches the publisher
                 go.set()
-                notice = _notice_keeping_alive(client, 240)
-                assert notice[0][:2] == b"\x02N" and notice[1] == str(uid).encode()
-                held = plant.now()
-                assert held > 1.0  # the arm picked the gear up before it reached insert
-                for _ in range(4):  # Groot2 polls; the executor's loop waits
-                    time.sleep(0.4)
-                    assert client.ask("S")[0][:2] == b"\x02S"
-                    assert plant.now() == held and runner.is_alive()
-                board: Any = msgpack.unpackb(client.ask("B", b"main")[1])["main"]
-                assert "hold(wide_gripper, gear1)" in board["world"] and board["stage"] == 0
-                unlock = {"uid": uid, "position": 0, "desired_status": "SKIPPED", "remove_when_done": True}
-                assert len(client.ask("U", json.dumps(unlock).encode())) == 1
-                _join_keeping_alive(client, runner, 240)
-                assert reports and reports[0].success, reports and reports[0].reason
-                assert reports[0].sim_time_s > held
-                assert json.loads(client.ask("D")[1]) == []  # remove_when_done
+                yield _Run(client, runner, plant, uid, reports)
             finally:
                 go.set()
                 client.close()
     finally:
         plant.close()
+
+
+BREAKPOINT = {"mode": 0, "once": False, "desired_status": "SKIPPED"}
+
+
+def test_a_breakpoint_on_insert_pauses_the_simulation_until_released() -> None:
+    with _insert_with_hook(**BREAKPOINT, position=0) as run:
+        notice = _notice_keeping_alive(run.client, 240)
+        assert notice[0][:2] == b"\x02N" and notice[1] == str(run.uid).encode()
+        held = run.plant.now()
+        assert held > 1.0  # the arm picked the gear up before it reached insert
+        for _ in range(4):  # Groot2 polls; the executor's loop waits
+            time.sleep(0.4)
+            assert run.client.ask("S")[0][:2] == b"\x02S"
+            assert run.plant.now() == held and run.runner.is_alive()
+        board: Any = msgpack.unpackb(run.client.ask("B", b"main")[1])["main"]
+        assert "hold(wide_gripper, gear1)" in board["world"] and board["stage"] == 0
+        unlock = {"uid": run.uid, "position": 0, "desired_status": "SKIPPED", "remove_when_done": True}
+        assert len(run.client.ask("U", json.dumps(unlock).encode())) == 1
+        _join_keeping_alive(run.client, run.runner, 240)
+        assert run.reports and run.reports[0].success, run.reports and run.reports[0].reason
+        assert run.reports[0].sim_time_s > held
+        assert json.loads(run.client.ask("D")[1]) == []  # remove_when_done
+
+
+def test_a_breakpoint_after_insert_ticks_holds_the_running_insert_until_released() -> None:
+    with _insert_with_hook(**BREAKPOINT, position=1) as run:  # after the node's tick
+        notice = _notice_keeping_alive(run.client, 240)
+        assert notice[0][:2] == b"\x02N" and notice[1] == str(run.uid).encode()
+        held = run.plant.now()
+        assert held > 1.0  # the arm picked the gear up before insert ticked
+        board: Any = msgpack.unpackb(run.client.ask("B", b"main")[1])["main"]
+        assert "hold(wide_gripper, gear1)" in board["world"] and board["stage"] == 0
+        assert dict(decode_status(run.client.ask("S")[1]))  # Groot2's polling is answered meanwhile
+        for _ in range(3):
+            time.sleep(0.4)
+            assert run.plant.now() == held and run.runner.is_alive()
+        unlock = {"uid": run.uid, "position": 1, "desired_status": "SKIPPED", "remove_when_done": True}
+        assert len(run.client.ask("U", json.dumps(unlock).encode())) == 1
+        _join_keeping_alive(run.client, run.runner, 240)
+        assert run.reports and run.reports[0].success, run.reports and run.reports[0].reason
+        assert run.reports[0].sim_time_s > held
+
+
+def test_a_replace_hook_fails_insert_once_and_the_executor_recovers() -> None:
+    # replace: insert's first tick fails without running
+    with _insert_with_hook(mode=1, once=True, desired_status="FAILURE", position=0) as run:
+        _join_keeping_alive(run.client, run.runner, 240)
+    assert run.reports and run.reports[0].success, run.reports and run.reports[0].reason
+    kinds = [e.kind for e in run.reports[0].events]
+    assert kinds.count("replan") == 1  # the replaced result made the stage fail once; an undisturbed run has none
 
 
 def _notice_keeping_alive(client: Any, timeout_s: float) -> list[bytes]:
@@ -138,83 +189,3 @@ def _join_keeping_alive(client: Any, runner: threading.Thread, timeout_s: float)
         runner.join(1.0)
         client.ask("S")
     assert not runner.is_alive(), f"the run did not finish in {timeout_s} s after the release"
-
-
-def test_a_breakpoint_after_insert_ticks_holds_the_running_insert_until_released() -> None:
-    domain, scene = load_domain(), load_scene()
-    plan = synthesize_plan([Subtask(skill="insert", part="gear1", target="shaft1")], domain, scene)
-    plant = SimPlant(domain, scene, seed=0, perception="oracle")
-    first, go = threading.Event(), threading.Event()
-    reports: list[ExecutionReport] = []
-    try:
-        with open_publisher(domain) as pub:
-            client = Client(pub.port)
-            try:
-                runner = threading.Thread(
-                    target=lambda: reports.append(execute(plan, plant, domain, scene, observer=gated(pub, first, go))),
-                    daemon=True,
-                )
-                runner.start()
-                assert first.wait(60)
-                xml = client.ask("T")[1].decode()
-                uid = next(int(e.get("_uid", 0)) for e in ET.fromstring(xml).iter()
-                           if e.get("name", "").startswith("insert("))  # fmt: skip
-                hook = {"enabled": True, "uid": uid, "mode": 0, "once": False, "desired_status": "SKIPPED",
-                        "position": 1}  # fmt: skip  # after the node's tick
-                assert len(client.ask("I", json.dumps(hook).encode())) == 1
-                time.sleep(0.2)  # the SUB socket's subscription reaches the publisher
-                go.set()
-                notice = _notice_keeping_alive(client, 240)
-                assert notice[0][:2] == b"\x02N" and notice[1] == str(uid).encode()
-                held = plant.now()
-                assert held > 1.0  # the arm picked the gear up before insert ticked
-                board: Any = msgpack.unpackb(client.ask("B", b"main")[1])["main"]
-                assert "hold(wide_gripper, gear1)" in board["world"] and board["stage"] == 0
-                assert dict(decode_status(client.ask("S")[1]))  # Groot2's polling is answered meanwhile
-                for _ in range(3):
-                    time.sleep(0.4)
-                    assert plant.now() == held and runner.is_alive()
-                unlock = {"uid": uid, "position": 1, "desired_status": "SKIPPED", "remove_when_done": True}
-                assert len(client.ask("U", json.dumps(unlock).encode())) == 1
-                _join_keeping_alive(client, runner, 240)
-                assert reports and reports[0].success, reports and reports[0].reason
-                assert reports[0].sim_time_s > held
-            finally:
-                go.set()
-                client.close()
-    finally:
-        plant.close()
-
-
-def test_a_replace_hook_fails_insert_once_and_the_executor_recovers() -> None:
-    domain, scene = load_domain(), load_scene()
-    plan = synthesize_plan([Subtask(skill="insert", part="gear1", target="shaft1")], domain, scene)
-    plant = SimPlant(domain, scene, seed=0, perception="oracle")
-    first, go = threading.Event(), threading.Event()
-    reports: list[ExecutionReport] = []
-    try:
-        with open_publisher(domain) as pub:
-            client = Client(pub.port)
-            try:
-                runner = threading.Thread(
-                    target=lambda: reports.append(execute(plan, plant, domain, scene, observer=gated(pub, first, go))),
-                    daemon=True,
-                )
-                runner.start()
-                assert first.wait(60)
-                xml = client.ask("T")[1].decode()
-                uid = next(int(e.get("_uid", 0)) for e in ET.fromstring(xml).iter()
-                           if e.get("name", "").startswith("insert("))  # fmt: skip
-                hook = {"enabled": True, "uid": uid, "mode": 1, "once": True, "desired_status": "FAILURE",
-                        "position": 0}  # fmt: skip  # replace: insert's first tick fails without running
-                assert len(client.ask("I", json.dumps(hook).encode())) == 1
-                go.set()
-                _join_keeping_alive(client, runner, 240)
-            finally:
-                go.set()
-                client.close()
-    finally:
-        plant.close()
-    assert reports and reports[0].success, reports and reports[0].reason
-    kinds = [e.kind for e in reports[0].events]
-    assert kinds.count("replan") == 1  # the replaced result made the stage fail once; an undisturbed run has none

@@ -27,3 +27,14 @@ def scene() -> Scene:
 def vocab(scene: Scene, domain: Domain) -> Vocabulary:
     """The gearset's vocabulary: the planner's structure words, the scene's nouns, the domain's verbs."""
     return vocabulary(scene, domain)
+
+
+@pytest.fixture(scope="session")
+def cf_scene() -> Scene:
+    """The second shipped assembly's scene (the Cranfield-style pendulum)."""
+    return load_scene("cranfield")
+
+
+@pytest.fixture(scope="session")
+def cf_domain(cf_scene: Scene) -> Domain:
+    return load_domain(cf_scene.domain)

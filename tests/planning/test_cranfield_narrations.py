@@ -14,7 +14,6 @@ import pytest
 import yaml
 
 from schemas import Domain, Fact, Scene, Subtask
-from specs import load_domain, load_scene
 from tests.planning.paraphrases_cranfield import CASES
 
 FOLDER = Path(__file__).resolve().parents[1] / "data" / "narrations" / "cranfield"
@@ -22,16 +21,6 @@ YAMLS = sorted(FOLDER.glob("*.yaml"))
 LANGUAGES = ("en", "de", "zh")
 FIELDS = ("id", "language", "style", "tts_engine", "sample_rate", "duration_s", "steps", "sentences")
 SENTENCE_FIELDS = ("text", "start_s", "end_s", "step")
-
-
-@pytest.fixture(scope="module")
-def cf_scene() -> Scene:
-    return load_scene("cranfield")
-
-
-@pytest.fixture(scope="module")
-def cf_domain(cf_scene: Scene) -> Domain:
-    return load_domain(cf_scene.domain)
 
 
 def _constraint(skill: str, domain: Domain) -> str:

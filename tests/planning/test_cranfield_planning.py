@@ -6,7 +6,6 @@ from __future__ import annotations
 from collections import defaultdict
 from pathlib import Path
 
-import pytest
 import yaml
 
 from planning.evaluate import simulated_feedback, tda
@@ -16,20 +15,9 @@ from planning.refine import refine_offline
 from planning.text import tokenize
 from planning.vocabulary import vocabulary
 from schemas import Domain, Language, Scene, Subtask
-from specs import load_domain, load_scene
 from tests.planning.paraphrases_cranfield import CASES
 
 FOLDER = Path(__file__).resolve().parents[1] / "data" / "narrations" / "cranfield"
-
-
-@pytest.fixture(scope="module")
-def cf_scene() -> Scene:
-    return load_scene("cranfield")
-
-
-@pytest.fixture(scope="module")
-def cf_domain(cf_scene: Scene) -> Domain:
-    return load_domain(cf_scene.domain)
 
 
 def _plan(sentences: list[str], language: Language, scene: Scene, domain: Domain) -> list[Subtask]:
