@@ -28,4 +28,4 @@ lint: setup
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy
 	$(BIN)/lint-imports
-	$(BIN)/vulture cli flows tasks bt sim demo frontend evidence matching perception planning llm execution specs storage schemas .vulture_whitelist.py --min-confidence 80
+	$(BIN)/vulture cli flows tasks bt skills sim demo frontend evidence matching perception planning llm execution specs storage schemas .vulture_whitelist.py --min-confidence 80

@@ -86,13 +86,13 @@ def _pick_and_insert(with_perception: bool, hz: float = 10.0) -> dict[str, Any]:
     from execution.perception_backends import RuntimePerception
     from schemas.bt import Action
     from schemas.world import Fact, WorldState
+    from sim.panda import Panda
     from sim.poses import GroundTruthPoses
-    from sim.robot import Robot
-    from sim.skills import SKILLS
     from sim.world import SimWorld
+    from skills import SKILLS
 
     world = SimWorld()
-    robot = Robot(world)
+    robot = Panda(world)
     # the executor's perception: M1 + M2 + rules on rendered frames, a held part from kinematics
     rt = RuntimePerception(world, robot, world.scene) if with_perception else None
     poses = rt.poses if rt is not None else GroundTruthPoses(world)

@@ -51,15 +51,15 @@ def cases(scene_name: str) -> list[tuple[str, str, str, str, str, str]]:
 
 def pick_and_insert(scene_name: str, skill: str, part: str, target: str, tool: str) -> dict[str, float]:
     """Simulated and wall seconds of change_tool (if needed) + pick_up + insert/place on a fresh world."""
+    from sim.panda import Panda
     from sim.poses import GroundTruthPoses
-    from sim.robot import Robot
-    from sim.skills import SKILLS, SkillState
     from sim.world import SimWorld
+    from skills import SKILLS, SkillState
     from specs import load_scene
 
     scene = load_scene(scene_name)
     world = SimWorld(scene)
-    robot = Robot(world)
+    robot = Panda(world)
     poses = GroundTruthPoses(world)
     plan: list[tuple[str, ...]] = []
     if tool != robot.hand_tool:

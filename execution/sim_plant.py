@@ -1,7 +1,7 @@
 """The simulated Panda as a :class:`execution.plant.Plant`: MuJoCo physics, mink IK skills, rendered perception.
 
 - The leaves and ω^t's upkeep are :class:`execution.skill_plant.SkillPlant`'s; the skills are
-  :data:`sim.skills.SKILLS`. ``retrieve_pose`` is perception re-estimation: its skill clears the camera's
+  :data:`skills.SKILLS`. ``retrieve_pose`` is perception re-estimation: its skill clears the camera's
   view and takes a fresh M2 estimate, which becomes the belief.
 - Between ticks :meth:`SimPlant.advance` runs the active skill's control loop (100 Hz, one IK step and
   the physics substeps behind it per period); with no skill active the arm holds its pose.
@@ -20,10 +20,10 @@ from execution.perception_backends import OraclePerception, Perception, RuntimeP
 from execution.plant import Profile
 from execution.skill_plant import Disturber, SkillPlant
 from schemas import Domain, Fact, MatchResult, Scene
-from sim.robot import Robot
-from sim.skills import SKILLS, SkillState
-from sim.skills.retrieve_pose import clear_view, in_view
+from sim.panda import Panda
 from sim.world import SimWorld
+from skills import SKILLS, SkillState
+from skills.retrieve_pose import clear_view, in_view
 
 Recorder = Callable[[SimWorld], None]
 """Called after every control period (e.g. to grab video frames)."""
@@ -52,7 +52,7 @@ class SimPlant(SkillPlant):
             raise ExecutionError(f"unknown perception {perception!r}; valid: {sorted(PERCEPTIONS)}")
         self.sim = world if world is not None else SimWorld(scene)
         self._backend, self._seed, self._match = perception, seed, match
-        self.sim_robot = Robot(self.sim)
+        self.sim_robot = Panda(self.sim)
         super().__init__(
             domain, scene, self.sim_robot, SKILLS, update_state=update_state, disturber=disturber, profile=profile
         )

@@ -17,12 +17,11 @@ from typing import TYPE_CHECKING, Protocol
 
 from bt.model import ground, label, static_predicates
 from bt.world import ActionStatus
-from execution.hand import HandState
 from execution.plant import Disturbance, Moment, Profile
 from execution.update_rules import proprioception
 from schemas import Action, Domain, Fact, Scene, WorldState
 from sim.poses import PoseTuple, se3
-from sim.skills import SkillState, SkillStatus
+from skills import SkillRobot, SkillState, SkillStatus
 
 if TYPE_CHECKING:
     from execution.perception_backends import Perception
@@ -125,7 +124,7 @@ class SkillPlant:
         self,
         domain: Domain,
         scene: Scene,
-        robot: HandState,
+        robot: SkillRobot,
         skills: Mapping[str, SkillFactory],
         *,
         update_state: bool,

@@ -11,17 +11,18 @@ import contextlib
 import math
 import time
 from collections.abc import Generator
+from typing import TYPE_CHECKING
 
 import mink
 import numpy as np
 from numpy.typing import NDArray
 
 from execution.franka.arm import RobotFault
-from execution.franka.cell import FrankaCell
+
+if TYPE_CHECKING:
+    from execution.franka.cell import FrankaCell
 
 Step = Generator[None, None, None]
-APPROACH_HEIGHT = 0.08
-"""Clearance above a grasp or release pose for the approach and the retreat (m)."""
 SETTLE_S = 0.3
 """Dwell after a motion that ends in contact: the arm's tracking catches up with its trajectory."""
 
@@ -88,31 +89,3 @@ def tcp_yaw(tcp: mink.SE3) -> float:
 def wrap_hand(yaw: float) -> float:
     """The hand is symmetric under a half turn: the equivalent yaw in [−π/2, π/2) (the wrist's easy range)."""
     return (yaw + math.pi / 2) % math.pi - math.pi / 2
-
-
-def tcp_for_held(
-    cell: FrankaCell, part_pos: tuple[float, float, float], part_yaw: float | None
-) -> tuple[NDArray[np.float64], float]:
-    """(tcp position, tcp yaw) that put the held part's frame at ``part_pos`` (yawed ``part_yaw``, or as now).
-
-    The hand always points down, so the grasp offset reduces to a planar one: where the part lies in the
-    tcp's horizontal frame, how far below, and how it is turned against the tcp.
-    """
-    assert cell.grasp_offset is not None
-    off = cell.grasp_offset
-    local = off.translation()
-    flip = np.diag([1.0, -1.0, -1.0])  # the tcp frame points down: a half turn about its x axis
-    along = flip @ local
-    turned = flip @ off.rotation().as_matrix()
-    beta = math.atan2(float(turned[1, 0]), float(turned[0, 0]))
-    now = tcp_yaw(cell.tool_tcp())
-    yaw = now if part_yaw is None else wrap_hand(part_yaw - beta)
-    c, s = math.cos(yaw), math.sin(yaw)
-    dx, dy = c * along[0] - s * along[1], s * along[0] + c * along[1]
-    x, y, z = part_pos
-    return np.array([x - dx, y - dy, z - along[2]]), yaw
-
-
-def lifted(tcp: NDArray[np.float64], dz: float = APPROACH_HEIGHT) -> NDArray[np.float64]:
-    """The same position ``dz`` higher."""
-    return np.asarray(tcp, float) + np.array([0.0, 0.0, dz])

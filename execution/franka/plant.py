@@ -1,7 +1,7 @@
 """An FR3 over the Franka network protocol as a :class:`execution.plant.Plant`: the same BT, real time.
 
 The leaves and ω^t's upkeep are :class:`execution.skill_plant.SkillPlant`'s, the skills
-:data:`execution.franka.skills.FRANKA_SKILLS`. Time is the wall clock: :meth:`FrankaPlant.advance` polls
+:data:`skills.SKILLS` on the cell. Time is the wall clock: :meth:`FrankaPlant.advance` polls
 the running skill every :data:`POLL_S` until the tick period has passed, while franky moves the arm.
 
 Perception runs the runtime (M1 masks and tracker, M2 poses, the three rules) on frames of the cell's
@@ -22,7 +22,6 @@ from collections.abc import Generator
 from execution.errors import ExecutionError
 from execution.franka.arm import RobotFault
 from execution.franka.cell import FrankaCell
-from execution.franka.skills import FRANKA_SKILLS, clear_view, in_view
 from execution.perception_backends import Perception, RuntimePerception
 from execution.plant import Moment, Profile
 from execution.skill_plant import Disturber, SkillPlant
@@ -32,6 +31,8 @@ from sim.errors import SimError
 from sim.mirror import MirrorWorld
 from sim.poses import PoseTuple
 from sim.relations import geometric_relations
+from skills import SKILLS
+from skills.retrieve_pose import clear_view, in_view
 
 POLL_S = 0.01
 """Wall seconds between two polls of the running skill (franky's motion runs on its own 1 kHz loop)."""
@@ -64,10 +65,10 @@ class FrankaPlant(SkillPlant):
         self._camera, self._camera_only = camera, camera_only
         if mirror is not None:
             cell.sync = mirror.sync
-        super().__init__(domain, scene, cell, FRANKA_SKILLS, update_state=update_state, disturber=disturber,
+        super().__init__(domain, scene, cell, SKILLS, update_state=update_state, disturber=disturber,
                          profile=profile)  # fmt: skip
         self._t0 = time.monotonic()
-        self._clearing: Generator[None, None, None] | None = None
+        self._clearing: Generator[None, None, bool] | None = None
         self._cleared_after = -1
 
     def _make_perception(self) -> Perception:

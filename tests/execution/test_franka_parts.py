@@ -17,7 +17,7 @@ from scipy.spatial.transform import Rotation
 from cli.main import main
 from execution.errors import ExecutionError
 from execution.franka.arm import check_reachable, closing_axis, down_quat
-from execution.franka.skills import look_for
+from execution.franka.motion import dwell
 from schemas import RobotSpec, StageSpec
 from sim.franky_tool import (
     HIDDEN_GROUP,
@@ -30,7 +30,7 @@ from sim.franky_tool import (
     set_coupled,
 )
 from sim.poses import PoseTuple
-from sim.skills.retrieve_pose import LOOK_S, LOOKS, OBSERVE_TCP
+from skills.retrieve_pose import LOOK_S, LOOKS, OBSERVE_TCP, look_for
 from specs import load_scene
 
 
@@ -180,8 +180,8 @@ def _drain(program: Any) -> Any:
 def test_a_part_is_looked_for_with_the_view_clear_before_it_is_called_lost(seen_from: int) -> None:
     syncs: list[float] = []
     # the hand already waits out of the camera's way: no motion, only looks
-    cell = SimpleNamespace(tool_tcp=lambda: mink.SE3.from_translation(np.array(OBSERVE_TCP)),
-                           sync=lambda: syncs.append(time.monotonic()))  # fmt: skip
+    cell = SimpleNamespace(tool_tcp=lambda: mink.SE3.from_translation(np.array(OBSERVE_TCP)), wait=dwell,
+                           refresh_view=lambda: syncs.append(time.monotonic()))  # fmt: skip
     poses = _Blind(seen_from)
     t0 = time.monotonic()
     found = _drain(look_for(cell, poses, "gear1"))  # type: ignore[arg-type]

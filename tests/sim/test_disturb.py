@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from sim.disturb import Disturber
+from sim.panda import Panda
 from sim.parts import height
 from sim.poses import GroundTruthPoses
 from sim.relations import fact, relations
-from sim.robot import Robot
-from sim.skills import SKILLS, SkillState
 from sim.world import SimWorld
+from skills import SKILLS, SkillState
 from specs import load_disturbance, load_scene
 
 SCENE = load_scene()
@@ -35,7 +35,7 @@ def test_seed_fixes_the_stage_and_the_landing_spot(world: SimWorld) -> None:
 
 def test_type_I_moves_the_part_while_the_robot_approaches_and_pick_up_follows_it(world: SimWorld) -> None:
     world.reset()
-    robot, poses = Robot(world), GroundTruthPoses(world)
+    robot, poses = Panda(world), GroundTruthPoses(world)
     disturber = Disturber(load_disturbance("I").model_copy(update={"stage": 0}), 11)
     action = ("pick_up", "panda", "parallel_gripper", "gear3")
     skill = SKILLS["pick_up"](robot, poses, *action[1:])

@@ -10,10 +10,12 @@ from __future__ import annotations
 import enum
 from collections.abc import Generator
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 from sim.poses import PoseSource, PoseTuple
-from sim.robot import Robot
+
+if TYPE_CHECKING:
+    from skills.robot import SkillRobot
 
 FailureReason = Literal[
     "unreachable", "grasp_missed", "part_slipped", "misaligned_insertion", "timeout", "pose_unknown", "invalid"
@@ -133,27 +135,41 @@ class SteppedSkill:
         self.on_halt()
 
 
+def free_hand(robot: SkillRobot, tool: str) -> SkillStatus | None:
+    """FAILURE ``invalid`` unless ``tool`` is mounted and holds nothing (before a grasp or a tool change)."""
+    if robot.mounted != tool:
+        return failure("invalid", f"{tool!r} is not mounted; the robot holds {robot.mounted!r}")
+    if robot.held is not None:
+        return failure("invalid", f"{tool!r} already holds {robot.held!r}")
+    return None
+
+
 class Skill(SteppedSkill):
-    """A skill of the simulated Panda: one control period (an IK step and its physics) per ``step()``."""
+    """A skill of any :class:`skills.robot.SkillRobot`: one control period or executor poll per ``step()``."""
 
     timeout_s: float = 30.0
-    """Simulated seconds before the skill fails with ``timeout``."""
+    """Seconds on the robot's clock before the skill fails with ``timeout`` (times its ``timeout_scale``)."""
 
-    def __init__(self, robot: Robot, poses: PoseSource, *args: str) -> None:
+    def __init__(self, robot: SkillRobot, poses: PoseSource, *args: str) -> None:
         super().__init__(poses, *args)
         self.robot = robot
+        self.timeout_s = self.timeout_s * robot.timeout_scale
 
     def now(self) -> float:
-        """Simulated seconds."""
-        return self.robot.world.time
+        """The robot's clock."""
+        return self.robot.now()
 
     def on_start(self) -> None:
-        """The current joint state becomes the command."""
-        self.robot.sync()
+        """The robot's current state becomes the command."""
+        self.robot.begin()
 
     def on_halt(self) -> None:
-        """Hold the arm where it is."""
-        self.robot.sync()
+        """Stop where the arm is."""
+        self.robot.stop()
+
+    def on_error(self, exc: Exception) -> SkillStatus:
+        """A robot error becomes the skill's failure where the robot says it is one (it stops the arm)."""
+        return self.robot.on_error(exc)
 
     def run(self, max_steps: int = 100_000) -> SkillStatus:
         """Step until done (for tests and scripts; the BT steps instead)."""

@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 
 from schemas.world import Fact
+from sim.panda import Panda
 from sim.parts import height, support_top
 from sim.poses import GroundTruthPoses, PoseTuple
 from sim.relations import fact, relations
-from sim.robot import Robot
-from sim.skills import SKILLS, SkillState, SkillStatus
-from sim.skills.retrieve_pose import LOOK_S, LOOKS
 from sim.world import SimWorld
+from skills import SKILLS, SkillState, SkillStatus
+from skills.retrieve_pose import LOOK_S, LOOKS
 from specs import load_assembly, load_scene
 
 SCENE = load_scene()
@@ -58,7 +58,7 @@ def canonical_plan() -> list[tuple[str, ...]]:
 @pytest.fixture(scope="module")
 def trace() -> list[After]:
     world = SimWorld()
-    robot = Robot(world)
+    robot = Panda(world)
     poses = GroundTruthPoses(world)
     out = []
     for action in canonical_plan():
@@ -159,12 +159,12 @@ class Shifted:
 
 
 @pytest.fixture(scope="module")
-def bench() -> tuple[SimWorld, Robot, GroundTruthPoses]:
+def bench() -> tuple[SimWorld, Panda, GroundTruthPoses]:
     world = SimWorld()
-    return world, Robot(world), GroundTruthPoses(world)
+    return world, Panda(world), GroundTruthPoses(world)
 
 
-def test_put_down_returns_the_part_to_the_table(bench: tuple[SimWorld, Robot, GroundTruthPoses]) -> None:
+def test_put_down_returns_the_part_to_the_table(bench: tuple[SimWorld, Panda, GroundTruthPoses]) -> None:
     world, robot, poses = bench
     assert SKILLS["pick_up"](robot, poses, "panda", "parallel_gripper", "gear3").run().state is SkillState.SUCCESS
     status = SKILLS["put_down"](robot, poses, "parallel_gripper", "gear3").run()
@@ -175,7 +175,7 @@ def test_put_down_returns_the_part_to_the_table(bench: tuple[SimWorld, Robot, Gr
     assert not any(f.predicate == "hold" and f.args[-1] == "gear3" for f in relations(world.model, world.data, SCENE))
 
 
-def test_retrieve_pose_clears_the_view_and_reports_the_pose(bench: tuple[SimWorld, Robot, GroundTruthPoses]) -> None:
+def test_retrieve_pose_clears_the_view_and_reports_the_pose(bench: tuple[SimWorld, Panda, GroundTruthPoses]) -> None:
     world, robot, poses = bench
     skill = SKILLS["retrieve_pose"](robot, poses, "gear2")
     assert skill.run().state is SkillState.SUCCESS
@@ -196,7 +196,7 @@ class Unseen:
         return None if self.looks <= self.misses else self.truth.pose(name)
 
 
-def test_retrieve_pose_looks_again_before_it_calls_a_part_lost(bench: tuple[SimWorld, Robot, GroundTruthPoses]) -> None:
+def test_retrieve_pose_looks_again_before_it_calls_a_part_lost(bench: tuple[SimWorld, Panda, GroundTruthPoses]) -> None:
     world, robot, _poses = bench
     late = Unseen(world, "gear3", misses=LOOKS - 1)  # seen only on the last look
     skill = SKILLS["retrieve_pose"](robot, late, "gear3")
@@ -208,7 +208,7 @@ def test_retrieve_pose_looks_again_before_it_calls_a_part_lost(bench: tuple[SimW
     assert never.looks == LOOKS and world.time - t0 >= LOOKS * LOOK_S - 1e-6  # the looks are spread in time
 
 
-def test_pick_up_fails_unreachable_grasp_missed_and_halts(bench: tuple[SimWorld, Robot, GroundTruthPoses]) -> None:
+def test_pick_up_fails_unreachable_grasp_missed_and_halts(bench: tuple[SimWorld, Panda, GroundTruthPoses]) -> None:
     world, robot, poses = bench
     far = Shifted(world, "gear2", (0.6, 0.0, 0.0))
     assert SKILLS["pick_up"](robot, far, "panda", "parallel_gripper", "gear2").run().reason == "unreachable"
@@ -227,7 +227,7 @@ def test_pick_up_fails_unreachable_grasp_missed_and_halts(bench: tuple[SimWorld,
     assert np.linalg.norm(robot.tool_tcp().translation() - before) < 0.003  # halted: it stays put
 
 
-def test_insert_onto_a_misperceived_shaft_fails_misaligned(bench: tuple[SimWorld, Robot, GroundTruthPoses]) -> None:
+def test_insert_onto_a_misperceived_shaft_fails_misaligned(bench: tuple[SimWorld, Panda, GroundTruthPoses]) -> None:
     world, robot, poses = bench
     assert SKILLS["pick_up"](robot, poses, "panda", "parallel_gripper", "gear2").run().state is SkillState.SUCCESS
     wrong = Shifted(world, "shaft2", (0.006, 0.0, 0.0))  # 6 mm off: the bore lands on the shaft's end
@@ -236,7 +236,7 @@ def test_insert_onto_a_misperceived_shaft_fails_misaligned(bench: tuple[SimWorld
     assert fact("is_inserted_to", "gear2", "shaft2") not in relations(world.model, world.data, SCENE)
 
 
-def test_a_skill_times_out(bench: tuple[SimWorld, Robot, GroundTruthPoses]) -> None:
+def test_a_skill_times_out(bench: tuple[SimWorld, Panda, GroundTruthPoses]) -> None:
     _world, robot, poses = bench
     skill = SKILLS["retrieve_pose"](robot, poses, "gear1")
     skill.timeout_s = 0.05
@@ -245,7 +245,7 @@ def test_a_skill_times_out(bench: tuple[SimWorld, Robot, GroundTruthPoses]) -> N
 
 
 def test_a_part_beside_the_base_plate_is_grasped_with_the_hand_turned_clear(
-    bench: tuple[SimWorld, Robot, GroundTruthPoses],
+    bench: tuple[SimWorld, Panda, GroundTruthPoses],
 ) -> None:
     world, robot, poses = bench
     if robot.held is not None:  # the misaligned insertion above kept its part
@@ -260,7 +260,7 @@ def test_a_part_beside_the_base_plate_is_grasped_with_the_hand_turned_clear(
 
 
 def test_a_gear_grasped_off_centre_is_known_where_the_fingers_put_it(
-    bench: tuple[SimWorld, Robot, GroundTruthPoses],
+    bench: tuple[SimWorld, Panda, GroundTruthPoses],
 ) -> None:
     """The fingers push a round part into their middle: the grasp is measured from where they closed,
     not from an estimate that is off along the closing axis (here: the one seen as the fingers close)."""
