@@ -142,7 +142,9 @@ class FrankaCell:
     def move(self, target: mink.SE3, kind: str) -> Generator[None, None, bool]:
         """A franky Cartesian motion of the tool tcp; a refused one raises (the skill's failure)."""
         slow, settle = MOTIONS[kind]
-        yield from move(self, target.translation(), tcp_yaw(target), slow=slow, settle=settle)
+        x, y, z = (float(v) for v in target.translation())
+        ee = (x, y, z + self.tcp_below_ee())
+        yield from move(self.arm, ee, tcp_yaw(target), slow=slow, carrying=self.held is not None, settle=settle)
         return True
 
     def wait(self, seconds: float) -> Generator[None, None, None]:
@@ -152,15 +154,15 @@ class FrankaCell:
     def open_fingers(self, width: float, *, wait: bool = True) -> Generator[None, None, None]:
         """Open the mounted tool to ``width``; without ``wait`` the hand moves while the arm does."""
         if wait:
-            yield from open_to(self, width)
+            yield from open_to(self.arm, width - self.tool_extra())
         else:
-            yield from hand_idle(self)
+            yield from hand_idle(self.arm)
             self.arm.open_hand(width - self.tool_extra())
 
     def grasp(self, part: str, spec: GripSpec) -> Generator[None, None, tuple[bool, float]]:
         """A force grasp that succeeds when the fingers stop within the part's width band."""
         band = max(0.2 * spec.width, spec.max_width - spec.width + 0.002)
-        holding = yield from squeeze(self, spec.width, band, GRASP_FORCE)
+        holding = yield from squeeze(self.arm, spec.width - self.tool_extra(), band, GRASP_FORCE)
         if holding:
             self.held = part
         return holding, self.gripper_width()
@@ -195,8 +197,8 @@ class FrankaCell:
 
     def to_station(self, tool: str) -> Generator[None, None, None]:
         """A known transit (no wrist flips on the way to the rack), the fingers at the coupling width."""
-        yield from move_joints(self, HOME_Q)
-        yield from open_to(self, MOUNT_WIDTH + self.tool_extra())
+        yield from move_joints(self.arm, HOME_Q)
+        yield from open_to(self.arm, MOUNT_WIDTH)
 
     def couple(self, tool: str) -> Generator[None, None, str | None]:
         """Lock the changer: the blades go from the rack to the fingers."""
@@ -208,7 +210,7 @@ class FrankaCell:
 
     def from_station(self) -> Generator[None, None, None]:
         """Back through the home configuration."""
-        yield from move_joints(self, HOME_Q)
+        yield from move_joints(self.arm, HOME_Q)
 
     def _lock(self, locked: bool, mounted: str) -> Generator[None, None, str | None]:
         assert self.coupler is not None

@@ -1,8 +1,8 @@
 """Motion steps of the Franka skills, written as generators that yield once per executor poll.
 
 Each helper starts a franky motion or gripper command and yields while it runs, so a skill's
-``step()`` never blocks. Tool-tcp targets become end-effector targets here (the wide gripper's tcp lies
-below franky's end-effector frame).
+``step()`` never blocks. They speak the arm's own frames (end effector, the hand's finger opening); the
+mounted tool's tcp and opening are the cell's (:class:`execution.franka.cell.FrankaCell`).
 """
 
 from __future__ import annotations
@@ -10,38 +10,31 @@ from __future__ import annotations
 import contextlib
 import math
 import time
-from collections.abc import Generator
-from typing import TYPE_CHECKING
+from collections.abc import Generator, Sequence
 
 import mink
-import numpy as np
-from numpy.typing import NDArray
 
-from execution.franka.arm import RobotFault
-
-if TYPE_CHECKING:
-    from execution.franka.cell import FrankaCell
+from execution.franka.arm import FrankaArm, RobotFault
 
 Step = Generator[None, None, None]
 SETTLE_S = 0.3
 """Dwell after a motion that ends in contact: the arm's tracking catches up with its trajectory."""
 
 
-def move(cell: FrankaCell, tcp: NDArray[np.float64], yaw: float, *, slow: bool = False, settle: float = 0.0) -> Step:
-    """Move the mounted tool's tcp to ``tcp`` (hand pointing down, fingers closing across ``yaw``)."""
-    ee = np.asarray(tcp, float) + np.array([0.0, 0.0, cell.tcp_below_ee()])
-    cell.arm.move_to(ee, yaw, slow=slow, carrying=cell.held is not None)
+def move(arm: FrankaArm, ee: Sequence[float], yaw: float, *, slow: bool, carrying: bool, settle: float = 0.0) -> Step:
+    """Move the end effector to ``ee`` (hand pointing down, fingers closing across ``yaw``)."""
+    arm.move_to(ee, yaw, slow=slow, carrying=carrying)
     yield
-    while cell.arm.moving():
+    while arm.moving():
         yield
     yield from dwell(settle)
 
 
-def move_joints(cell: FrankaCell, q: tuple[float, ...]) -> Step:
+def move_joints(arm: FrankaArm, q: tuple[float, ...]) -> Step:
     """A joint motion (a safe transit through a known configuration)."""
-    cell.arm.move_joints(q)
+    arm.move_joints(q)
     yield
-    while cell.arm.moving():
+    while arm.moving():
         yield
 
 
@@ -52,32 +45,32 @@ def dwell(seconds: float) -> Step:
         yield
 
 
-def hand_idle(cell: FrankaCell) -> Step:
+def hand_idle(arm: FrankaArm) -> Step:
     """Wait for a hand command a halted skill left running (the hand takes one command at a time)."""
-    while cell.arm.gripper_busy():
+    while arm.gripper_busy():
         yield
     with contextlib.suppress(RobotFault):
-        cell.arm.gripper_result()  # that skill is gone: its outcome is nobody's
+        arm.gripper_result()  # that skill is gone: its outcome is nobody's
 
 
-def open_to(cell: FrankaCell, opening: float) -> Generator[None, None, bool]:
-    """Open (or close without force) the mounted tool to ``opening``; whether the hand got there."""
-    yield from hand_idle(cell)
-    cell.arm.open_hand(opening - cell.tool_extra())
+def open_to(arm: FrankaArm, width: float) -> Generator[None, None, bool]:
+    """Open (or close without force) the hand's fingers to ``width``; whether the hand got there."""
+    yield from hand_idle(arm)
+    arm.open_hand(width)
     yield
-    while cell.arm.gripper_busy():
+    while arm.gripper_busy():
         yield
-    return cell.arm.gripper_result()
+    return arm.gripper_result()
 
 
-def squeeze(cell: FrankaCell, width: float, tolerance: float, force: float) -> Generator[None, None, bool]:
-    """Close the mounted tool on a part ``width`` wide; whether the fingers stopped within ``tolerance``."""
-    yield from hand_idle(cell)
-    cell.arm.grasp(width - cell.tool_extra(), tolerance, force)
+def squeeze(arm: FrankaArm, width: float, tolerance: float, force: float) -> Generator[None, None, bool]:
+    """Close the hand's fingers on something ``width`` wide; whether they stopped within ``tolerance``."""
+    yield from hand_idle(arm)
+    arm.grasp(width, tolerance, force)
     yield
-    while cell.arm.gripper_busy():
+    while arm.gripper_busy():
         yield
-    return cell.arm.gripper_result()
+    return arm.gripper_result()
 
 
 def tcp_yaw(tcp: mink.SE3) -> float:
