@@ -72,20 +72,23 @@ def carry_and_release(skill: Skill, goal: ReleaseGoal, *, align_tol: float, tcp_
         return failure("unreachable", "could not carry the part over its goal")
     if not (yield from robot.move(over, "align")):
         return failure("misaligned_insertion", "could not align the part over its goal")
-    if robot.gripper_width() < 0.8 * grip(robot.scene.object(part), robot.mounted).width:
+    width = robot.gripper_width()
+    if width < 0.8 * grip(robot.scene.object(part), robot.mounted).width:
         robot.let_go()
-        return failure("part_slipped", f"{part!r} slipped out of {robot.mounted!r} on the way")
+        return failure(
+            "part_slipped", f"{part!r} slipped out of {robot.mounted!r} on the way (fingers at {width:.3f} m)"
+        )
     seen = skill.poses.pose(part)
     off = None if seen is None else float(np.linalg.norm(seen[0][:2] - np.array(goal.xy)))
     if off is not None and off > align_tol + robot.pose_noise_m:
         return failure("misaligned_insertion", f"{part!r} is {off:.4f} m off its goal")
     skill.phase = "lower"
     yield from robot.move(down, "lower")
-    low = skill.poses.pose(part)  # where the hand put it: the pose the release check and perception start from
-    if low is not None and float(low[0][2]) > rest_z + 0.002 + JAM_M:
+    jam = _jammed(skill, part, down, rest_z)
+    if jam is not None:
         robot.begin()
         yield from robot.move(above, "back")
-        return failure("misaligned_insertion", f"{part!r} stuck {float(low[0][2]) - rest_z:.4f} m above its goal")
+        return failure("misaligned_insertion", f"{part!r} {jam}")
     skill.phase = "release"
     opening = min(robot.max_opening(), robot.gripper_width() + 0.02)
     robot.let_go()
@@ -94,3 +97,21 @@ def carry_and_release(skill: Skill, goal: ReleaseGoal, *, align_tol: float, tcp_
     skill.phase = "retreat"
     yield from robot.move(lifted(robot.tool_tcp()), "retreat")
     return SUCCESS
+
+
+def _jammed(skill: Skill, part: str, down: mink.SE3, rest_z: float) -> str | None:
+    """How a lowering jammed, or None: the part is seen stuck above its goal, or the hand stopped short of its
+    goal (a bore on the shaft's rim stops the arm; no force sensing needed). Says what the robot saw and felt
+    at that moment, for the run's log."""
+    robot = skill.robot
+    low = skill.poses.pose(part)  # where the hand put it: the pose the release check and perception start from
+    above_goal = None if low is None else float(low[0][2]) - rest_z
+    short = float(robot.tool_tcp().translation()[2] - down.translation()[2])
+    if (above_goal is None or above_goal <= 0.002 + JAM_M) and short <= JAM_M:
+        return None
+    seen = "not seen" if low is None else f"seen at {np.round(low[0], 4).tolist()}"
+    stuck = above_goal if above_goal is not None else short
+    return (
+        f"stuck {stuck:.4f} m above its goal ({seen}; the hand {short:.4f} m above its goal, "
+        f"fingers at {robot.gripper_width():.3f} m)"
+    )

@@ -56,6 +56,10 @@ class KinematicRobot:
         self.jam_at: float | None = None
         """a floor under the held part (world z of its bottom): lowering stops there, as on a missed shaft"""
         self.grip_fails = False
+        self.blocked: str | None = None
+        """a kind of motion that something blocks: the arm stops short of its target"""
+        self.hidden: set[str] = set()
+        """what the camera cannot see now"""
 
     @property
     def scene(self) -> Scene:
@@ -98,6 +102,11 @@ class KinematicRobot:
     def move(self, target: mink.SE3, kind: str) -> Generator[None, None, bool]:
         self.log.append(kind)
         self.tcp = target
+        if kind == self.blocked:  # the arm stops a centimetre short, the hand hiding what it holds
+            self.hidden.add(self.held or "")
+            self.tcp = mink.SE3.from_rotation_and_translation(
+                target.rotation(), target.translation() + np.array([0.0, 0.0, 0.01])
+            )
         if self.held is not None and self.grasp_offset is not None:
             pos, quat = as_tuple(self.tcp @ self.grasp_offset)
             if self.jam_at is not None and pos[2] < self.jam_at:
@@ -169,7 +178,7 @@ class Seen:
         self.robot = robot
 
     def pose(self, name: str) -> PoseTuple | None:
-        return self.robot.world.get(name)
+        return None if name in self.robot.hidden else self.robot.world.get(name)
 
 
 SCENE = load_scene()
@@ -223,6 +232,16 @@ def test_a_jammed_lowering_backs_off_holding_the_part(robot: KinematicRobot) -> 
     assert robot.log[-3:] == ["lower", "begin", "back"] and robot.held == part
     stuck = float(status.detail.split(" stuck ")[1].split(" m ")[0])
     assert stuck > JAM_M  # the detail says how far above its goal the part stopped
+
+
+def test_a_hand_that_stops_short_is_a_jam_even_with_the_part_out_of_sight(robot: KinematicRobot) -> None:
+    tool, part, target = _first_insert()
+    poses = Seen(robot)
+    assert SKILLS["pick_up"](robot, poses, "robot", tool, part).run().state is SkillState.SUCCESS
+    robot.blocked = "lower"
+    status = SKILLS["insert"](robot, poses, tool, part, target).run()
+    assert (status.state, status.reason) == (SkillState.FAILURE, "misaligned_insertion")
+    assert "not seen" in status.detail and robot.held == part
 
 
 def test_a_part_that_leaves_the_fingers_on_the_way_is_slipped(robot: KinematicRobot) -> None:
