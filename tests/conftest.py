@@ -44,3 +44,24 @@ def prefect_server() -> Iterator[None]:
 
     with prefect_test_harness(server_startup_timeout=120):
         yield
+
+
+@pytest.fixture(scope="module")
+def real_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    """A real `prefect server start` on a free 127.0.0.1 port for one test module (its API URL)."""
+    from flows.server import ensure_server, free_port
+
+    home = tmp_path_factory.mktemp("prefect-server")
+    saved = {k: os.environ.get(k) for k in ("PREFECT_API_URL", "PREFECT_HOME")}
+    os.environ.pop("PREFECT_API_URL", None)
+    os.environ["PREFECT_HOME"] = str(home)
+    srv = ensure_server(port=free_port(), log=home / "server.log", timeout_s=180)
+    for key, value in saved.items():
+        if value is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = value
+    try:
+        yield srv.url
+    finally:
+        srv.stop()

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -31,24 +29,3 @@ def demo_video(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 DEMO_STEPS = (("insert", "gear1", "shaft1"), ("insert", "gear3", "shaft3"))
-
-
-@pytest.fixture(scope="module")
-def real_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    """A real `prefect server start` on a free 127.0.0.1 port for one test module (its API URL)."""
-    from flows.server import ensure_server, free_port
-
-    home = tmp_path_factory.mktemp("prefect-server")
-    saved = {k: os.environ.get(k) for k in ("PREFECT_API_URL", "PREFECT_HOME")}
-    os.environ.pop("PREFECT_API_URL", None)
-    os.environ["PREFECT_HOME"] = str(home)
-    srv = ensure_server(port=free_port(), log=home / "server.log", timeout_s=180)
-    for key, value in saved.items():
-        if value is None:
-            os.environ.pop(key, None)
-        else:
-            os.environ[key] = value
-    try:
-        yield srv.url
-    finally:
-        srv.stop()

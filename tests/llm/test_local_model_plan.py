@@ -1,7 +1,8 @@
 """``video2bt plan`` with real local models (issue 18), end to end through the CLI: a real llama.cpp server
 (xllamacpp) with SmolLM2 on a shared narration, the same model behind a server that refuses ``json_schema``
 with HTTP 500 (as llama-cpp-python does), and a server that turns slow. Whatever the model answers, the run
-ends in a checked plan or one error line — never a traceback — and every refused answer is on record.
+ends in a checked plan or one error line — never a traceback — every refused answer is on record, and each
+review a person is asked for in the Prefect UI shows what the model got wrong in that stage.
 """
 
 from __future__ import annotations
@@ -15,12 +16,15 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
+import httpx
 import pytest
 import yaml
 
+from flows.summaries import review_artifact_key
 from llm.local import LocalServer, gguf_path
 from schemas import BTPlan, TaskPlan
 from specs import SPECS_ROOT
+from tests.flows.plan_processes import resume
 
 pytestmark = pytest.mark.slow
 VIDEO2BT = [sys.executable, "-m", "cli.main"]
@@ -105,31 +109,89 @@ def _one_subtree_answer(folder: Path) -> Path:
     return path
 
 
-def test_smollm2_plans_a_shared_narration_with_every_answer_validated(
-    narrated: Path, home: Path, tmp_path: Path
+PAUSE = re.compile(r"video2bt: review: (\S+)(?: \([^)]*\))? waits for you: open \S*/runs/flow-run/([0-9a-f-]{36})")
+"""The pause line of a review in the UI: its stage and its flow run."""
+
+
+def _review_page(api: str, stage: str) -> str:
+    """The markdown the UI shows for the latest review of ``stage`` (its artifact on the Prefect server)."""
+    found = httpx.post(
+        f"{api}/artifacts/filter",
+        json={"artifacts": {"key": {"any_": [review_artifact_key(stage)]}}, "sort": "CREATED_DESC", "limit": 1},
+        timeout=30,
+    ).json()
+    assert found, f"no review page for {stage!r}"
+    return str(found[0]["data"])
+
+
+def _plan_with_reviews(args: list[str], home: Path, api: str) -> tuple[int, str, list[tuple[str, str, str]]]:
+    """Run ``video2bt`` with its reviews in the UI of the server at ``api``; approve each review as a person
+    would after reading its page. Returns (exit code, stderr, [(stage, page, stderr before it)])."""
+    env = os.environ | {
+        "VIDEO2BT_HOME": str(home),
+        "VIDEO2BT_DB": str(home / "video2bt.duckdb"),
+        "PYTHONPATH": str(Path(__file__).resolve().parents[2]),
+        "PREFECT_API_URL": api,
+        "VIDEO2BT_REVIEW_POLL_S": "1",
+    }
+    env.pop("OPENAI_API_KEY", None)
+    out = (home / "reviewed.out").open("w")
+    proc = subprocess.Popen(VIDEO2BT + args, env=env, stdout=out, stderr=subprocess.PIPE, text=True, cwd=home)
+    assert proc.stderr is not None
+    said: list[str] = []
+    reviews: list[tuple[str, str, str]] = []
+    try:
+        for line in proc.stderr:
+            said.append(line)
+            paused = PAUSE.search(line)
+            if paused:
+                stage, run_id = paused.groups()
+                reviews.append((stage, _review_page(api, stage), "".join(said)))
+                resume(api, run_id)
+        code = proc.wait(timeout=1500)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        out.close()
+    return code, "".join(said), reviews
+
+
+def test_smollm2_plans_a_shared_narration_and_each_review_shows_what_was_refused(
+    narrated: Path, home: Path, tmp_path: Path, real_server: str
 ) -> None:
     pipeline = _one_subtree_answer(tmp_path)
-    args = ["plan", str(narrated), "--model", "local:smollm2", "--pipeline", str(pipeline), "--review", "auto"]
-    done = _video2bt(args, home)
-    _one_line_outcome(done)
+    args = ["plan", str(narrated), "--model", "local:smollm2", "--pipeline", str(pipeline), "--review", "ui"]
+    code, stderr, reviews = _plan_with_reviews(args, home, real_server)
+    _one_line_outcome(subprocess.CompletedProcess(args, code, (home / "reviewed.out").read_text(), stderr))
     speed = re.search(
-        r"video2bt: model: openai/SmolLM2\S* at (http://127\.0\.0\.1:(\d+)/v1) \(([\d.]+) tokens/s", done.stderr
+        r"video2bt: model: openai/SmolLM2\S* at (http://127\.0\.0\.1:(\d+)/v1) \(([\d.]+) tokens/s", stderr
     )
-    assert speed, done.stderr[:2000]
+    assert speed, stderr[:2000]
     assert float(speed.group(3)) > 0
     with socket.socket() as s, pytest.raises(OSError):
         s.connect(("127.0.0.1", int(speed.group(2))))  # the run's server stopped with the run
-    refused = done.stderr.count("a model answer was refused")
-    if done.returncode == 0:
+    assert reviews, stderr[-2000:]  # the model's plan went to a person before it became the run's result
+    for stage, page, before in reviews:
+        # what the model got wrong in this stage is on the page the person reads, one row per refused answer
+        refused = [
+            line for line in before.splitlines() if line.startswith(f"video2bt: {stage}: a model answer was refused")
+        ]
+        rows = [line for line in page.splitlines() if line.startswith(f"| {stage} | ")]
+        assert len(rows) == len(refused), (stage, refused, page[-3000:])
+        if refused:
+            assert f"## Model answers refused: {len(refused)}" in page
+            assert all(row.split(" | ")[2].strip() for row in rows)  # each row says what was wrong
+    announced = stderr.count("a model answer was refused")
+    if code == 0:
         plan = BTPlan.model_validate_json(_stored(home, "synthesize", "bt_plan"))
         assert plan.task.source.startswith("local:smollm2")
         on_record = len(plan.task.rejected) + len(plan.rejected)
-        assert on_record == refused  # each refused answer was announced and is stored with the plan
+        assert on_record == announced  # each refused answer was announced and is stored with the plan
         for r in (*plan.task.rejected, *plan.rejected):
             assert r.problems and r.outcome in ("retried", "drafted", "replaced")
         assert all(r.attempt == 1 and r.outcome == "replaced" for r in plan.rejected)  # one answer per subtree
     else:
-        assert done.returncode == 8  # no valid plan, said in one line
+        assert code == 8  # no valid plan, said in one line
 
 
 def test_a_server_refusing_json_schema_is_asked_for_json_object(
