@@ -20,20 +20,27 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _open() -> Any:
-    from storage import Store, StoreError, db_path
+    from storage import Store, StoreError, store_exists, store_location
 
-    path = db_path()
-    if not path.exists():
-        raise StoreError(f"no artifact store at {path}: nothing has run yet (or pass --db PATH)")
+    location = store_location()
+    if not store_exists(location):
+        raise StoreError(f"no artifact store at {_label(location)}: nothing has run yet (or pass --db PATH)")
     # read-only, one short open per read ($VIDEO2BT_LOCK_TIMEOUT: how long to wait for a writer's transaction)
-    return Store(path, read_only=True)
+    return Store(location, read_only=True)
+
+
+def _label(location: Any) -> str:
+    from storage import is_postgres_url, mask_url
+
+    return mask_url(location) if is_postgres_url(location) else str(location)
 
 
 def _runs(args: argparse.Namespace) -> int:
-    from storage import db_path
+    from storage import store_exists, store_location
 
-    if not db_path().exists():
-        print("[]" if args.json else f"no runs yet ({db_path()})")
+    location = store_location()
+    if not store_exists(location):
+        print("[]" if args.json else f"no runs yet ({_label(location)})")
         return 0
     with _open() as store:
         runs = store.runs(args.flow)
@@ -93,5 +100,5 @@ def _run_json(r: Any) -> dict[str, Any]:
     return {
         "id": r.id, "flow": r.flow, "status": r.status, "inputs": r.inputs, "inputs_sha256": r.inputs_sha256,
         "started": r.started.isoformat(), "finished": r.finished.isoformat() if r.finished else None,
-        "error": r.error, "parent": r.parent, "provenance": r.provenance,
+        "error": r.error, "parent": r.parent, "provenance": r.provenance, "host": r.host,
     }  # fmt: skip

@@ -31,7 +31,8 @@ PENDING_LIMIT = 2_000_000
 
 
 def log_dir() -> Path:
-    """Where run logs live: ``logs/`` beside the artifact store (``--db`` elsewhere moves them along)."""
+    """Where run logs live: ``logs/`` beside the artifact store's file (``--db`` elsewhere moves them along); with
+    a PostgreSQL store, ``logs/`` in this host's data dir."""
     from storage.paths import db_path
 
     return db_path().resolve().parent / "logs"

@@ -38,6 +38,7 @@ class ExitCode(IntEnum):
     DEMO = 18
     MODEL_CALL = 19
     STORE_VERSION = 20
+    STORE_UNREACHABLE = 21
     MEDIA = 40
     NOT_MEDIA = 41
     CORRUPT_MEDIA = 42
@@ -73,6 +74,7 @@ MEANING: dict[ExitCode, str] = {
     ExitCode.DEMO: "a demonstration cannot be rendered (bad narration, missing audio, unknown part)",
     ExitCode.MODEL_CALL: "a model (LLM/VLM through litellm) could not be asked: provider error, retries spent",
     ExitCode.STORE_VERSION: "the artifact store was written by a newer video2bt (newer schema version)",
+    ExitCode.STORE_UNREACHABLE: "a shared artifact store (PostgreSQL) cannot be reached or refused the login",
     ExitCode.MEDIA: "the media front-end failed in a way of no more specific kind",
     ExitCode.NOT_MEDIA: "the file is not an audio or video file (or does not exist)",
     ExitCode.CORRUPT_MEDIA: "the file looks like media but is truncated or damaged",

@@ -25,8 +25,14 @@ class StoreLockedError(StoreError):
     exit_code = ExitCode.STORE_LOCKED
 
 
+class StoreUnreachableError(StoreError):
+    """The PostgreSQL server of a shared store does not answer, or refuses the login."""
+
+    exit_code = ExitCode.STORE_UNREACHABLE
+
+
 class StoreVersionError(StoreError):
-    """The file has a newer schema version than this video2bt knows: it was written by a newer one."""
+    """The store has a newer schema version than this video2bt knows: it was written by a newer one."""
 
     exit_code = ExitCode.STORE_VERSION
 

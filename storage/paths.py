@@ -19,9 +19,12 @@ def data_dir() -> Path:
 
 
 def db_path() -> Path:
-    """The DuckDB artifact store: ``$VIDEO2BT_DB`` or ``<data_dir>/video2bt.duckdb``."""
+    """The DuckDB artifact store: ``$VIDEO2BT_DB`` or ``<data_dir>/video2bt.duckdb``; with a PostgreSQL URL in
+    ``$VIDEO2BT_DB`` (:func:`storage.location.store_location`) the data dir's file, which that store does not use."""
     explicit = os.environ.get("VIDEO2BT_DB")
-    return Path(explicit) if explicit else data_dir() / "video2bt.duckdb"
+    if explicit and "://" not in explicit:
+        return Path(explicit)
+    return data_dir() / "video2bt.duckdb"
 
 
 def cache_dir(name: str) -> Path:

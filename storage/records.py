@@ -35,6 +35,8 @@ class RunRecord:
     error: str | None
     parent: str | None
     provenance: dict[str, Any]
+    host: str | None = None
+    """The host whose process ran (or runs) it: runs of a shared store come from many."""
 
 
 @dataclass(frozen=True)
@@ -109,4 +111,5 @@ def run_record(row: dict[str, Any], now: datetime) -> RunRecord:
         error=error,
         parent=row.get("parent"),
         provenance=json.loads(row.get("provenance") or "{}"),
+        host=row.get("owner_host"),
     )

@@ -1,4 +1,5 @@
-"""The DuckDB artifact store: runs, artifacts, reviews, executions, metrics.
+"""The artifact store: runs, artifacts, reviews, executions, metrics — in a DuckDB file (the default) or in a
+PostgreSQL database that many hosts share (:mod:`storage.backend`); the same records, keys and upserts in both.
 
 Many processes share one file: each opens it for one operation — a stage's transaction, a read — and
 closes it again (:mod:`storage.connection`), so plans run side by side and ``runs`` works while a flow
@@ -20,14 +21,13 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-import duckdb
-
 from schemas import ExecutionReport, Review
-from storage.connection import LockWaits, connect, process_lock
-from storage.errors import StoreError, StoreLockedError, StoreVersionError, store_error
+from storage.backend import Connection, backend_for, rows_of
+from storage.connection import LockWaits
+from storage.errors import StoreError, StoreLockedError, StoreVersionError
 from storage.liveness import Heartbeat, this_process
-from storage.migrations import LATEST, MIGRATIONS
-from storage.paths import db_path
+from storage.location import is_postgres_url, store_location
+from storage.migrations import LATEST
 from storage.records import (
     RUN_STATUSES,
     ArtifactRecord,
@@ -38,6 +38,7 @@ from storage.records import (
     run_record,
     sha256_of,
 )
+from storage.schema import migrate, newer_schema, schema_version
 
 __all__ = [
     "RUN_STATUSES",
@@ -59,42 +60,55 @@ def default_lock_timeout_s() -> float:
 
 
 class Store:
-    """The artifact store at ``path``. Each call opens the file, does its work and closes it again;
-    :meth:`session` keeps one connection for a batch of calls. Use as a context manager."""
+    """The artifact store at ``path``: a DuckDB file, or a ``postgresql://`` URL of a store shared by many hosts.
+    Each call opens a connection (DuckDB: the file), does its work and closes it again; :meth:`session` keeps one
+    connection for a batch of calls. Use as a context manager."""
 
     def __init__(self, path: str | Path | None = None, *, read_only: bool = False, lock_timeout_s: float | None = None):
-        self.path = Path(path) if path is not None else db_path()
+        location = path if path is not None else store_location()
+        self._backend = backend_for(location)
+        self.path = None if is_postgres_url(location) else Path(location)
+        """The DuckDB file, or None for a PostgreSQL store."""
+        self.location = self._backend.label
+        """What messages name: the file, or the URL with its password masked."""
         self.read_only = read_only
         self.lock_timeout_s = default_lock_timeout_s() if lock_timeout_s is None else lock_timeout_s
         self.lock_waits = LockWaits()
         self._local = threading.local()  # this thread's open connection, while a call or session runs
         self._heartbeats: dict[str, Heartbeat] = {}
-        with self._session():
-            self.require_current()  # before anything could write to a file of a newer video2bt
-            if not read_only:
-                self.migrate()
-                self.mark_crashed()
+        try:
+            with self._session():
+                self.require_current()  # before anything could write to a store of a newer video2bt
+                if not read_only:
+                    self.migrate()
+                    self.mark_crashed()
+        except BaseException:
+            self._backend.close()
+            raise
 
     # -- connection -------------------------------------------------------------------------------
 
     @contextmanager
-    def _session(self) -> Iterator[duckdb.DuckDBPyConnection]:
-        """This thread's connection: the open one, or one opened now and closed at the end. Any DuckDB
-        error inside becomes a :class:`StoreError` naming the file."""
-        with process_lock(self.path):
+    def _session(self) -> Iterator[Connection]:
+        """This thread's connection: the open one, or one opened now and released at the end. Any database
+        error inside becomes a :class:`StoreError` naming the store."""
+        with self._backend.lock():
             con = getattr(self._local, "con", None)
             if con is not None:
                 yield con
                 return
-            con = connect(self.path, read_only=self.read_only, timeout_s=self.lock_timeout_s, waits=self.lock_waits)
+            con = self._backend.open(read_only=self.read_only, timeout_s=self.lock_timeout_s, waits=self.lock_waits)
             self._local.con = con
             try:
                 yield con
-            except duckdb.Error as exc:
-                raise store_error(self.path, exc) from None
+            except Exception as exc:
+                mapped = self._backend.error(exc)
+                if mapped is None:
+                    raise
+                raise mapped from None
             finally:
                 self._local.con = None
-                _close(self.path, con)
+                self._backend.release(con)
 
     @contextmanager
     def session(self) -> Iterator[Store]:
@@ -104,10 +118,12 @@ class Store:
             yield self
 
     def close(self) -> None:
-        """Stop this store's heartbeats (idempotent); the file is not held between calls."""
+        """Stop this store's heartbeats and close its connections (idempotent; a DuckDB file is not held
+        between calls anyway)."""
         for beat in self._heartbeats.values():
             beat.stop()
         self._heartbeats.clear()
+        self._backend.close()
 
     def __enter__(self) -> Store:
         return self
@@ -116,8 +132,8 @@ class Store:
         self.close()
 
     @contextmanager
-    def transaction(self) -> Iterator[duckdb.DuckDBPyConnection]:
-        """A transaction (one open of the file): committed on success, rolled back on any error."""
+    def transaction(self) -> Iterator[Connection]:
+        """A transaction (one open of the store): committed on success, rolled back on any error."""
         with self._session() as con:
             con.execute("BEGIN TRANSACTION")
             try:
@@ -130,45 +146,22 @@ class Store:
     # -- migrations -------------------------------------------------------------------------------
 
     def migrate(self) -> int:
-        """Apply pending migrations (idempotent); returns the schema version. A DuckDB file of another program
-        (tables, but no schema version) is refused, not filled with this store's tables."""
+        """Apply pending migrations (idempotent, one process at a time); returns the schema version."""
         with self.transaction() as cur:
-            tables = {str(t) for (t,) in cur.execute("SELECT table_name FROM information_schema.tables").fetchall()}
-            if tables and "schema_version" not in tables:
-                raise StoreError(
-                    f"{self.path} is not a video2bt artifact store (it has the tables {sorted(tables)[:5]} of another "
-                    "program); pass --db PATH (or set VIDEO2BT_DB) to use a video2bt store"
-                )
-            cur.execute("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER PRIMARY KEY, applied TIMESTAMPTZ)")
-            row = cur.execute("SELECT coalesce(max(version), 0) FROM schema_version").fetchone()
-            current = int(row[0]) if row else 0
-            for version, _description, sql in MIGRATIONS:
-                if version > current:
-                    cur.execute(sql)
-                    cur.execute("INSERT INTO schema_version VALUES (?, ?)", [version, _now()])
+            migrate(cur, self._backend)
         return self.schema_version()
 
     def schema_version(self) -> int:
-        """The highest applied migration (0 for an empty file)."""
+        """The highest applied migration (0 for an empty store)."""
         with self._session() as cur:
-            exists = cur.execute(
-                "SELECT count(*) FROM information_schema.tables WHERE table_name = 'schema_version'"
-            ).fetchone()
-            if not exists or not exists[0]:
-                return 0
-            row = cur.execute("SELECT coalesce(max(version), 0) FROM schema_version").fetchone()
-        return int(row[0]) if row else 0
+            return schema_version(cur)
 
     def require_current(self) -> None:
-        """Fail clearly (:class:`StoreVersionError`) when the file was written by a newer video2bt;
+        """Fail clearly (:class:`StoreVersionError`) when a newer video2bt wrote the store;
         every open calls it, read-only or not, before anything is written."""
         version = self.schema_version()
         if version > LATEST:
-            raise StoreVersionError(
-                f"the artifact store {self.path} has schema version {version}, but this video2bt supports "
-                f"versions up to {LATEST}: a newer video2bt wrote it. Upgrade video2bt to use this store, or "
-                "pass --db PATH (or set VIDEO2BT_DB) to use another one; the file was not changed"
-            )
+            raise newer_schema(self.location, version)
 
     # -- runs -------------------------------------------------------------------------------------
 
@@ -217,13 +210,13 @@ class Store:
     def heartbeat(self, run_id: str) -> bool:
         """Refresh the heartbeat of a run this process owns; False once it is no longer running here
         (or the file is gone), so the heartbeat thread stops."""
-        if not self.path.exists():
+        if self.path is not None and not self.path.exists():
             return False
         owner = this_process()
         with self.transaction() as cur:
             row = cur.execute(
                 "UPDATE runs SET heartbeat = ? WHERE id = ? AND status = 'running' "
-                "AND owner_pid = ? AND owner_host = ?",
+                "AND owner_pid = ? AND owner_host = ? RETURNING id",
                 [_now(), run_id, owner.pid, owner.host],
             ).fetchone()
         return bool(row and row[0])
@@ -244,7 +237,7 @@ class Store:
         """Record as crashed every running run whose owner process is gone; returns their ids."""
         crashed = []
         with self.transaction() as cur:
-            for row in _dicts(cur.execute("SELECT * FROM runs WHERE status = 'running'")):
+            for row in rows_of(cur.execute("SELECT * FROM runs WHERE status = 'running'")):
                 crashed_row = run_record(row, _now())
                 if crashed_row.status != "crashed":
                     continue
@@ -264,7 +257,7 @@ class Store:
         """The run with this id (a unique prefix is enough)."""
         rows = self._rows("SELECT * FROM runs WHERE id LIKE ? ORDER BY started DESC", [run_id + "%"])
         if not rows:
-            raise StoreError(f"no run {run_id!r} in {self.path}; `video2bt runs` lists them")
+            raise StoreError(f"no run {run_id!r} in {self.location}; `video2bt runs` lists them")
         if len(rows) > 1:
             ids = [r["id"] for r in rows[:5]]
             raise StoreError(f"run prefix {run_id!r} is ambiguous: {ids}; give more characters")
@@ -273,8 +266,8 @@ class Store:
     def input_values(self, flow: str, key: str, status: str = "completed") -> set[str]:
         """Values of one input (e.g. ``video_sha256``) over the runs of a flow with this status."""
         rows = self._rows(
-            "SELECT DISTINCT json_extract_string(inputs, ?) AS v FROM runs WHERE flow = ? AND status = ?",
-            [f"$.{key}", flow, status],
+            f"SELECT DISTINCT {self._backend.json_text('inputs')} AS v FROM runs WHERE flow = ? AND status = ?",
+            [key, flow, status],
         )
         return {r["v"] for r in rows if r["v"] is not None}
 
@@ -378,23 +371,11 @@ class Store:
 
     def _rows(self, sql: str, params: list[Any]) -> list[dict[str, Any]]:
         with self._session() as cur:
-            return _dicts(cur.execute(sql, params))
+            return rows_of(cur.execute(sql, params))
 
     @staticmethod
     def _run(row: dict[str, Any]) -> RunRecord:
         return run_record(row, _now())
-
-
-def _dicts(result: duckdb.DuckDBPyConnection) -> list[dict[str, Any]]:
-    names = [d[0] for d in result.description or []]
-    return [dict(zip(names, row, strict=True)) for row in result.fetchall()]
-
-
-def _close(path: Path, con: duckdb.DuckDBPyConnection) -> None:
-    try:
-        con.close()  # the last connection of the process checkpoints the file: it can fail like a write
-    except duckdb.Error as exc:
-        raise store_error(path, exc) from None
 
 
 def _now() -> datetime:

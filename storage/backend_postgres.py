@@ -1,0 +1,150 @@
+"""A store shared by many hosts: one PostgreSQL database, reached through psycopg 3.
+
+Each thread keeps one connection (autocommit; the store sends ``BEGIN``/``COMMIT`` itself) until the store
+closes. PostgreSQL serialises what DuckDB's file lock serialised: row locks for the upserts, and an advisory
+lock around migrations, so any number of hosts can start at once. The URL's password is masked in every
+message this module makes, whatever the driver said.
+"""
+
+from __future__ import annotations
+
+import re
+import threading
+import time
+from contextlib import nullcontext
+from typing import Any
+
+import psycopg
+from psycopg import errors as pg_errors
+from psycopg.types.string import TextLoader
+
+from storage.connection import LockWaits
+from storage.errors import StoreError, StoreUnreachableError
+from storage.location import mask_url, scrub
+
+MIGRATION_LOCK = 0x76326274_73746F72
+"""The advisory lock key taken around migrations ("v2btstor")."""
+
+_TYPES = ((re.compile(r"\bBLOB\b"), "BYTEA"), (re.compile(r"\bDOUBLE\b(?! PRECISION)"), "DOUBLE PRECISION"))
+"""DuckDB type names of the migrations → PostgreSQL's."""
+
+
+class _Translating:
+    """A psycopg connection that takes the store's ``?`` parameters."""
+
+    def __init__(self, con: psycopg.Connection[Any]):
+        self.con = con
+
+    def execute(self, query: str, parameters: Any = None, /) -> psycopg.Cursor[Any]:
+        sql = query.replace("%", "%%").replace("?", "%s") if parameters else query
+        return self.con.execute(sql, parameters or None)
+
+
+class PostgresBackend:
+    """The store in a PostgreSQL database at ``url`` (``postgresql://user:password@host:port/database``)."""
+
+    kind = "postgresql"
+
+    def __init__(self, url: str):
+        self.url = url
+        self.label = mask_url(url)
+        self._local = threading.local()
+        self._open: list[_Translating] = []
+        self._guard = threading.Lock()
+
+    def lock(self) -> nullcontext[None]:
+        return nullcontext()  # every thread has its own connection; the server orders the writes
+
+    def open(self, *, read_only: bool, timeout_s: float, waits: LockWaits) -> _Translating:
+        con: _Translating | None = getattr(self._local, "con", None)
+        if con is not None and not con.con.closed and not con.con.broken:
+            return con
+        start = time.monotonic()
+        con = _Translating(self._connect(read_only=read_only, timeout_s=timeout_s))
+        waits.add(time.monotonic() - start, False)
+        self._local.con = con
+        with self._guard:
+            self._open.append(con)
+        return con
+
+    def _connect(self, *, read_only: bool, timeout_s: float) -> psycopg.Connection[Any]:
+        try:
+            raw = psycopg.connect(
+                self.url,
+                autocommit=True,
+                connect_timeout=max(2, int(min(timeout_s, 30))),
+                application_name="video2bt",
+                options="-c default_transaction_read_only=on" if read_only else None,
+            )
+        except psycopg.Error as exc:
+            raise self.unreachable(exc) from None
+        raw.adapters.register_loader("json", TextLoader)  # JSON comes back as text, as DuckDB gives it
+        return raw
+
+    def release(self, con: Any) -> None:
+        raw = con.con
+        if not raw.closed and raw.info.transaction_status != psycopg.pq.TransactionStatus.IDLE:
+            raw.close()  # a transaction left open by a failure: start the next call afresh
+            self._local.con = None
+
+    def error(self, exc: Exception) -> StoreError | None:
+        if not isinstance(exc, psycopg.Error):
+            return None
+        if isinstance(exc, psycopg.OperationalError) and not isinstance(exc, pg_errors.QueryCanceled):
+            return self.unreachable(exc)
+        first = self._first_line(exc)
+        if isinstance(exc, pg_errors.UndefinedTable | pg_errors.UndefinedColumn):
+            return StoreError(
+                f"{self.label} is not a video2bt artifact store, or another program changed its tables ({first}); "
+                "pass --db URL (or set VIDEO2BT_DB) to use a video2bt store"
+            )
+        if isinstance(exc, pg_errors.InsufficientPrivilege | pg_errors.ReadOnlySqlTransaction):
+            return StoreError(f"cannot write the artifact store {self.label} ({first}); check the role's privileges")
+        return StoreError(
+            f"the artifact store {self.label} failed ({type(exc).__name__}: {first}); try again, and if it keeps "
+            "failing check the PostgreSQL server's log"
+        )
+
+    def unreachable(self, exc: psycopg.Error) -> StoreUnreachableError:
+        """The one-line error for a server that does not answer or refuses the login."""
+        first = self._first_line(exc).removeprefix("connection failed: ")
+        refused = "authentication failed" in first or "no pg_hba.conf entry" in first
+        what = "refused the login" if refused else "cannot be reached"
+        return StoreUnreachableError(
+            f"the artifact store {self.label} {what} ({first}); "
+            + ("check the user and password in the URL" if refused else "start that PostgreSQL server")
+            + ", or pass --db (or set VIDEO2BT_DB) to use another store"
+        )
+
+    def _first_line(self, exc: Exception) -> str:
+        text = scrub(str(exc).strip(), self.url)
+        return text.splitlines()[0] if text else type(exc).__name__
+
+    def exists(self) -> bool:
+        with self._connect(read_only=True, timeout_s=10) as raw:  # not this thread's: that may write
+            try:
+                row = raw.execute("SELECT to_regclass('schema_version') IS NOT NULL").fetchone()
+            except psycopg.Error as exc:
+                raise self.error(exc) or exc from None
+        return bool(row and row[0])
+
+    def ddl(self, sql: str) -> str:
+        for pattern, name in _TYPES:
+            sql = pattern.sub(name, sql)
+        return sql
+
+    def json_text(self, column: str) -> str:
+        return f"({column} ->> ?)"
+
+    def lock_migrations(self, con: Any) -> None:
+        con.execute("SELECT pg_advisory_xact_lock(?)", [MIGRATION_LOCK])
+
+    def close(self) -> None:
+        with self._guard:
+            kept, self._open = self._open, []
+        for con in kept:
+            try:
+                con.con.close()
+            except psycopg.Error:
+                continue
+        self._local = threading.local()
