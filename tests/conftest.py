@@ -44,3 +44,32 @@ def prefect_server() -> Iterator[None]:
 
     with prefect_test_harness(server_startup_timeout=120):
         yield
+
+
+@pytest.fixture(scope="session")
+def pg_cluster() -> Iterator[object]:
+    """A PostgreSQL cluster of our own on 127.0.0.1 for the session (:mod:`storage.pg_cluster`). Missing
+    PostgreSQL fails the tests that need it under CI (``.ci/run`` installs it) and skips them elsewhere."""
+    from storage.pg_cluster import find_bin, start_cluster
+
+    if find_bin() is None:
+        message = "PostgreSQL is not installed (Debian: apt-get install postgresql; .ci/run installs it)"
+        if os.environ.get("CI"):
+            pytest.fail(message)
+        pytest.skip(message)
+    cluster = start_cluster()
+    try:
+        yield cluster
+    finally:
+        cluster.stop()
+
+
+@pytest.fixture
+def pg_url(pg_cluster: object) -> str:
+    """The URL (with the superuser's password) of a new, empty database of the session's cluster."""
+    import uuid
+
+    from storage.pg_cluster import Cluster
+
+    assert isinstance(pg_cluster, Cluster)
+    return pg_cluster.create_database(f"t_{uuid.uuid4().hex[:16]}")

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from storage import Store
 from storage.connection import LockWaits
+from tests.storage.conftest import StoreAt
 
 WRITER = textwrap.dedent(
     """
@@ -44,8 +45,8 @@ def test_the_file_is_free_between_calls(tmp_path: Path) -> None:
         store.finish_run(run, "completed")
 
 
-def test_writers_in_several_processes_interleave_and_a_reader_keeps_reading(tmp_path: Path) -> None:
-    db = tmp_path / "shared.duckdb"
+def test_writers_in_several_processes_interleave_and_a_reader_keeps_reading(store_at: StoreAt) -> None:
+    db = store_at("shared")
     Store(db).close()
     command = [sys.executable, "-c", WRITER, str(db)]
     writers = [

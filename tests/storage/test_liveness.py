@@ -18,9 +18,10 @@ import pytest
 from storage import Store
 from storage.liveness import gone_reason, process_start, this_process
 from storage.migrations import MIGRATIONS
+from tests.storage.conftest import StoreAt
 
 
-def _killed_owner(db: Path) -> tuple[str, int]:
+def _killed_owner(db: str | Path) -> tuple[str, int]:
     """A run started by a process that is then killed with SIGKILL: (run id, its pid)."""
     script = textwrap.dedent(
         f"""
@@ -38,8 +39,8 @@ def _killed_owner(db: Path) -> tuple[str, int]:
     return run, int(pid)
 
 
-def test_a_killed_owner_reads_as_crashed_and_the_next_writer_records_it(tmp_path: Path) -> None:
-    db = tmp_path / "k.duckdb"
+def test_a_killed_owner_reads_as_crashed_and_the_next_writer_records_it(store_at: StoreAt) -> None:
+    db = store_at("k")
     run, pid = _killed_owner(db)
     with Store(db, read_only=True) as store:
         seen = store.run(run)
@@ -57,8 +58,8 @@ def test_a_killed_owner_reads_as_crashed_and_the_next_writer_records_it(tmp_path
         assert store.run(run).status == "completed"
 
 
-def test_a_live_owner_keeps_its_run_running(tmp_path: Path) -> None:
-    db = tmp_path / "live.duckdb"
+def test_a_live_owner_keeps_its_run_running(store_at: StoreAt) -> None:
+    db = store_at("live")
     with Store(db) as store:
         run = store.start_run("plan", {})
         with Store(db) as other:  # another open (a writer) must not take a live run for a crashed one
@@ -66,8 +67,8 @@ def test_a_live_owner_keeps_its_run_running(tmp_path: Path) -> None:
             assert other.run(run).status == "running"
 
 
-def test_a_recycled_pid_is_not_the_owner(tmp_path: Path) -> None:
-    db = tmp_path / "pid.duckdb"
+def test_a_recycled_pid_is_not_the_owner(store_at: StoreAt) -> None:
+    db = store_at("pid")
     if process_start(os.getpid()) is None:
         pytest.skip("no /proc: process start times are unknown here")
     with Store(db) as store:
@@ -90,10 +91,10 @@ def test_another_hosts_run_is_judged_by_its_heartbeat(tmp_path: Path) -> None:
 
 
 def test_the_heartbeat_advances_while_the_owner_lives_and_stops_with_the_run(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    store_at: StoreAt, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setenv("VIDEO2BT_HEARTBEAT_S", "0.2")
-    db = tmp_path / "hb.duckdb"
+    db = store_at("hb")
     with Store(db) as store:
         run = store.start_run("plan", {})
 

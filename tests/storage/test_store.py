@@ -1,4 +1,5 @@
-"""The DuckDB artifact store: migrations, all-or-nothing stages, a second process, reads."""
+"""The artifact store: migrations, all-or-nothing stages, a second process, reads (``store_at``: on a DuckDB file
+and on PostgreSQL; the tests of DuckDB's file lock and of a file's bytes on DuckDB only)."""
 
 from __future__ import annotations
 
@@ -18,14 +19,15 @@ import pytest
 from schemas import ExecutionReport, Review, Subtask, TaskPlan
 from storage import Store, StoreError, StoreLockedError, StoreVersionError
 from storage.migrations import LATEST, MIGRATIONS
+from tests.storage.conftest import StoreAt
 
 
 def _plan() -> TaskPlan:
     return TaskPlan(subtasks=(Subtask(skill="insert", part="gear1", target="shaft1"),), language="en")
 
 
-def test_migrations_are_applied_once_and_idempotent(tmp_path: Path) -> None:
-    db = tmp_path / "a.duckdb"
+def test_migrations_are_applied_once_and_idempotent(store_at: StoreAt) -> None:
+    db = store_at("a")
     with Store(db) as store:
         assert store.schema_version() == LATEST
         assert store.migrate() == LATEST
@@ -48,8 +50,8 @@ def test_an_old_file_is_migrated_forward(tmp_path: Path) -> None:
         assert run.status == "completed" and run.parent is None
 
 
-def test_stage_round_trip_and_nothing_stored_twice(tmp_path: Path) -> None:
-    with Store(tmp_path / "s.duckdb") as store:
+def test_stage_round_trip_and_nothing_stored_twice(store_at: StoreAt) -> None:
+    with Store(store_at("s")) as store:
         run = store.start_run("plan", {"video": "abc"})
         shas = store.save_stage(run, "interpret", {"task_plan": _plan(), "frame": b"\x00\x01", "meta": {"n": 1}})
         again = store.save_stage(run, "interpret", {"task_plan": _plan()})
@@ -62,8 +64,8 @@ def test_stage_round_trip_and_nothing_stored_twice(tmp_path: Path) -> None:
             store.artifact(run, "interpret", "nope")
 
 
-def test_a_failing_stage_leaves_no_partial_artifacts(tmp_path: Path) -> None:
-    with Store(tmp_path / "t.duckdb") as store:
+def test_a_failing_stage_leaves_no_partial_artifacts(store_at: StoreAt) -> None:
+    with Store(store_at("t")) as store:
         run = store.start_run("plan", {})
         with pytest.raises(RuntimeError), store.transaction() as cur:
             cur.execute(
@@ -75,8 +77,8 @@ def test_a_failing_stage_leaves_no_partial_artifacts(tmp_path: Path) -> None:
         assert store.artifacts(run) == []
 
 
-def test_a_killed_process_mid_transaction_leaves_no_partial_stage(tmp_path: Path) -> None:
-    db = tmp_path / "k.duckdb"
+def test_a_killed_process_mid_transaction_leaves_no_partial_stage(store_at: StoreAt) -> None:
+    db = store_at("k")
     with Store(db) as store:
         run = store.start_run("plan", {})
     script = textwrap.dedent(
@@ -148,8 +150,8 @@ def test_lock_released_while_waiting_is_picked_up(tmp_path: Path) -> None:
     holder.wait()
 
 
-def test_reviews_executions_metrics(tmp_path: Path) -> None:
-    with Store(tmp_path / "r.duckdb") as store:
+def test_reviews_executions_metrics(store_at: StoreAt) -> None:
+    with Store(store_at("r")) as store:
         run = store.start_run("execute", {"plan": "x"})
         review = Review(
             stage="interpret", approved=False, feedback="drop the last step", reviewer="ana", time=datetime.now(UTC)
@@ -218,8 +220,8 @@ def test_the_cli_reports_a_newer_store_in_one_line(tmp_path: Path) -> None:
     assert (hashlib.sha256(db.read_bytes()).hexdigest(), db.stat().st_mtime_ns) == before
 
 
-def test_a_store_of_the_current_schema_opens_both_ways(tmp_path: Path) -> None:
-    db = tmp_path / "current.duckdb"
+def test_a_store_of_the_current_schema_opens_both_ways(store_at: StoreAt) -> None:
+    db = store_at("current")
     with Store(db) as store:
         store.start_run("plan", {"video": "abc"})
     with Store(db, read_only=True) as store:

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import hashlib
 import json
-from pathlib import Path
 
 from storage import Store
+from tests.storage.conftest import StoreAt
 
 
-def test_changed_content_under_the_same_key_replaces_the_artifact(tmp_path: Path) -> None:
-    with Store(tmp_path / "u.duckdb") as store:
+def test_changed_content_under_the_same_key_replaces_the_artifact(store_at: StoreAt) -> None:
+    with Store(store_at("u")) as store:
         run = store.start_run("plan", {})
         first = store.save_stage(run, "synthesize", {"checks": {"ok": False}, "other": {"n": 1}})
         second = store.save_stage(run, "synthesize", {"checks": {"ok": True}})
@@ -27,8 +27,8 @@ def test_changed_content_under_the_same_key_replaces_the_artifact(tmp_path: Path
         assert store.artifact(run, "synthesize", "other").json() == {"n": 1}  # the stage's other artifact stays
 
 
-def test_a_json_artifact_replaced_by_bytes_becomes_a_blob(tmp_path: Path) -> None:
-    with Store(tmp_path / "b.duckdb") as store:
+def test_a_json_artifact_replaced_by_bytes_becomes_a_blob(store_at: StoreAt) -> None:
+    with Store(store_at("b")) as store:
         run = store.start_run("plan", {})
         store.save_stage(run, "keyframes", {"frame_000": {"missing": True}})
         store.save_stage(run, "keyframes", {"frame_000": b"\x89PNG"})
@@ -40,8 +40,8 @@ def test_a_json_artifact_replaced_by_bytes_becomes_a_blob(tmp_path: Path) -> Non
         assert (back.kind, back.json(), back.blob) == ("json", [1, 2], None)
 
 
-def test_the_same_content_again_leaves_the_row_as_it_was(tmp_path: Path) -> None:
-    with Store(tmp_path / "s.duckdb") as store:
+def test_the_same_content_again_leaves_the_row_as_it_was(store_at: StoreAt) -> None:
+    with Store(store_at("s")) as store:
         run = store.start_run("plan", {})
         store.save_stage(run, "interpret", {"task": {"a": 1}})
         before = store.artifact(run, "interpret", "task")
@@ -52,8 +52,8 @@ def test_the_same_content_again_leaves_the_row_as_it_was(tmp_path: Path) -> None
         assert after.created > before.created and after.json() == {"a": 2}
 
 
-def test_the_key_includes_run_and_stage(tmp_path: Path) -> None:
-    with Store(tmp_path / "k.duckdb") as store:
+def test_the_key_includes_run_and_stage(store_at: StoreAt) -> None:
+    with Store(store_at("k")) as store:
         a, b = store.start_run("plan", {"v": 1}), store.start_run("plan", {"v": 2})
         store.save_stage(a, "interpret", {"x": {"v": "a"}})
         store.save_stage(b, "interpret", {"x": {"v": "b"}})
