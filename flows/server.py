@@ -25,14 +25,8 @@ from importlib.machinery import ModuleSpec
 from pathlib import Path
 from types import ModuleType
 
-from schemas.errors import ExitCode, Video2BTError
+from flows.server_errors import ServerError
 from storage.liveness import process_start
-
-
-class ServerError(Video2BTError):
-    """The Prefect server could not be reached or started."""
-
-    exit_code = ExitCode.SERVER
 
 
 @dataclass
@@ -69,27 +63,45 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def ensure_server(port: int | None = None, log: Path | None = None, timeout_s: float = 120) -> PrefectServer:
-    """Use ``$PREFECT_API_URL`` when it answers; otherwise start ``prefect server start`` on 127.0.0.1."""
+def ensure_server(
+    port: int | None = None,
+    log: Path | None = None,
+    timeout_s: float = 120,
+    *,
+    host: str = "127.0.0.1",
+    database: str | None = None,
+) -> PrefectServer:
+    """Use ``$PREFECT_API_URL`` when it answers (and takes this client's credentials); otherwise start
+    ``prefect server start`` on ``host`` (127.0.0.1; another host needs credentials: :mod:`flows.team_server`),
+    on Prefect's SQLite file or on the PostgreSQL ``database``."""
+    from flows.team_server import SERVER_AUTH, check_credentials, check_database, server_env
+
     existing = os.environ.get("PREFECT_API_URL")
     if existing:
         if not healthy(existing):
             raise ServerError(f"PREFECT_API_URL={existing} does not answer; start that server or unset the variable")
+        check_credentials(existing)
         return PrefectServer(url=existing, process=None)
+    settings = server_env(host, database)  # before anything starts: a bad host or URL is one line
+    if database:
+        check_database(database)
     port = port or free_port()
-    url = f"http://127.0.0.1:{port}/api"
+    local = "127.0.0.1" if host in ("0.0.0.0", "::", "") else host  # where this process asks for its health
+    url = f"http://{local}:{port}/api"
+    public = os.environ.get("PREFECT_UI_API_URL") or (url if local == host else f"http://{socket.getfqdn()}:{port}/api")
     out = open(log, "ab") if log else subprocess.DEVNULL  # noqa: SIM115 - handed to the child
     env = {
         **os.environ,
+        **settings,
         "PREFECT_SERVER_ANALYTICS_ENABLED": "false",
         "PREFECT_SERVER_UI_SHOW_PROMOTIONAL_CONTENT": "false",
-        # the UI must call this server, not the default port
-        "PREFECT_UI_API_URL": url,
-        "PREFECT_SERVER_UI_API_URL": url,
+        # the UI must call this server, not the default port (behind a TLS proxy: its https URL)
+        "PREFECT_UI_API_URL": public,
+        "PREFECT_SERVER_UI_API_URL": public,
     }
     # its own process group (stop() ends all of it), and on Linux the kernel ends it when this process dies
     proc = subprocess.Popen(
-        [sys.executable, "-m", "prefect", "server", "start", "--host", "127.0.0.1", "--port", str(port)],
+        [sys.executable, "-m", "prefect", "server", "start", "--host", host, "--port", str(port)],
         stdout=out, stderr=subprocess.STDOUT, env=env, start_new_session=True, preexec_fn=_death_signal(),
     )  # fmt: skip
     if _death_signal() is None:
@@ -100,6 +112,8 @@ def ensure_server(port: int | None = None, log: Path | None = None, timeout_s: f
             raise ServerError(f"prefect server exited with code {proc.returncode}" + (f"; see {log}" if log else ""))
         if healthy(url):
             os.environ["PREFECT_API_URL"] = url
+            if os.environ.get(SERVER_AUTH):  # this process is the server's first client
+                os.environ.setdefault("PREFECT_API_AUTH_STRING", os.environ[SERVER_AUTH])
             return PrefectServer(url=url, process=proc)
         time.sleep(0.5)
     _signal_group(proc.pid, signal.SIGKILL)

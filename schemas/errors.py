@@ -39,6 +39,7 @@ class ExitCode(IntEnum):
     MODEL_CALL = 19
     STORE_VERSION = 20
     STORE_UNREACHABLE = 21
+    SERVER_AUTH = 22
     MEDIA = 40
     NOT_MEDIA = 41
     CORRUPT_MEDIA = 42
@@ -75,6 +76,7 @@ MEANING: dict[ExitCode, str] = {
     ExitCode.MODEL_CALL: "a model (LLM/VLM through litellm) could not be asked: provider error, retries spent",
     ExitCode.STORE_VERSION: "the artifact store was written by a newer video2bt (newer schema version)",
     ExitCode.STORE_UNREACHABLE: "a shared artifact store (PostgreSQL) cannot be reached or refused the login",
+    ExitCode.SERVER_AUTH: "the Prefect server refused the credentials (PREFECT_API_AUTH_STRING missing or wrong)",
     ExitCode.MEDIA: "the media front-end failed in a way of no more specific kind",
     ExitCode.NOT_MEDIA: "the file is not an audio or video file (or does not exist)",
     ExitCode.CORRUPT_MEDIA: "the file looks like media but is truncated or damaged",

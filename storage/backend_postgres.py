@@ -27,6 +27,7 @@ MIGRATION_LOCK = 0x76326274_73746F72
 
 _TYPES = ((re.compile(r"\bBLOB\b"), "BYTEA"), (re.compile(r"\bDOUBLE\b(?! PRECISION)"), "DOUBLE PRECISION"))
 """DuckDB type names of the migrations → PostgreSQL's."""
+_STORE_FIX = "pass --db (or set VIDEO2BT_DB) to use another store"
 
 
 class _Translating:
@@ -67,7 +68,9 @@ class PostgresBackend:
             self._open.append(con)
         return con
 
-    def _connect(self, *, read_only: bool, timeout_s: float) -> psycopg.Connection[Any]:
+    def _connect(
+        self, *, read_only: bool, timeout_s: float, what: str = "the artifact store", fix: str = _STORE_FIX
+    ) -> psycopg.Connection[Any]:
         try:
             raw = psycopg.connect(
                 self.url,
@@ -77,7 +80,7 @@ class PostgresBackend:
                 options="-c default_transaction_read_only=on" if read_only else None,
             )
         except psycopg.Error as exc:
-            raise self.unreachable(exc) from None
+            raise self.unreachable(exc, what, fix) from None
         raw.adapters.register_loader("json", TextLoader)  # JSON comes back as text, as DuckDB gives it
         return raw
 
@@ -105,15 +108,21 @@ class PostgresBackend:
             "failing check the PostgreSQL server's log"
         )
 
-    def unreachable(self, exc: psycopg.Error) -> StoreUnreachableError:
+    def ping(self, what: str, fix: str) -> None:
+        """Connect once and close again: :class:`StoreUnreachableError` naming ``what`` and ``fix`` on failure."""
+        self._connect(read_only=True, timeout_s=10, what=what, fix=fix).close()
+
+    def unreachable(
+        self, exc: psycopg.Error, what: str = "the artifact store", fix: str = _STORE_FIX
+    ) -> StoreUnreachableError:
         """The one-line error for a server that does not answer or refuses the login."""
         first = self._first_line(exc).removeprefix("connection failed: ")
         refused = "authentication failed" in first or "no pg_hba.conf entry" in first
-        what = "refused the login" if refused else "cannot be reached"
+        how = "refused the login" if refused else "cannot be reached"
         return StoreUnreachableError(
-            f"the artifact store {self.label} {what} ({first}); "
+            f"{what} {self.label} {how} ({first}); "
             + ("check the user and password in the URL" if refused else "start that PostgreSQL server")
-            + ", or pass --db (or set VIDEO2BT_DB) to use another store"
+            + f", or {fix}"
         )
 
     def _first_line(self, exc: Exception) -> str:
