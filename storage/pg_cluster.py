@@ -75,8 +75,9 @@ class Cluster:
         )  # fmt: skip
 
 
-def start_cluster(bin_dir: Path | None = None, port: int | None = None) -> Cluster:
-    """initdb a cluster in a new temporary folder and start it on 127.0.0.1 (``port``, else a free one)."""
+def start_cluster(bin_dir: Path | None = None, port: int | None = None, *, durable: bool = False) -> Cluster:
+    """initdb a cluster in a new temporary folder and start it on 127.0.0.1 (``port``, else a free one);
+    ``durable``: commits reach the disk (fsync, as a real server's), else not (tests: faster, nothing to keep)."""
     bin_dir = bin_dir or find_bin()
     if bin_dir is None:
         raise StoreError(
@@ -95,7 +96,8 @@ def start_cluster(bin_dir: Path | None = None, port: int | None = None) -> Clust
             check=True, capture_output=True, text=True, timeout=300, preexec_fn=as_user,
         )  # fmt: skip
         (root / "pw").unlink()
-        options = f"-c listen_addresses=127.0.0.1 -p {port} -c unix_socket_directories={root} -c fsync=off"
+        options = f"-c listen_addresses=127.0.0.1 -p {port} -c unix_socket_directories={root}"
+        options += "" if durable else " -c fsync=off"
         subprocess.run(
             [str(bin_dir / "pg_ctl"), "-D", str(root / "data"), "-o", options, "-l", str(root / "log"), "-w", "start"],
             check=True, capture_output=True, text=True, timeout=300, preexec_fn=as_user,
