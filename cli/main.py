@@ -93,12 +93,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush
         return 0
     except Exception as exc:  # a bug: still one line for the user, the traceback in the log (or shown: -v)
-        from flows.team_server import as_auth_error
+        from flows.team_server import as_server_error
 
-        refused = as_auth_error(exc)  # a Prefect client call that the team server refused
-        if refused is not None:
-            _error_line(str(refused))
-            return refused.exit_code
+        server = as_server_error(exc)  # a Prefect client call that the server refused, or found no server for
+        if server is not None:
+            _error_line(str(server))
+            return server.exit_code
         if args.verbose:
             raise
         import traceback

@@ -90,14 +90,21 @@ def refused(api_url: str) -> ServerAuthError:
     )
 
 
-def as_auth_error(exc: BaseException) -> ServerAuthError | None:
-    """The one-line error for a Prefect client call the server refused (HTTP 401/403), found in ``exc``'s chain."""
+def as_server_error(exc: BaseException) -> ServerError | None:
+    """The one-line error for a Prefect client call that the configured server refused (HTTP 401/403) or that
+    found no server there, looked for along ``exc``'s chain; None for anything else."""
+    configured = os.environ.get("PREFECT_API_URL", "")
     seen: BaseException | None = exc
     while seen is not None:
         response = getattr(seen, "response", None)
         if getattr(response, "status_code", None) in (401, 403):
-            url = str(getattr(getattr(response, "request", None), "url", "") or os.environ.get("PREFECT_API_URL", ""))
+            url = str(getattr(getattr(response, "request", None), "url", "") or configured)
             parts = urlsplit(url)
             return refused(f"{parts.scheme}://{parts.netloc}/api" if parts.netloc else url)
+        if configured and (type(seen).__name__ == "ConnectError" or str(seen).startswith("Failed to reach API at")):
+            return ServerError(
+                f"the Prefect server at {mask_url(configured)} (PREFECT_API_URL) does not answer; start it, or unset "
+                "PREFECT_API_URL to run on a private server of this command"
+            )
         seen = seen.__cause__ or seen.__context__
     return None

@@ -80,6 +80,14 @@ def test_an_unreachable_server_database_is_one_line_without_its_password(tmp_pat
     assert bad.returncode == 7 and "is no PostgreSQL URL" in bad.stderr and "Db-Pa55-hidden" not in bad.stderr
 
 
+def test_a_flow_command_whose_server_does_not_answer_is_one_line(tmp_path: Path) -> None:
+    api = f"http://127.0.0.1:{free_port()}/api"  # nothing listens there
+    proc = _cli(_env(tmp_path, PREFECT_API_URL=api), "plan", str(_tone(tmp_path / "t.wav")), "--review", "auto")
+    assert proc.returncode == 7, proc.stderr  # ExitCode.SERVER, not "unexpected … please report it" (1)
+    (line,) = proc.stderr.strip().splitlines()
+    assert line.startswith(f"video2bt: error: the Prefect server at {api} (PREFECT_API_URL) does not answer"), line
+
+
 def _get(url: str, auth: str | None) -> int:
     headers = {"Authorization": "Basic " + base64.b64encode(auth.encode()).decode()} if auth else {}
     try:
