@@ -71,7 +71,7 @@ class Cluster:
     def _pg_ctl(self, *args: str) -> None:
         subprocess.run(
             [str(self.bin_dir / "pg_ctl"), "-D", str(self.root / "data"), *args],
-            check=True, capture_output=True, timeout=120, preexec_fn=self._as_user,
+            check=True, capture_output=True, timeout=120, preexec_fn=self._as_user, cwd=self.root,
         )  # fmt: skip
 
 
@@ -93,14 +93,14 @@ def start_cluster(bin_dir: Path | None = None, port: int | None = None, *, durab
         subprocess.run(
             [str(bin_dir / "initdb"), "-D", str(root / "data"), "-U", SUPERUSER, "--pwfile", str(root / "pw"),
              "--auth-local=trust", "--auth-host=scram-sha-256", "-E", "UTF8", "--no-sync"],
-            check=True, capture_output=True, text=True, timeout=300, preexec_fn=as_user,
+            check=True, capture_output=True, text=True, timeout=300, preexec_fn=as_user, cwd=root,
         )  # fmt: skip
         (root / "pw").unlink()
         options = f"-c listen_addresses=127.0.0.1 -p {port} -c unix_socket_directories={root}"
         options += "" if durable else " -c fsync=off"
         subprocess.run(
             [str(bin_dir / "pg_ctl"), "-D", str(root / "data"), "-o", options, "-l", str(root / "log"), "-w", "start"],
-            check=True, capture_output=True, text=True, timeout=300, preexec_fn=as_user,
+            check=True, capture_output=True, text=True, timeout=300, preexec_fn=as_user, cwd=root,
         )  # fmt: skip
     except subprocess.CalledProcessError as exc:
         log = (root / "log").read_text()[-2000:] if (root / "log").exists() else ""
@@ -123,7 +123,8 @@ def _drop_root(root: Path) -> Callable[[], None] | None:
     os.chown(root, user.pw_uid, user.pw_gid)
     uid, gid = user.pw_uid, user.pw_gid
 
-    def become() -> None:
+    def become() -> None:  # cwd is the cluster's folder: the caller's may be closed to that user (/root)
+        os.setgroups([])
         os.setgid(gid)
         os.setuid(uid)
 
