@@ -28,6 +28,18 @@ MIGRATION_LOCK = 0x76326274_73746F72
 _TYPES = ((re.compile(r"\bBLOB\b"), "BYTEA"), (re.compile(r"\bDOUBLE\b(?! PRECISION)"), "DOUBLE PRECISION"))
 """DuckDB type names of the migrations → PostgreSQL's."""
 _STORE_FIX = "pass --db (or set VIDEO2BT_DB) to use another store"
+IDLE_CHECK_S = 30.0
+"""A kept connection idle longer than this is checked before its next use (the server may have restarted, or a
+firewall dropped it, while a flow waited for a review)."""
+
+
+def _connection_lost(exc: psycopg.Error) -> bool:
+    """True for a lost or refused connection (SQLSTATE class 08, a server shutting down, or none at all), not for
+    the other operational errors (a deadlock, a cancelled statement), which the server answered."""
+    if not isinstance(exc, psycopg.OperationalError):
+        return False
+    state = exc.sqlstate
+    return state is None or state.startswith("08") or state in ("57P01", "57P02", "57P03")
 
 
 class _Translating:
@@ -35,6 +47,20 @@ class _Translating:
 
     def __init__(self, con: psycopg.Connection[Any]):
         self.con = con
+        self.used = time.monotonic()
+
+    def usable(self) -> bool:
+        """Open, and (after a long idle time) answering."""
+        if self.con.closed or self.con.broken:
+            return False
+        if time.monotonic() - self.used < IDLE_CHECK_S:
+            return True
+        try:
+            self.con.execute("SELECT 1")
+        except psycopg.Error:
+            self.con.close()
+            return False
+        return True
 
     def execute(self, query: str, parameters: Any = None, /) -> psycopg.Cursor[Any]:
         sql = query.replace("%", "%%").replace("?", "%s") if parameters else query
@@ -58,7 +84,7 @@ class PostgresBackend:
 
     def open(self, *, read_only: bool, timeout_s: float, waits: LockWaits) -> _Translating:
         con: _Translating | None = getattr(self._local, "con", None)
-        if con is not None and not con.con.closed and not con.con.broken:
+        if con is not None and con.usable():
             return con
         start = time.monotonic()
         con = _Translating(self._connect(read_only=read_only, timeout_s=timeout_s))
@@ -85,6 +111,7 @@ class PostgresBackend:
         return raw
 
     def release(self, con: Any) -> None:
+        con.used = time.monotonic()
         raw = con.con
         if not raw.closed and raw.info.transaction_status != psycopg.pq.TransactionStatus.IDLE:
             raw.close()  # a transaction left open by a failure: start the next call afresh
@@ -93,7 +120,7 @@ class PostgresBackend:
     def error(self, exc: Exception) -> StoreError | None:
         if not isinstance(exc, psycopg.Error):
             return None
-        if isinstance(exc, psycopg.OperationalError) and not isinstance(exc, pg_errors.QueryCanceled):
+        if _connection_lost(exc):
             return self.unreachable(exc)
         first = self._first_line(exc)
         if isinstance(exc, pg_errors.UndefinedTable | pg_errors.UndefinedColumn):

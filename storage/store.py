@@ -237,7 +237,8 @@ class Store:
         """Record as crashed every running run whose owner process is gone; returns their ids."""
         crashed = []
         with self.transaction() as cur:
-            for row in rows_of(cur.execute("SELECT * FROM runs WHERE status = 'running'")):
+            # in id order: two hosts marking the same runs at once take their row locks alike (no deadlock)
+            for row in rows_of(cur.execute("SELECT * FROM runs WHERE status = 'running' ORDER BY id")):
                 crashed_row = run_record(row, _now())
                 if crashed_row.status != "crashed":
                     continue

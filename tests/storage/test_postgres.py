@@ -120,6 +120,24 @@ def test_a_database_of_another_program_is_refused(pg_url: str) -> None:
     assert (url_password(pg_url) or "-") not in str(err.value)
 
 
+def test_a_store_kept_open_reconnects_after_its_connection_was_dropped(
+    pg_url: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import storage.backend_postgres
+
+    monkeypatch.setattr(storage.backend_postgres, "IDLE_CHECK_S", 0.0)  # as after a long wait for a review
+    with Store(pg_url) as store:
+        run = store.start_run("plan", {})
+        with psycopg.connect(pg_url, autocommit=True) as admin:  # as a server restart or a firewall would
+            dropped = admin.execute(
+                "SELECT count(pg_terminate_backend(pid)) FROM pg_stat_activity WHERE application_name = 'video2bt'"
+            ).fetchone()
+        assert dropped and dropped[0] >= 1
+        store.save_stage(run, "interpret", {"plan": {"n": 1}})
+        store.finish_run(run, "completed")
+        assert store.run(run).status == "completed"
+
+
 def test_runs_json_lists_runs_with_their_host_and_an_empty_database_has_none(pg_url: str) -> None:
     empty = _cli(pg_url, "runs", "--json")
     assert empty.returncode == 0 and json.loads(empty.stdout) == [], empty.stderr
