@@ -132,3 +132,24 @@ def test_a_running_run_of_an_older_store_is_crashed(tmp_path: Path) -> None:
             {"id": "done", "status": "completed"},
             {"id": "old", "status": "crashed"},
         ]
+
+
+def test_another_hosts_run_is_crashed_once_its_heartbeat_is_stale_and_not_before(store_at: StoreAt) -> None:
+    db = store_at("hosts")
+    with Store(db) as store:
+        fresh, stale = store.start_run("plan", {"v": 1}), store.start_run("plan", {"v": 2})
+        store.close()  # no heartbeats of this process: the rows now say what the other host last wrote
+        with store.transaction() as cur:
+            cur.execute(
+                "UPDATE runs SET owner_host = 'worker-7', owner_pid = 1, heartbeat = ? WHERE id = ?",
+                [datetime.now(UTC) - timedelta(seconds=30), fresh],
+            )
+            cur.execute(
+                "UPDATE runs SET owner_host = 'worker-7', owner_pid = 1, heartbeat = ? WHERE id = ?",
+                [datetime.now(UTC) - timedelta(hours=1), stale],
+            )
+    with Store(db) as store:  # a writer on this host opens the shared store
+        assert store.run(fresh).status == "running" and store.run(fresh).host == "worker-7"
+        crashed = store.run(stale)
+        assert crashed.status == "crashed" and "process 1 on worker-7 sent no heartbeat since" in (crashed.error or "")
+        assert store._rows("SELECT status FROM runs WHERE id = ?", [stale]) == [{"status": "crashed"}]
