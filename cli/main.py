@@ -52,7 +52,11 @@ def build_parser() -> argparse.ArgumentParser:
         prog="video2bt",
         description="Narrated assembly demonstration -> verified reactive behaviour tree -> simulated Panda.",
     )
-    parser.add_argument("--db", help="DuckDB artifact store (default: $VIDEO2BT_DB or the per-user data dir)")
+    parser.add_argument(
+        "--db", metavar="PATH|URL",
+        help="artifact store: a DuckDB file, or postgresql://user:password@host:port/db for a store shared by "
+        "several hosts (default: $VIDEO2BT_DB or the per-user data dir)",
+    )  # fmt: skip
     parser.add_argument(
         "--specs", action="append", default=[], metavar="DIR",
         help="a specs folder of your own (domains/, scenes/, assemblies/, pipelines/ …), searched for spec names "
