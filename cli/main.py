@@ -52,7 +52,11 @@ def build_parser() -> argparse.ArgumentParser:
         prog="video2bt",
         description="Narrated assembly demonstration -> verified reactive behaviour tree -> simulated Panda.",
     )
-    parser.add_argument("--db", help="DuckDB artifact store (default: $VIDEO2BT_DB or the per-user data dir)")
+    parser.add_argument(
+        "--db", metavar="PATH|URL",
+        help="artifact store: a DuckDB file, or postgresql://user:password@host:port/db for a store shared by "
+        "several hosts (default: $VIDEO2BT_DB or the per-user data dir)",
+    )  # fmt: skip
     parser.add_argument(
         "--specs", action="append", default=[], metavar="DIR",
         help="a specs folder of your own (domains/, scenes/, assemblies/, pipelines/ …), searched for spec names "
@@ -93,6 +97,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush
         return 0
     except Exception as exc:  # a bug: still one line for the user, the traceback in the log (or shown: -v)
+        from flows.team_server import as_server_error
+
+        server = as_server_error(exc)  # a Prefect client call that the server refused, or found no server for
+        if server is not None:
+            _error_line(str(server))
+            return server.exit_code
         if args.verbose:
             raise
         import traceback
