@@ -35,7 +35,8 @@ class MotionProfile:
 
 PROFILES: dict[str, MotionProfile] = {
     "transit": MotionProfile(0.4),
-    "descend": MotionProfile(0.1),
+    "descend": MotionProfile(0.12),
+    "dock": MotionProfile(0.1),
     "lift": MotionProfile(0.25, tol=0.01),  # the lift only has to clear the neighbours: a centimetre short is as good
     "withdraw": MotionProfile(0.15),
     "align": MotionProfile(0.15),

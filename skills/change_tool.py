@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Generator
 
 from skills.base import SUCCESS, Program, Skill, SkillStatus, failure, free_hand
-from skills.robot import lifted
+from skills.robot import APPROACH_HEIGHT, lifted
 
 LIFT_OUT = 0.12
 """How high a tool is lifted out of (or lowered into) its station (m)."""
@@ -50,10 +50,11 @@ class ChangeTool(Skill):
             return failure("unreachable", f"the station of {tool!r} is out of reach")
         self.phase = "approach"
         yield from robot.to_station(tool)
-        if not (yield from robot.move(lifted(station, LIFT_OUT), "transit")):
+        # a tool being put back hangs below the hand: it comes down from higher to clear its holder
+        if not (yield from robot.move(lifted(station, APPROACH_HEIGHT if coupling else LIFT_OUT), "transit")):
             return failure("unreachable", f"could not reach above the station of {tool!r}")
         self.phase = "descend"
-        if not (yield from robot.move(station, "descend")):
+        if not (yield from robot.move(station, "dock")):
             return failure("unreachable", f"could not reach {tool!r} in its station")
         self.phase = "grasp" if coupling else "release"
         why = yield from (robot.couple(tool) if coupling else robot.uncouple(tool))

@@ -23,11 +23,11 @@ if TYPE_CHECKING:
     from sim.poses import PoseSource
     from skills.base import SkillStatus
 
-MotionKind = Literal["transit", "descend", "lift", "withdraw", "align", "lower", "back", "retreat", "observe"]
-"""What a motion is for: ``transit`` through free space, ``descend`` onto a part or a tool station, ``lift`` a
-grasped part clear of its neighbours, ``withdraw`` a tool out of its station, ``align`` a held part over its
-goal, ``lower`` it onto the goal (in contact), ``back`` off a jam, ``retreat`` after letting go, ``observe``
-(out of the camera's way)."""
+MotionKind = Literal["transit", "descend", "dock", "lift", "withdraw", "align", "lower", "back", "retreat", "observe"]
+"""What a motion is for: ``transit`` through free space, ``descend`` onto a part, ``dock`` into a tool station,
+``lift`` a grasped part clear of its neighbours, ``withdraw`` a tool out of its station, ``align`` a held part
+over its goal, ``lower`` it onto the goal (in contact), ``back`` off a jam, ``retreat`` after letting go,
+``observe`` (out of the camera's way)."""
 
 Motion = Generator[None, None, bool]
 """Yields once per period; returns whether the motion reached its goal."""

@@ -40,6 +40,7 @@ its narrow top layer pivots in the fingers at 40 N (seen tilted ~10° over the s
 MOTIONS: dict[str, tuple[bool, float]] = {
     "transit": (False, 0.0),
     "descend": (True, SETTLE_S),
+    "dock": (True, SETTLE_S),
     "lift": (False, 0.0),
     "withdraw": (False, 0.0),
     "align": (True, SETTLE_S),

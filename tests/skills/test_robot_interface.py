@@ -268,7 +268,7 @@ def test_a_tool_change_stores_the_old_tool_before_it_fetches_the_new(robot: Kine
     assert robot.log[1:] == [
         f"to_station {other}",
         "transit",
-        "descend",
+        "dock",
         f"uncouple {other}",
         "retreat",
         "from_station",
