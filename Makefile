@@ -3,7 +3,7 @@ PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup demo test lint
+.PHONY: setup demo test lint mutants
 setup: $(VENV)/.installed
 
 $(VENV)/.installed: pyproject.toml
@@ -29,3 +29,10 @@ lint: setup
 	$(BIN)/mypy
 	$(BIN)/lint-imports
 	$(BIN)/vulture cli flows tasks bt sim demo frontend evidence matching perception planning llm execution specs storage schemas .vulture_whitelist.py --min-confidence 80
+
+# Mutation testing of the core modules, each against its own package's fast tests (README "Development"):
+# `make mutants` runs them all; `make mutants MODULES="bt/svr.py storage"` the modules (or groups) a change
+# touches. Verdicts are kept in mutants/ (git-ignored), so a rerun tries only what changed.
+MODULES ?=
+mutants: setup
+	nice -n 19 $(BIN)/python tests/mutants.py $(MODULES)

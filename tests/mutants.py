@@ -1,0 +1,208 @@
+"""`make mutants`: mutation testing of the core modules, each against its own package's fast tests.
+
+    python tests/mutants.py [MODULE_OR_GROUP ...]      # all groups when none is named
+    python tests/mutants.py --report                   # the table of the last run, run nothing
+
+A group is one package's core modules and its fast tests (``tests/<package> -m "not slow"``). Naming a
+module (``bt/svr.py``) runs its group's tests on that module only. Each group has its own mutmut folder
+(``mutants/<group>``, git-ignored), so a second run reuses every verdict whose function and tests are
+unchanged. Equivalent mutants are listed, one line of reasoning each, in ``tests/mutants_equivalent.md``;
+the rate is killed / (killed + survived), equivalents left out.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+EQUIVALENT = REPO / "tests" / "mutants_equivalent.md"
+GROUPS: dict[str, list[str]] = {
+    "bt": [
+        "bt/binding.py",
+        "bt/build.py",
+        "bt/checks.py",
+        "bt/diagnostics.py",
+        "bt/failure.py",
+        "bt/model.py",
+        "bt/svr.py",
+        "bt/symbolic.py",
+        "bt/synthesize.py",
+        "bt/virtual_tick.py",
+        "bt/world.py",
+    ],
+    "planning": ["planning/feasible.py", "planning/discourse.py", "planning/keep.py"],
+    "matching": ["matching/edits.py", "matching/base.py"],
+    "perception": ["perception/update_state.py"],
+    "execution": ["execution/executor.py"],
+    "storage": ["storage/store.py"],
+    "specs": ["specs/semantics.py"],
+    "flows": ["flows/plan.py", "flows/review.py"],
+}
+KILLED = {1, 3, 36, 24, -24, 152, 255, 37}  # a failing test, pytest's internal error, a timeout, the type check
+SURVIVED = {0, 5, 33}  # the tests passed, or none of them reaches the mutated function
+NOT_RUN = {None, 2}  # a partial run: counted apart, never as killed
+
+
+def _mutants_dir(group: str) -> Path:
+    return Path("mutants") / group
+
+
+def _configure(group: str, modules: list[str]) -> None:
+    """mutmut's configuration for one group (mutmut keeps it, and its state, in globals: one group a process)."""
+    os.chdir(REPO)
+    from mutmut import configuration
+
+    base = configuration._load_config()
+    mutants_dir = _mutants_dir(group)
+    configuration._config = dataclasses.replace(
+        base,
+        only_mutate=modules,
+        mutants_dir=mutants_dir,
+        resolved_mutated_source_paths=[(REPO / mutants_dir / p).resolve() for p in base.source_paths],
+        pytest_add_cli_args_test_selection=[f"tests/{group}"],
+        log_file_path=str(mutants_dir / "mutmut-debug.log"),
+    )
+
+
+def _run_group(group: str, modules: list[str], jobs: int) -> None:
+    from mutmut.__main__ import _run
+
+    _configure(group, modules)
+    _run((), jobs)
+
+
+def show(names: list[str]) -> int:
+    """The diff of each named mutant (``bt.svr.x_check_svr__mutmut_3``), or of every survivor of the selection."""
+    from mutmut.mutation.diff_apply import get_diff_for_mutant
+
+    wanted = []
+    for name in names:
+        if "__mutmut_" in name:
+            module = name.rpartition(".")[0].replace(".", "/") + ".py"
+            group = next(g for g, ms in GROUPS.items() if module in ms)
+            wanted.append((group, module, name))
+    for group, modules in _select([n for n in names if "__mutmut_" not in n] if not wanted else []).items():
+        if wanted:
+            break
+        equivalent = _equivalent()
+        for module, key, _line, code in _results(group, modules):
+            if code in SURVIVED and key not in equivalent:
+                wanted.append((group, module, key))
+    for group, module, name in wanted:
+        _configure(group, GROUPS[group])
+        print(get_diff_for_mutant(name, path=module), flush=True)
+    return 0
+
+
+def _equivalent() -> dict[str, str]:
+    """``mutant name`` → the reason it is equivalent, from the reviewed list."""
+    found = {}
+    for line in EQUIVALENT.read_text(encoding="utf-8").splitlines():
+        m = re.match(r"^- `([\w.]+__mutmut_\d+)` \([^)]*\): (.+)$", line)
+        if m:
+            found[m.group(1)] = m.group(2)
+    return found
+
+
+def _results(group: str, modules: list[str]) -> list[tuple[str, str, int, int | None]]:
+    """(module, mutant name, line, exit code) of each mutant of the group's modules."""
+    rows = []
+    for module in modules:
+        meta = REPO / _mutants_dir(group) / (module + ".meta")
+        if not meta.exists():
+            continue
+        data = json.loads(meta.read_text(encoding="utf-8"))
+        spans = data.get("source_span_by_key", {})
+        for key, code in data["exit_code_by_key"].items():
+            rows.append((module, key, spans.get(key, [0])[0], code))
+    return rows
+
+
+def report(selected: dict[str, list[str]]) -> int:
+    equivalent = _equivalent()
+    totals = [0, 0, 0, 0]
+    print(f"\n{'module':32} {'killed':>7} {'survived':>9} {'equivalent':>11} {'unrun':>6} {'rate':>7}")
+    survivors = []
+    for group, modules in selected.items():
+        for module in modules:
+            rows = [r for r in _results(group, [module])]
+            k = s = e = o = 0
+            for _m, key, line, code in rows:
+                if key in equivalent:
+                    e += 1
+                elif code in KILLED:
+                    k += 1
+                elif code in SURVIVED:
+                    s += 1
+                    survivors.append(f"{module}:{line}  {key}")
+                else:
+                    o += 1  # not run yet (a partial run), a crash: counted apart
+                    if code not in NOT_RUN:
+                        survivors.append(f"{module}:{line}  {key}  (exit {code}: not counted)")
+            rate = f"{100 * k / (k + s):.1f}%" if k + s else "-"
+            print(f"{module:32} {k:7} {s:9} {e:11} {o:6} {rate:>7}")
+            for i, n in enumerate((k, s, e, o)):
+                totals[i] += n
+    k, s, e, o = totals
+    rate = f"{100 * k / (k + s):.1f}%" if k + s else "-"
+    print(f"{'total':32} {k:7} {s:9} {e:11} {o:6} {rate:>7}")
+    if survivors:
+        print("\nsurvivors (`mutmut show NAME` in mutants/<group>'s parent shows the change):")
+        print("\n".join(f"  {line}" for line in survivors))
+    stale = set(equivalent) - {key for g, ms in selected.items() for _m, key, _l, _c in _results(g, ms)}
+    if stale and selected == GROUPS:
+        print(f"\n{len(stale)} listed equivalent mutants no longer exist: {sorted(stale)[:5]} …")
+    return 0
+
+
+def _select(names: list[str]) -> dict[str, list[str]]:
+    if not names:
+        return dict(GROUPS)
+    selected: dict[str, list[str]] = {}
+    for name in names:
+        if name in GROUPS:
+            selected[name] = GROUPS[name]
+            continue
+        group = next((g for g, ms in GROUPS.items() if name in ms), None)
+        if group is None:
+            sys.exit(f"mutants: {name!r} is neither a group ({', '.join(GROUPS)}) nor one of their modules")
+        selected.setdefault(group, []).append(name)
+    return selected
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("modules", nargs="*", help="groups or modules (default: all)")
+    parser.add_argument("--report", action="store_true", help="print the last run's table, run nothing")
+    parser.add_argument("--show", action="store_true", help="print the diff of each named mutant or survivor")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
+    parser.add_argument("--group", help=argparse.SUPPRESS)  # the child process of one group
+    args = parser.parse_args()
+    if args.group:
+        _run_group(args.group, args.modules, args.jobs)
+        return 0
+    if args.show:
+        return show(args.modules)
+    selected = _select(args.modules)
+    if not args.report:
+        env = {**os.environ, "PYTHONPATH": str(REPO)}
+        env.setdefault("VIDEO2BT_SHARED", str(REPO.parent / "shared"))
+        for group, modules in selected.items():
+            start = time.monotonic()
+            print(f"== {group}: {' '.join(modules)} against tests/{group} (fast)", flush=True)
+            cmd = [sys.executable, __file__, "--group", group, "--jobs", str(args.jobs), *modules]
+            done = subprocess.run(cmd, cwd=REPO, env=env, check=False)
+            print(f"== {group}: {time.monotonic() - start:.0f} s (exit {done.returncode})", flush=True)
+    return report(selected)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
