@@ -126,16 +126,16 @@ def test_assembly_problems_point_at_the_step_and_field(domain: Domain, scene: Sc
 
 def test_pipeline_problems_point_at_the_stage() -> None:
     pipeline = load_pipeline()
-    stages = [s for s in pipeline.stages if s.name != "match"]
+    stages = [s for s in pipeline.stages if s.name not in ("match", "execute")]
     twice = next(s for s in stages if s.name == "interpret")
     broken = pipeline.model_copy(update={"stages": (*stages, twice)})
-    problems = check_pipeline(broken)
-    assert (("stages", len(stages), "name"), "stage 'interpret' appears twice") in problems
-    assert (
-        ("stages",),
-        "no 'match' stage; every pipeline names ['interpret', 'synthesize', 'match', 'execute']",
-    ) in problems
-    assert len(problems) == 2
+    assert check_pipeline(broken) == [
+        (("stages", len(stages), "name"), "stage 'interpret' appears twice"),
+        (
+            ("stages",),
+            "no 'match', 'execute' stage; every pipeline names ['interpret', 'synthesize', 'match', 'execute']",
+        ),
+    ]
 
 
 @pytest.mark.parametrize(
@@ -203,6 +203,14 @@ def test_skill_problems_point_at_the_skill(domain: Domain) -> None:
     skill: SkillDef = domain.skills[si]
     actions = sorted(a.name for a in domain.actions)
     relations = sorted(domain.names("relation"))
+    last = len(domain.skills) - 1
+    assert si != last
+    for update in ({"action": "weld"}, {"relation": "flies"}):  # the first skill's problem hides no later one
+        also = _with(domain, "skills", domain.skills[last].name, relation="can_insert_to")
+        assert check_domain(_with(also, "skills", "insert", **update))[-1] == (
+            ("skills", last, "relation"),
+            f"skill {domain.skills[last].name!r}: 'can_insert_to' is not a relation; valid: {relations}",
+        )
     assert check_domain(_with(domain, "skills", "insert", action="weld")) == [
         (("skills", si, "action"), f"skill 'insert' names unknown action 'weld'; valid: {actions}")
     ]
