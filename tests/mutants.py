@@ -88,17 +88,17 @@ def show(names: list[str]) -> int:
         if "__mutmut_" in name:
             module = name.rpartition(".")[0].replace(".", "/") + ".py"
             group = next(g for g, ms in GROUPS.items() if module in ms)
-            wanted.append((group, module, name))
+            wanted.append((group, module, name, 0))
     for group, modules in _select([n for n in names if "__mutmut_" not in n] if not wanted else []).items():
         if wanted:
             break
         equivalent = _equivalent()
-        for module, key, _line, code in _results(group, modules):
+        for module, key, line, code in _results(group, modules):
             if code in SURVIVED and key not in equivalent:
-                wanted.append((group, module, key))
-    for group, module, name in wanted:
+                wanted.append((group, module, key, line))
+    for group, module, name, line in wanted:
         _configure(group, GROUPS[group])
-        print(get_diff_for_mutant(name, path=module), flush=True)
+        print(f"# {name} ({module}:{line})\n{get_diff_for_mutant(name, path=module)}", flush=True)
     return 0
 
 

@@ -1,0 +1,108 @@
+"""The store's reads and run bookkeeping, each on its own: run prefixes, input values, a missing artifact, the
+heartbeat and finishing a run.
+
+Found missing by ``make mutants`` (``storage/store.py``): these were exercised only by the flow tests, so the
+store's own fast tests let a wrong status filter, a heartbeat that never says "stop" or an ambiguous prefix
+answered with one of its runs through.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from storage import Store, StoreError
+from storage.records import RUN_STATUSES
+
+
+def test_a_run_is_found_by_a_unique_prefix_and_an_ambiguous_or_unknown_one_is_refused(tmp_path: Path) -> None:
+    with Store(tmp_path / "p.duckdb") as store:
+        ids = [store.start_run("plan", {}, run_id=f"abc{i}") for i in range(7)]
+        other = store.start_run("plan", {}, run_id="abd0")
+        assert store.run("abd").id == other
+        assert store.run("abc3").id == "abc3"
+        newest_first = [r.id for r in store.runs() if r.id in ids]
+        with pytest.raises(StoreError) as err:
+            store.run("abc")
+        assert str(err.value) == f"run prefix 'abc' is ambiguous: {newest_first[:5]}; give more characters"
+        store.start_run("plan", {}, run_id="abd1")
+        with pytest.raises(StoreError, match="run prefix 'abd' is ambiguous"):
+            store.run("abd")  # two runs are ambiguous too
+        with pytest.raises(StoreError) as err:
+            store.run("zz")
+        assert str(err.value) == f"no run 'zz' in {store.path}; `video2bt runs` lists them"
+        for run_id in [*ids, other, "abd1"]:
+            store.finish_run(run_id, "completed")
+
+
+def test_input_values_are_one_inputs_values_over_a_flows_runs_of_one_status(tmp_path: Path) -> None:
+    with Store(tmp_path / "i.duckdb") as store:
+        for flow, video, status in [
+            ("plan", "a", "completed"),
+            ("plan", "a", "completed"),
+            ("plan", "b", "failed"),
+            ("plan", None, "completed"),
+            ("execute", "c", "completed"),
+        ]:
+            run = store.start_run(flow, {"video_sha256": video} if video else {"other": 1})
+            store.finish_run(run, status)
+        assert store.input_values("plan", "video_sha256") == {"a"}
+        assert store.input_values("plan", "video_sha256", "failed") == {"b"}
+        assert store.input_values("execute", "video_sha256") == {"c"}
+        assert store.input_values("plan", "other") == {"1"}
+
+
+def test_a_missing_artifact_names_what_its_stage_has(tmp_path: Path) -> None:
+    with Store(tmp_path / "a.duckdb") as store:
+        run, other = store.start_run("plan", {}), store.start_run("plan", {})
+        store.save_stage(run, "interpret", {"task_plan": {"n": 1}, "rejected": []})
+        store.save_stage(run, "synthesize", {"bt_plan": {}})
+        store.save_stage(other, "interpret", {"from_another_run": 1})
+        with pytest.raises(StoreError) as err:
+            store.artifact(run, "interpret", "checks")
+        assert (
+            str(err.value)
+            == f"run {run} has no artifact interpret/checks; stage 'interpret' has ['task_plan', 'rejected']"
+        )
+        assert [a.name for a in store.artifacts(run)] == ["task_plan", "rejected", "bt_plan"]
+        for run_id in (run, other):
+            store.finish_run(run_id, "completed")
+
+
+def test_the_heartbeat_beats_only_for_a_running_run_of_this_process(tmp_path: Path) -> None:
+    path = tmp_path / "h.duckdb"
+    with Store(path) as store:
+        run = store.start_run("plan", {})
+        assert store.heartbeat(run) is True
+        assert store.heartbeat("no-such-run") is False
+        store.finish_run(run, "completed")
+        assert store.heartbeat(run) is False  # finished: the heartbeat thread stops
+    path.unlink()
+    assert store.heartbeat(run) is False  # the file is gone
+
+
+def test_someone_elses_running_run_gets_no_heartbeat(tmp_path: Path) -> None:
+    with Store(tmp_path / "o.duckdb") as store:
+        run = store.start_run("plan", {})
+        with store.transaction() as cur:
+            cur.execute("UPDATE runs SET owner_pid = owner_pid + 1 WHERE id = ?", [run])
+        assert store.heartbeat(run) is False
+        store.finish_run(run, "cancelled")
+
+
+def test_finishing_a_run_records_its_status_and_error_and_stops_its_heartbeat(tmp_path: Path) -> None:
+    with Store(tmp_path / "f.duckdb") as store:
+        run = store.start_run("plan", {"x": 1})
+        beat = store._heartbeats[run]
+        store.finish_run(run, "failed", "boom")
+        assert beat._stop.is_set() and run not in store._heartbeats
+        record = store.run(run)
+        assert (record.status, record.error) == ("failed", "boom") and record.finished is not None
+        assert record.inputs == {"x": 1}
+        valid = [s for s in RUN_STATUSES if s != "running"]
+        for status in ("running", "exploded"):
+            with pytest.raises(StoreError) as err:
+                store.finish_run(run, status)
+            assert str(err.value) == f"unknown run status {status!r}; valid: {valid}"
+        assert store.run(run).status == "failed"
