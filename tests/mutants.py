@@ -126,14 +126,27 @@ def _results(group: str, modules: list[str]) -> list[tuple[str, str, int, int | 
     return rows
 
 
-def report(selected: dict[str, list[str]]) -> int:
+def report(selected: dict[str, list[str]], markdown: bool = False) -> int:
     equivalent = _equivalent()
     totals = [0, 0, 0, 0]
-    print(f"\n{'module':32} {'killed':>7} {'survived':>9} {'equivalent':>11} {'unrun':>6} {'rate':>7}")
+
+    def row(*cells: object) -> None:
+        if markdown:
+            print("| " + " | ".join(f"`{c}`" if str(c).endswith(".py") else str(c) for c in cells) + " |")
+        else:
+            print(f"{cells[0]:32} {cells[1]:>7} {cells[2]:>9} {cells[3]:>11} {cells[4]:>6} {cells[5]:>7}")
+
+    print()
+    row("module", "killed", "survived", "equivalent", "unrun", "rate")
+    if markdown:
+        print("| --- | ---: | ---: | ---: | ---: | ---: |")
     survivors = []
     for group, modules in selected.items():
         for module in modules:
-            rows = [r for r in _results(group, [module])]
+            if not (REPO / _mutants_dir(group) / (module + ".meta")).exists():
+                row(module, "-", "-", "-", "-", "not run")
+                continue
+            rows = _results(group, [module])
             k = s = e = o = 0
             for _m, key, line, code in rows:
                 if key in equivalent:
@@ -148,14 +161,14 @@ def report(selected: dict[str, list[str]]) -> int:
                     if code not in NOT_RUN:
                         survivors.append(f"{module}:{line}  {key}  (exit {code}: not counted)")
             rate = f"{100 * k / (k + s):.1f}%" if k + s else "-"
-            print(f"{module:32} {k:7} {s:9} {e:11} {o:6} {rate:>7}")
+            row(module, k, s, e, o, rate)
             for i, n in enumerate((k, s, e, o)):
                 totals[i] += n
     k, s, e, o = totals
     rate = f"{100 * k / (k + s):.1f}%" if k + s else "-"
-    print(f"{'total':32} {k:7} {s:9} {e:11} {o:6} {rate:>7}")
-    if survivors:
-        print("\nsurvivors (`mutmut show NAME` in mutants/<group>'s parent shows the change):")
+    row("total", k, s, e, o, rate)
+    if survivors and not markdown:
+        print("\nsurvivors (`python tests/mutants.py --show MODULE_OR_NAME` prints their diffs):")
         print("\n".join(f"  {line}" for line in survivors))
     stale = set(equivalent) - {key for g, ms in selected.items() for _m, key, _l, _c in _results(g, ms)}
     if stale and selected == GROUPS:
@@ -182,6 +195,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("modules", nargs="*", help="groups or modules (default: all)")
     parser.add_argument("--report", action="store_true", help="print the last run's table, run nothing")
+    parser.add_argument("--markdown", action="store_true", help="print the table as markdown (for the README)")
     parser.add_argument("--show", action="store_true", help="print the diff of each named mutant or survivor")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     parser.add_argument("--group", help=argparse.SUPPRESS)  # the child process of one group
@@ -195,13 +209,15 @@ def main() -> int:
     if not args.report:
         env = {**os.environ, "PYTHONPATH": str(REPO)}
         env.setdefault("VIDEO2BT_SHARED", str(REPO.parent / "shared"))
+        began = time.monotonic()
         for group, modules in selected.items():
             start = time.monotonic()
             print(f"== {group}: {' '.join(modules)} against tests/{group} (fast)", flush=True)
             cmd = [sys.executable, __file__, "--group", group, "--jobs", str(args.jobs), *modules]
             done = subprocess.run(cmd, cwd=REPO, env=env, check=False)
             print(f"== {group}: {time.monotonic() - start:.0f} s (exit {done.returncode})", flush=True)
-    return report(selected)
+        print(f"== all: {time.monotonic() - began:.0f} s", flush=True)
+    return report(selected, args.markdown)
 
 
 if __name__ == "__main__":

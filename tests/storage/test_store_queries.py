@@ -8,12 +8,14 @@ answered with one of its runs through.
 
 from __future__ import annotations
 
+from datetime import timedelta
 from pathlib import Path
 
 import pytest
 
-from storage import Store, StoreError
+from storage import Store, StoreError, inputs_sha256
 from storage.records import RUN_STATUSES
+from storage.store import _now, default_lock_timeout_s
 
 
 def test_a_run_is_found_by_a_unique_prefix_and_an_ambiguous_or_unknown_one_is_refused(tmp_path: Path) -> None:
@@ -106,3 +108,33 @@ def test_finishing_a_run_records_its_status_and_error_and_stops_its_heartbeat(tm
                 store.finish_run(run, status)
             assert str(err.value) == f"unknown run status {status!r}; valid: {valid}"
         assert store.run(run).status == "failed"
+
+
+def test_a_run_keeps_its_inputs_and_provenance_and_a_rerun_of_its_id_replaces_its_heartbeat(tmp_path: Path) -> None:
+    with Store(tmp_path / "s.duckdb") as store:
+        inputs = {"video": tmp_path / "v.mp4", "seed": 3}
+        run = store.start_run("plan", inputs, provenance={"git": "abc", "at": tmp_path})
+        record = store.run(run)
+        assert record.inputs == {"video": str(tmp_path / "v.mp4"), "seed": 3}  # what JSON cannot hold, as text
+        assert record.inputs_sha256 == inputs_sha256(inputs)
+        assert record.provenance == {"git": "abc", "at": str(tmp_path)}
+        assert store.run(store.start_run("plan", {})).provenance == {}
+        first = store._heartbeats[run]
+        assert store.start_run("plan", inputs, run_id=run) == run
+        assert first._stop.is_set() and store._heartbeats[run] is not first
+        assert [r.id for r in store.runs("plan")] == [r.id for r in store.runs() if r.flow == "plan"]
+        store.start_run("execute", {})
+        assert {r.flow for r in store.runs("execute")} == {"execute"} and len(store.runs()) == 3
+        for r in store.runs():
+            store.finish_run(r.id, "completed")
+
+
+def test_the_lock_timeout_comes_from_the_environment_and_times_are_utc(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("VIDEO2BT_LOCK_TIMEOUT", "2.5")
+    assert default_lock_timeout_s() == 2.5
+    assert Store(tmp_path / "t.duckdb").lock_timeout_s == 2.5
+    monkeypatch.delenv("VIDEO2BT_LOCK_TIMEOUT")
+    assert default_lock_timeout_s() == 10.0
+    assert _now().utcoffset() == timedelta(0)
