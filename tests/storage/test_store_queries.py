@@ -8,7 +8,7 @@ answered with one of its runs through.
 
 from __future__ import annotations
 
-from datetime import timedelta
+from datetime import UTC, datetime, timedelta
 from pathlib import Path
 
 import pytest
@@ -138,3 +138,23 @@ def test_the_lock_timeout_comes_from_the_environment_and_times_are_utc(
     monkeypatch.delenv("VIDEO2BT_LOCK_TIMEOUT")
     assert default_lock_timeout_s() == 10.0
     assert _now().utcoffset() == timedelta(0)
+
+
+def test_mark_crashed_records_every_run_whose_owner_is_gone_and_leaves_live_ones(tmp_path: Path) -> None:
+    with Store(tmp_path / "c.duckdb") as store:
+        live = store.start_run("plan", {})  # listed first: a live run must not end the scan
+        old, away = store.start_run("plan", {}), store.start_run("plan", {})
+        store._heartbeats.pop(old).stop()
+        store._heartbeats.pop(away).stop()
+        beat = datetime.now(UTC) - timedelta(hours=1)
+        with store.transaction() as cur:
+            cur.execute("UPDATE runs SET owner_pid = NULL, owner_host = NULL, heartbeat = ? WHERE id = ?", [beat, old])
+            cur.execute("UPDATE runs SET owner_host = 'another-host', heartbeat = ? WHERE id = ?", [beat, away])
+        assert sorted(store.mark_crashed()) == sorted([old, away])
+        assert store.mark_crashed() == []  # recorded: nothing is running there any more
+        for run_id in (old, away):
+            record = store.run(run_id)
+            assert record.status == "crashed" and record.finished == beat  # it finished at its last heartbeat
+            assert record.error is not None and record.error.startswith("crashed: its process")
+        assert store.run(live).status == "running"
+        store.finish_run(live, "completed")
