@@ -207,6 +207,10 @@ def main() -> int:
         return show(args.modules)
     selected = _select(args.modules)
     if not args.report:
+        shared, link = REPO.parent / "shared", REPO / "mutants" / "shared"
+        if shared.is_dir() and not link.exists():  # ../shared of each mutants/<group> copy (the menagerie, data)
+            link.parent.mkdir(exist_ok=True)
+            link.symlink_to(shared)
         env = {**os.environ, "PYTHONPATH": str(REPO)}
         env.setdefault("VIDEO2BT_SHARED", str(REPO.parent / "shared"))
         began = time.monotonic()
