@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import pytest
-
 from bt.symbolic import SymbolicWorld
 from bt.synthesize import synthesize_plan
 from execution.config import ExecutorConfig
@@ -11,22 +9,7 @@ from execution.executor import execute
 from execution.plant import Disturbance, Moment
 from execution.symbolic_plant import SymbolicPlant
 from schemas import BTPlan, Domain, Fact, Scene
-from specs import load_assembly, load_domain, load_scene
-
-
-@pytest.fixture(scope="module")
-def domain() -> Domain:
-    return load_domain()
-
-
-@pytest.fixture(scope="module")
-def scene() -> Scene:
-    return load_scene()
-
-
-@pytest.fixture(scope="module")
-def plan5(domain: Domain, scene: Scene) -> BTPlan:
-    return synthesize_plan(load_assembly("gearset_5").steps, domain, scene)
+from specs import load_assembly
 
 
 def _kinds(report: object) -> list[str]:

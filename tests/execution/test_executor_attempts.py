@@ -13,17 +13,7 @@ from execution.config import ExecutorConfig
 from execution.executor import execute
 from execution.symbolic_plant import SymbolicPlant
 from schemas import BTPlan, Domain, ExecutionReport, Scene
-from specs import load_assembly, load_domain, load_scene
-
-
-@pytest.fixture(scope="module")
-def domain() -> Domain:
-    return load_domain()
-
-
-@pytest.fixture(scope="module")
-def scene() -> Scene:
-    return load_scene()
+from specs import load_assembly
 
 
 @pytest.fixture(scope="module")

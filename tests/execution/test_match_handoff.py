@@ -11,20 +11,10 @@ from execution.sim_plant import SimPlant
 from execution.trial import run_trial
 from perception.masks import PerceptionError
 from schemas import BTPlan, Domain, MatchResult, Scene, Subtask, WorldState
-from specs import load_domain, load_scene
+from specs import load_scene
 from tasks.match import match_stage
 
 pytestmark = pytest.mark.slow
-
-
-@pytest.fixture(scope="module")
-def domain() -> Domain:
-    return load_domain()
-
-
-@pytest.fixture(scope="module")
-def scene() -> Scene:
-    return load_scene()
 
 
 @pytest.fixture(scope="module")

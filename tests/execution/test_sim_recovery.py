@@ -12,19 +12,8 @@ from execution.executor import execute
 from execution.plant import Disturbance, Moment
 from execution.sim_plant import SimPlant
 from schemas import BTPlan, DisturbanceSpec, Domain, ExecutionReport, Fact, Scene, Subtask
-from specs import load_domain, load_scene
 
 pytestmark = pytest.mark.slow
-
-
-@pytest.fixture(scope="module")
-def domain() -> Domain:
-    return load_domain()
-
-
-@pytest.fixture(scope="module")
-def scene() -> Scene:
-    return load_scene()
 
 
 def _plan(domain: Domain, scene: Scene, *steps: tuple[str, str, str]) -> BTPlan:
