@@ -13,7 +13,7 @@ import pytest
 from bt.symbolic import SymbolicWorld
 from execution.config import ExecutorConfig
 from execution.executor import CLEAR_VIEW_S, execute
-from execution.plant import Disturbance, Moment
+from execution.plant import Disturbance, Moment, Profile
 from execution.symbolic_plant import SymbolicPlant
 from schemas import BTPlan, Domain, Scene
 
@@ -128,3 +128,21 @@ def test_a_disturbance_is_recovered_when_its_stages_goal_holds_at_the_end(
     report = execute(plan5, plant, domain, scene, ExecutorConfig(max_ticks=first_done + 1))
     assert not report.success and report.completed >= 1 and report.disturbances == 3
     assert report.recovered == 1  # stage 0's goal holds; the other two follow the run, which failed
+
+
+def test_a_disturbance_is_traced_with_its_stage_and_the_time_it_cost_is_profiled(
+    plan5: BTPlan, domain: Domain, scene: Scene
+) -> None:
+    def note(moment: Moment, world: SymbolicWorld) -> tuple[Disturbance, ...]:
+        if moment.trigger == "stage_start" and moment.stage == 1:
+            return (
+                Disturbance(type="III", part="gear1", stage=0, detail="nudged"),
+                Disturbance(type="I", part="gear3", stage=None, detail="dropped nearby"),
+            )
+        return ()
+
+    profile = Profile()
+    report = execute(plan5, SymbolicPlant(domain, scene, disturber=note), domain, scene, profile=profile)
+    traced = [(e.detail, e.stage) for e in report.events if e.kind == "disturbance"]
+    assert traced == [("III: gear1 (part of stage 0); nudged", 1), ("I: gear3; dropped nearby", 1)]
+    assert 0 <= profile.seconds["disturb"] <= report.wall_time_s
