@@ -15,7 +15,7 @@ from execution.config import ExecutorConfig
 from execution.executor import CLEAR_VIEW_S, execute
 from execution.plant import Disturbance, Moment, Profile
 from execution.symbolic_plant import SymbolicPlant
-from schemas import BTPlan, Domain, Scene
+from schemas import BTPlan, Condition, Domain, Scene, Selector
 
 
 class Watched(SymbolicPlant):
@@ -146,3 +146,13 @@ def test_a_disturbance_is_traced_with_its_stage_and_the_time_it_cost_is_profiled
     traced = [(e.detail, e.stage) for e in report.events if e.kind == "disturbance"]
     assert traced == [("III: gear1 (part of stage 0); nudged", 1), ("I: gear3; dropped nearby", 1)]
     assert 0 <= profile.seconds["disturb"] <= report.wall_time_s
+
+
+def test_the_goals_guarding_a_stage_come_from_the_domain_not_the_shape_of_earlier_subtrees(
+    plan5: BTPlan, domain: Domain, scene: Scene
+) -> None:
+    unit = plan5.subtrees[0]
+    assert isinstance(unit, Selector) and isinstance(unit.children[0], Condition)
+    bare = plan5.model_copy(update={"subtrees": (unit.children[1], *plan5.subtrees[1:])})  # no goal check at its root
+    report = execute(bare, SymbolicPlant(domain, scene), domain, scene)
+    assert report.success, report.reason
