@@ -14,8 +14,8 @@ from bt.symbolic import SymbolicWorld
 from execution.config import ExecutorConfig
 from execution.executor import CLEAR_VIEW_S, execute
 from execution.plant import Disturbance, Moment, Profile
-from execution.symbolic_plant import SymbolicPlant
-from schemas import BTPlan, Condition, Domain, Scene, Selector
+from execution.symbolic_plant import SymbolicDisturber, SymbolicPlant
+from schemas import Action, BTPlan, Condition, Domain, Fact, Scene, Selector, Subtask
 
 
 class Watched(SymbolicPlant):
@@ -156,3 +156,26 @@ def test_the_goals_guarding_a_stage_come_from_the_domain_not_the_shape_of_earlie
     bare = plan5.model_copy(update={"subtrees": (unit.children[1], *plan5.subtrees[1:])})  # no goal check at its root
     report = execute(bare, SymbolicPlant(domain, scene), domain, scene)
     assert report.success, report.reason
+
+
+def test_a_failure_names_the_node_that_failed(plan5: BTPlan, domain: Domain, scene: Scene) -> None:
+    bogus = Action(action="weld", args=("panda",))  # no such action: the symbolic world fails it
+    broken = plan5.model_copy(update={"subtrees": (bogus, *plan5.subtrees[1:])})
+    first = plan5.task.subtasks[0]
+    report = execute(broken, SymbolicPlant(domain, scene, disturber=_pull_off_at_stage(first, 3)), domain, scene)
+    assert report.success, report.reason
+    replans = [e.detail for e in report.events if e.kind == "replan"]
+    assert " (weld(panda)): " in replans[0]
+    assert f" (is_inserted_to({first.part}, {first.target}))" in replans[1]  # r_0, undone at stage 3
+
+
+def _pull_off_at_stage(subtask: Subtask, stage: int) -> SymbolicDisturber:
+    def pull(moment: Moment, world: SymbolicWorld) -> tuple[Disturbance, ...]:
+        if not fired and moment.trigger == "stage_start" and moment.stage == stage:
+            fired.append(True)
+            world.remove(goal, f"pose_is_known({subtask.part})")
+            return (Disturbance(type="III", part=subtask.part, stage=0, detail="pulled off"),)
+        return ()
+
+    goal, fired = Fact.parse(f"is_inserted_to({subtask.part}, {subtask.target})"), []
+    return pull
