@@ -66,6 +66,7 @@ def test_the_final_check_waits_for_a_clear_view_and_settles_under_perception(
         ["advance"] if settle_s > 0 else []  # execute() lets the scene settle before scoring
     )
     assert all(m == dt for k, m, _t in log[:-1] if k == "advance")
+    assert all(isinstance(m, Moment) for k, m, _t in log if k != "advance")
     n = len(plan5.task.subtasks)
     for _k, m, t in (e for e in log if isinstance(e[1], Moment)):
         assert (m.trigger, m.tick, m.time, m.stage, m.completed) == ("verify", report.ticks, t, n, tuple(range(n)))
@@ -166,6 +167,9 @@ def test_a_failure_names_the_node_that_failed(plan5: BTPlan, domain: Domain, sce
     assert report.success, report.reason
     replans = [e.detail for e in report.events if e.kind == "replan"]
     assert " (weld(panda)): " in replans[0]
+    reason = replans[0].split(" (weld(panda)): ", 1)[1]  # what the action said, in its status event too
+    failed = [e.detail for e in report.events if e.kind == "status" and e.detail.startswith("failure weld(panda) @ ")]
+    assert failed and failed[0].endswith(f": {reason}")
     assert f" (is_inserted_to({first.part}, {first.target}))" in replans[1]  # r_0, undone at stage 3
 
 
