@@ -171,6 +171,6 @@ def test_in_tree_recovery_that_never_converges_fails_the_attempt(plan5: BTPlan, 
     assert failures and "in-tree recovery does not converge: " in failures[0]
     assert failures[0].endswith("pre-empted 4 times")  # one resume more than max_resumes_per_attempt
     first_replan = next(e.tick for e in report.events if e.kind == "replan")
-    resumed = [e for e in report.events if e.kind == "recovery" and e.tick <= first_replan]
-    assert len(resumed) >= 4  # the attempt was given up only after that many resumes, not counted twice
+    resumed = [e for e in report.events if e.kind == "recovery" and e.tick < first_replan]
+    assert len(resumed) == 4  # the first attempt was given up after exactly that many resumes, each counted once
     assert report.reason == "stage 0 (insert gear1 shaft1) did not succeed in 2 attempts"

@@ -8,6 +8,9 @@ under perception, and roll back to the *earliest* goal that no longer holds. Fou
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
+import py_trees
 import pytest
 
 from bt.symbolic import SymbolicWorld
@@ -15,7 +18,7 @@ from execution.config import ExecutorConfig
 from execution.executor import CLEAR_VIEW_S, execute
 from execution.plant import Disturbance, Moment, Profile
 from execution.symbolic_plant import SymbolicDisturber, SymbolicPlant
-from schemas import Action, BTPlan, Condition, Domain, Fact, Scene, Selector, Subtask
+from schemas import Action, BTPlan, Condition, Domain, Fact, Scene, Selector, Subtask, WorldState
 
 
 class Watched(SymbolicPlant):
@@ -183,3 +186,30 @@ def _pull_off_at_stage(subtask: Subtask, stage: int) -> SymbolicDisturber:
 
     goal, fired = Fact.parse(f"is_inserted_to({subtask.part}, {subtask.target})"), []
     return pull
+
+
+class Observer:
+    """A TickObserver that records what it is shown (Groot2's view of the run)."""
+
+    def __init__(self) -> None:
+        self.stages: list[tuple[str, BTPlan, int, Domain]] = []
+        self.ticks: list[tuple[WorldState, Action | None]] = []
+
+    def stage(self, tree: py_trees.behaviour.Behaviour, plan: BTPlan, stage: int, domain: Domain) -> None:
+        self.stages.append((tree.name, plan, stage, domain))
+
+    def ticked(self, belief: Callable[[], WorldState], running: Action | None) -> None:
+        self.ticks.append((belief(), running))
+
+
+def test_an_observer_sees_each_stage_s_tree_and_every_tick(plan5: BTPlan, domain: Domain, scene: Scene) -> None:
+    observer, profile = Observer(), Profile()
+    plant = SymbolicPlant(domain, scene)
+    report = execute(plan5, plant, domain, scene, observer=observer, profile=profile)
+    n = len(plan5.task.subtasks)
+    assert [(name, stage) for name, _p, stage, _d in observer.stages] == [(f"stage_{i}", i) for i in range(n)]
+    assert all(p == plan5 and d == domain for _n, p, _s, d in observer.stages)
+    assert len(observer.ticks) == report.ticks
+    assert observer.ticks[-1][0] == plant.belief()  # ω^t as the tick left it
+    assert any(running is not None for _b, running in observer.ticks)
+    assert 0 <= profile.seconds["observer"] <= report.wall_time_s
