@@ -176,6 +176,44 @@ def report(selected: dict[str, list[str]], markdown: bool = False) -> int:
     return 0
 
 
+def check_survivors(selected: dict[str, list[str]]) -> int:
+    """Try each survivor of the last run against the tests as they are now, without a whole run: the mutant is
+    written into its module (mutmut's ``apply``), the group's fast tests run with ``-x``, and the module is put
+    back. Answers whether the tests written since the run kill it; a full run stays the measure."""
+    from mutmut.mutation.diff_apply import apply_mutant
+
+    equivalent = _equivalent()
+    still = 0
+    for group, modules in selected.items():
+        for module, key, line, code in _results(group, modules):
+            if code not in SURVIVED or key in equivalent:
+                continue
+            _configure(group, GROUPS[group])
+            path = REPO / module
+            original = path.read_text(encoding="utf-8")
+            try:
+                for attempt in range(5):  # a run in progress rewrites the .meta file that apply reads
+                    try:
+                        apply_mutant(key)
+                        break
+                    except FileNotFoundError:
+                        if attempt == 4:
+                            raise
+                        time.sleep(1)
+                cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-m", "not slow", "-p", "no:cacheprovider"]
+                done = subprocess.run(
+                    [*cmd, f"tests/{group}"], cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO)},
+                    capture_output=True, check=False,
+                )  # fmt: skip
+            finally:
+                path.write_text(original, encoding="utf-8")
+            killed = done.returncode != 0
+            still += not killed
+            print(f"{'killed  ' if killed else 'survives'}  {module}:{line}  {key}", flush=True)
+    print(f"{still} still survive")
+    return 0
+
+
 def _select(names: list[str]) -> dict[str, list[str]]:
     if not names:
         return dict(GROUPS)
@@ -196,6 +234,7 @@ def main() -> int:
     parser.add_argument("modules", nargs="*", help="groups or modules (default: all)")
     parser.add_argument("--report", action="store_true", help="print the last run's table, run nothing")
     parser.add_argument("--markdown", action="store_true", help="print the table as markdown (for the README)")
+    parser.add_argument("--check-survivors", action="store_true", help="try the survivors against today's tests")
     parser.add_argument("--show", action="store_true", help="print the diff of each named mutant or survivor")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     parser.add_argument("--group", help=argparse.SUPPRESS)  # the child process of one group
@@ -206,6 +245,8 @@ def main() -> int:
     if args.show:
         return show(args.modules)
     selected = _select(args.modules)
+    if args.check_survivors:
+        return check_survivors(selected)
     if not args.report:
         shared, link = REPO.parent / "shared", REPO / "mutants" / "shared"
         if shared.is_dir() and not link.exists():  # ../shared of each mutants/<group> copy (the menagerie, data)
