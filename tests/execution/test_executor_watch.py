@@ -149,7 +149,7 @@ def test_a_disturbance_is_traced_with_its_stage_and_the_time_it_cost_is_profiled
     report = execute(plan5, SymbolicPlant(domain, scene, disturber=note), domain, scene, profile=profile)
     traced = [(e.detail, e.stage) for e in report.events if e.kind == "disturbance"]
     assert traced == [("III: gear1 (part of stage 0); nudged", 1), ("I: gear3; dropped nearby", 1)]
-    assert 0 <= profile.seconds["disturb"] <= report.wall_time_s
+    assert all(0 <= profile.seconds[k] <= report.wall_time_s for k in ("disturb", "perceive", "bt"))
 
 
 def test_the_goals_guarding_a_stage_come_from_the_domain_not_the_shape_of_earlier_subtrees(
