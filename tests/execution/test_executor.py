@@ -169,7 +169,8 @@ def test_in_tree_recovery_that_never_converges_fails_the_attempt(plan5: BTPlan, 
     assert not report.success and report.completed == 0
     failures = [e.detail for e in report.events if e.kind == "replan"]
     assert failures and "in-tree recovery does not converge: " in failures[0]
-    assert failures[0].endswith("pre-empted 4 times")  # one resume more than max_resumes_per_attempt
+    assert failures[0].endswith(" pre-empted 4 times")  # one resume more than max_resumes_per_attempt
+    assert "None" not in failures[0]  # it names the action, or says "an action" once it was halted
     first_replan = next(e.tick for e in report.events if e.kind == "replan")
     resumed = [e for e in report.events if e.kind == "recovery" and e.tick < first_replan]
     assert len(resumed) == 4  # the first attempt was given up after exactly that many resumes, each counted once

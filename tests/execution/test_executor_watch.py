@@ -82,7 +82,9 @@ def test_ticks_tell_the_plant_the_tick_time_stage_and_running_action(
     plan5: BTPlan, domain: Domain, scene: Scene
 ) -> None:
     plant = Watched(domain, scene)
-    report = execute(plan5, plant, domain, scene, ExecutorConfig(tick_hz=4.0))
+    report = execute(plan5, plant, domain, scene, ExecutorConfig(tick_hz=4.0, sample_every=1))
+    sampled = [e.detail for e in report.events if e.kind == "tick"]
+    assert len(sampled) == report.ticks and any(d.startswith("root RUNNING; running pick_up(") for d in sampled)
     ticks = [(m, t) for k, m, t in plant.log if k == "perceive" and isinstance(m, Moment) and m.trigger == "tick"]
     assert len(ticks) == report.ticks
     assert [m.tick for m, _t in ticks] == list(range(report.ticks))  # before the tick it is about
