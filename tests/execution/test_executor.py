@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import pytest
-
 from bt.symbolic import SymbolicWorld
 from bt.synthesize import synthesize_plan
 from execution.config import ExecutorConfig
@@ -11,22 +9,7 @@ from execution.executor import execute
 from execution.plant import Disturbance, Moment
 from execution.symbolic_plant import SymbolicPlant
 from schemas import BTPlan, Domain, Fact, Scene
-from specs import load_assembly, load_domain, load_scene
-
-
-@pytest.fixture(scope="module")
-def domain() -> Domain:
-    return load_domain()
-
-
-@pytest.fixture(scope="module")
-def scene() -> Scene:
-    return load_scene()
-
-
-@pytest.fixture(scope="module")
-def plan5(domain: Domain, scene: Scene) -> BTPlan:
-    return synthesize_plan(load_assembly("gearset_5").steps, domain, scene)
+from specs import load_assembly
 
 
 def _kinds(report: object) -> list[str]:
@@ -186,4 +169,9 @@ def test_in_tree_recovery_that_never_converges_fails_the_attempt(plan5: BTPlan, 
     assert not report.success and report.completed == 0
     failures = [e.detail for e in report.events if e.kind == "replan"]
     assert failures and "in-tree recovery does not converge: " in failures[0]
+    assert failures[0].endswith(" pre-empted 4 times")  # one resume more than max_resumes_per_attempt
+    assert "None" not in failures[0]  # it names the action, or says "an action" once it was halted
+    first_replan = next(e.tick for e in report.events if e.kind == "replan")
+    resumed = [e for e in report.events if e.kind == "recovery" and e.tick < first_replan]
+    assert len(resumed) == 4  # the first attempt was given up after exactly that many resumes, each counted once
     assert report.reason == "stage 0 (insert gear1 shaft1) did not succeed in 2 attempts"
