@@ -25,6 +25,7 @@ from cli import server as server_commands
 from cli import setup as setup_commands
 from cli import sim as sim_commands
 from cli import specs as specs_commands
+from cli import team as team_commands
 from schemas.errors import Video2BTError
 
 COMMAND_GROUPS = (
@@ -42,6 +43,7 @@ COMMAND_GROUPS = (
     evaluate_commands,
     model_commands,
     server_commands,
+    team_commands,
 )
 """Modules that add subcommands, in help order. Add a module here to add its commands."""
 

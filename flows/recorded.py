@@ -34,8 +34,10 @@ def recorded_run(
     store = Store(lock_timeout_s=float(os.environ.get("VIDEO2BT_FLOW_LOCK_TIMEOUT", FLOW_LOCK_TIMEOUT_S)))
     try:
         flow_run_id = str(flow_run.id or "")
+        worker = os.environ.get("PREFECT__WORKER_NAME")  # set by a Prefect worker for the runs it starts
+        extra = {"worker": worker} if worker else {}
         run_id = store.start_run(
-            flow, inputs, run_id=run_id, provenance=provenance(flow_run_id=flow_run_id, **extra_provenance)
+            flow, inputs, run_id=run_id, provenance=provenance(flow_run_id=flow_run_id, **extra, **extra_provenance)
         )
         from flows.run_log import attach
 

@@ -75,6 +75,16 @@ def check_credentials(api_url: str, timeout_s: float = 10.0) -> None:
         ) from None
 
 
+def use_server(server: str) -> None:
+    """Point this process's Prefect client (and its children) at ``server``, its ``…/api`` URL, after checking
+    that it answers and takes this client's credentials: one line each, never Prefect's traceback. Call it
+    before Prefect is imported where possible (Prefect reads its settings once)."""
+    if not server.startswith(("http://", "https://")):
+        raise ServerError(f"--server {mask_url(server)} is no URL; valid: http(s)://HOST:PORT/api")
+    check_credentials(server)
+    os.environ["PREFECT_API_URL"] = server.rstrip("/")
+
+
 def auth_header() -> dict[str, str]:
     """The ``Authorization`` header Prefect's client sends (from ``PREFECT_API_AUTH_STRING``), or none."""
     secret = os.environ.get(CLIENT_AUTH)

@@ -149,7 +149,9 @@ def test_a_team_server_on_postgresql_takes_only_clients_with_its_auth_string(tmp
         audio = _tone(tmp_path / "tone.wav")
         for auth, why in ((None, "is not set"), ("team:wrong-guess", "does not match the server's")):
             bad = _env(tmp_path / "bad", PREFECT_API_URL=api) | ({"PREFECT_API_AUTH_STRING": auth} if auth else {})
-            for command in (["server"], ["plan", str(audio), "--review", "auto"]):
+            worker = ["worker", "--server", api, "--pool", "team"]  # Prefect's own worker: a 33-line traceback
+            deploy = ["deploy", "--server", api, "--pool", "team"]
+            for command in (["server"], ["plan", str(audio), "--review", "auto"], worker, deploy):
                 proc = _cli(bad, *command, timeout_s=180)
                 assert proc.returncode == 22, (command, proc.stderr[-2000:])  # ExitCode.SERVER_AUTH
                 (line,) = proc.stderr.strip().splitlines()

@@ -1,0 +1,67 @@
+"""Flow ``inbox`` (a scheduled deployment): one ``plan`` deployment run per new video of an inbox folder.
+
+Which videos are new is :func:`flows.inbox.inbox_files` (no plan run of its sha256 in the store, a failed one
+not again until the file changes). Each gets its run through ``run_deployment`` with an idempotency key made
+of its sha256, so two passes of the inbox at once — on two workers, or a pass while the runs of the last one
+still wait in the pool's queue and have no store record yet — create one flow run per video: Prefect's server
+answers a second create with the same key by the run it made for the first. A video whose plan was interrupted
+or crashed gets a key with the number of such runs behind it (``<sha>#1``), so it is planned again, once.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from prefect import flow
+
+from flows.inbox import interrupted
+from storage import Store
+
+PLAN_DEPLOYMENT = "plan/plan"
+"""The ``plan`` flow's deployment (``flow name/deployment name``) that :func:`flows.deploy.deploy` registers."""
+
+
+def idempotency_key(sha256: str, attempts_stopped: int) -> str:
+    """The key of a video's plan run: its content, and how many of its runs were stopped before it."""
+    return sha256 if attempts_stopped == 0 else f"{sha256}#{attempts_stopped}"
+
+
+def stopped_runs(sha256s: set[str]) -> dict[str, int]:
+    """How many plan runs of each sha256 the store has as interrupted or crashed."""
+    with Store() as store:
+        runs = store.runs("plan")
+    out: dict[str, int] = {}
+    for run in runs:
+        sha = run.inputs.get("video_sha256")
+        if sha in sha256s and (run.status == "crashed" or (run.status == "failed" and interrupted(run.error))):
+            out[str(sha)] = out.get(str(sha), 0) + 1
+    return out
+
+
+@flow(name="inbox", log_prints=False)
+def fan_out_inbox(inbox: str, pipeline: str = "default", review: str = "auto") -> dict[str, Any]:
+    """Start one ``plan`` deployment run per new video of ``inbox`` (not a subflow: each is a run of its own,
+    on any worker of the pool); returns which flow run each video has."""
+    from prefect import get_run_logger
+    from prefect.client.schemas.objects import FlowRun
+    from prefect.deployments import run_deployment
+
+    from flows.inbox import inbox_files
+
+    todo, skipped = inbox_files(Path(inbox))
+    for s in skipped:
+        get_run_logger().info("not planned again: %s", s)
+    stopped = stopped_runs({sha for _, sha in todo})
+    started: dict[str, str] = {}
+    for path, sha in todo:
+        run = run_deployment(
+            PLAN_DEPLOYMENT,
+            parameters={"video": str(path), "pipeline": pipeline, "review": review},
+            idempotency_key=idempotency_key(sha, stopped.get(sha, 0)),
+            timeout=0,  # start it, do not wait for it
+            as_subflow=False,  # a subflow could not suspend at a review, and would hold this run's slot
+        )
+        assert isinstance(run, FlowRun)  # called from sync code, run_deployment returns the run itself
+        started[str(path)] = str(run.id)
+    return {"started": started, "skipped": [str(s) for s in skipped]}

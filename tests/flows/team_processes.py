@@ -1,0 +1,100 @@
+"""Real ``video2bt worker`` processes (one data dir and Prefect home each, standing in for hosts) on one
+Prefect server and one PostgreSQL store, and distinct narrated videos to feed them."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import httpx
+
+from tests.flows.plan_processes import data_dir_env
+
+
+def host_env(home: Path, store: str) -> dict[str, str]:
+    """One host's environment: its own data dir and Prefect home, the shared store."""
+    return data_dir_env(home) | {"VIDEO2BT_DB": store}
+
+
+def video_variants(video: Path, folder: Path, n: int) -> list[Path]:
+    """``n`` copies of ``video`` with the same streams and a different container comment each (a different
+    sha256: a video of its own to the inbox, the same work to plan)."""
+    import av
+
+    folder.mkdir(parents=True, exist_ok=True)
+    out = []
+    for i in range(n):
+        dst = folder / f"video_{i:02d}.mp4"
+        with av.open(str(video)) as src, av.open(str(dst), "w") as sink:
+            sink.metadata["comment"] = f"copy {i}"
+            streams = {s.index: sink.add_stream_from_template(s) for s in src.streams}
+            for packet in src.demux():
+                if packet.dts is None:
+                    continue
+                packet.stream = streams[packet.stream.index]
+                sink.mux(packet)
+        out.append(dst)
+    return out
+
+
+@dataclass
+class Worker:
+    """One ``video2bt worker`` process; its output goes to a file."""
+
+    proc: subprocess.Popen[bytes]
+    log: Path
+
+    def stop(self) -> float:
+        """SIGTERM it; the seconds until it exited (killed with its group after 60 s)."""
+        start = time.monotonic()
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(timeout=60)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait()
+        return time.monotonic() - start
+
+    def output(self) -> str:
+        """What it printed."""
+        return self.log.read_text(errors="replace")
+
+
+def start_worker(env: dict[str, str], server: str, pool: str, log: Path, *extra: str) -> Worker:
+    """Start ``video2bt worker --server … --pool … --limit 2`` (in its own process group)."""
+    with log.open("wb") as out:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "cli.main", "worker", "--server", server, "--pool", pool, "--limit", "2", *extra],
+            env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True,
+        )  # fmt: skip
+    return Worker(proc, log)
+
+
+def flow_runs(api: str, deployment: str | None = None) -> list[dict[str, Any]]:
+    """The server's flow runs (of the deployment ``flow/name`` only, when given)."""
+    body: dict[str, Any] = {"limit": 200}
+    if deployment is not None:
+        found = httpx.get(f"{api}/deployments/name/{deployment}", timeout=30)
+        found.raise_for_status()
+        body["deployments"] = {"id": {"any_": [found.json()["id"]]}}
+    answer = httpx.post(f"{api}/flow_runs/filter", json=body, timeout=30)
+    answer.raise_for_status()
+    return list(answer.json())
+
+
+def wait_until(what: str, check: Callable[[], bool], deadline_s: float, logs: Callable[[], str] = str) -> float:
+    """Poll ``check`` until it is true; the seconds it took (an assertion error naming ``what`` at the deadline)."""
+    start = time.monotonic()
+    while not check():
+        if time.monotonic() - start > deadline_s:
+            raise AssertionError(f"{what}: not within {deadline_s:.0f} s\n{logs()[-4000:]}")
+        time.sleep(1)
+    return time.monotonic() - start
