@@ -6,6 +6,8 @@ Rules (the reasons are in DESIGN.md):
   (:mod:`tasks.spec_contents`: specs, prompts, a video's key-frame sidecar), with persisted results, so a
   rerun of a finished stage is free and an edit — to a stage's code, the library code behind it, or a spec
   it reads — invalidates exactly the stages that use it;
+- a path whose content an argument hashes already (``video_sha256``) is ``uncached``: the key is the content,
+  not where a host keeps the file, so hosts sharing one result storage share the stages of the same video;
 - arguments are schema values, paths, strings and numbers — never a DB connection or a simulator
   object (Prefect cannot hash those and caching silently stops);
 - tasks return schema values; the flow process alone writes them to DuckDB.

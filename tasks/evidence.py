@@ -11,7 +11,7 @@ from schemas.evidence import VisualEvidence
 from tasks.conventions import stage_task
 
 
-@stage_task("evidence")
+@stage_task("evidence", uncached=("video",))
 def evidence_stage(
     video: str, video_sha256: str, scene: str | None = None, keyframes: tuple[KeyFrame, ...] = ()
 ) -> VisualEvidence:

@@ -23,7 +23,7 @@ def keyframe_sidecar(video: str) -> Path | None:
     return sidecar_path(video)
 
 
-@stage_task("keyframes", reads=(Sidecar("video", keyframe_sidecar),))
+@stage_task("keyframes", reads=(Sidecar("video", keyframe_sidecar),), uncached=("video",))
 def keyframes_stage(
     video: str, video_sha256: str, transcript: Transcript | None = None, at: tuple[float, ...] = ()
 ) -> tuple[KeyFrame, ...]:

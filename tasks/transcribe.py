@@ -22,7 +22,7 @@ def scene_vocabulary(path: Path) -> bytes:
     return json.dumps({lang: vocabulary(scene, lang) for lang in LANGUAGES}, ensure_ascii=False).encode()
 
 
-@stage_task("transcribe", reads=(SpecArg("scene", "scenes", view=scene_vocabulary),))
+@stage_task("transcribe", reads=(SpecArg("scene", "scenes", view=scene_vocabulary),), uncached=("media",))
 def transcribe_stage(
     media: str, media_sha256: str, scene: str | None = None, language: str | None = None, model_dir: str | None = None
 ) -> Transcript:
