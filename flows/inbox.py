@@ -72,7 +72,7 @@ def inbox_files(inbox: Path) -> tuple[list[tuple[Path, str]], list[Skipped]]:
         sha = run.inputs.get("video_sha256")
         if not isinstance(sha, str):
             continue
-        if run.status in ("completed", "running"):
+        if run.status in ("completed", "running", "waiting"):
             done.add(sha)
         elif run.status == "failed" and not interrupted(run.error):
             failed[sha] = (run.id, run.error or "failed")

@@ -7,6 +7,8 @@ from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from typing import Any
 
+from prefect.exceptions import Pause
+
 from flows.provenance import provenance
 from flows.stages import RunContext
 from storage import Store
@@ -34,6 +36,7 @@ def recorded_run(
     store = Store(lock_timeout_s=float(os.environ.get("VIDEO2BT_FLOW_LOCK_TIMEOUT", FLOW_LOCK_TIMEOUT_S)))
     try:
         flow_run_id = str(flow_run.id or "")
+        run_id = run_id or _waiting(store, flow, flow_run_id)  # a run resumed after a review: the same record
         worker = os.environ.get("PREFECT__WORKER_NAME")  # set by a Prefect worker for the runs it starts
         extra = {"worker": worker} if worker else {}
         run_id = store.start_run(
@@ -45,6 +48,9 @@ def recorded_run(
         ctx = RunContext(store=store, run_id=run_id, flow_run_id=flow_run_id)
         try:
             yield ctx
+        except Pause:  # a review suspended the run: its process ends, a worker takes it up once it is answered
+            store.wait_for_review(run_id)
+            raise
         except BaseException as exc:
             store.finish_run(run_id, "failed", f"{type(exc).__name__}: {exc}"[:2000])
             raise
@@ -62,3 +68,13 @@ def recorded_run(
         store.finish_run(run_id, "completed")
     finally:
         store.close()
+
+
+def _waiting(store: Store, flow: str, flow_run_id: str) -> str | None:
+    """The store's run of ``flow`` that this Prefect flow run left waiting at a review, if any."""
+    if not flow_run_id:
+        return None
+    for run in store.runs(flow):
+        if run.status == "waiting" and run.provenance.get("flow_run_id") == flow_run_id:
+            return run.id
+    return None

@@ -8,6 +8,7 @@ really ran.
 
 from __future__ import annotations
 
+import itertools
 import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -97,10 +98,10 @@ def review_point(
     slot = max([round_, *(n + 1 for n, r in stored if r.stage == stage)])
     chosen = policy or pipeline.stage(stage).review
     shown = markdown
-    while True:
+    for attempt in itertools.count():
         review = request_review(
             stage, shown, chosen, timeout_s=pipeline.review_timeout_s, poll_interval_s=poll_interval_s,
-            round_note=round_note,
+            round_note=round_note, slot=f"{slot}" if attempt == 0 else f"{slot}.{attempt}",
         )  # fmt: skip
         if readable is None or review.approved or not review.feedback:
             break

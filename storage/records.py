@@ -17,8 +17,9 @@ from storage.liveness import gone_reason
 ArtifactValue = BaseModel | bytes | Mapping[str, Any] | list[Any] | str | int | float | bool | None
 """What a stage may store: a schema value or plain JSON (stored as JSON), or bytes (stored as a BLOB)."""
 
-RUN_STATUSES = ("running", "completed", "failed", "cancelled", "crashed")
-"""``crashed``: the process that ran it died (kill -9, power loss) while it was running."""
+RUN_STATUSES = ("running", "completed", "failed", "cancelled", "crashed", "waiting")
+"""``crashed``: the process that ran it died (kill -9, power loss) while it was running. ``waiting``: a review
+suspended it (a deployment run); no process runs it until the review is answered and a worker takes it up."""
 
 
 @dataclass(frozen=True)

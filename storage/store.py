@@ -223,8 +223,9 @@ class Store:
 
     def finish_run(self, run_id: str, status: str, error: str | None = None) -> None:
         """Mark a run completed / failed / cancelled (or crashed); its heartbeat stops."""
-        if status not in RUN_STATUSES or status == "running":
-            raise StoreError(f"unknown run status {status!r}; valid: {[s for s in RUN_STATUSES if s != 'running']}")
+        if status not in RUN_STATUSES or status in ("running", "waiting"):
+            valid = [s for s in RUN_STATUSES if s not in ("running", "waiting")]
+            raise StoreError(f"unknown run status {status!r}; valid: {valid}")
         beat = self._heartbeats.pop(run_id, None)
         if beat is not None:
             beat.stop()
@@ -232,6 +233,15 @@ class Store:
             cur.execute(
                 "UPDATE runs SET status = ?, finished = ?, error = ? WHERE id = ?", [status, _now(), error, run_id]
             )
+
+    def wait_for_review(self, run_id: str) -> None:
+        """Mark a run ``waiting``: its process ends at a review and no heartbeat is due (never crashed for it);
+        :meth:`start_run` with its id sets it running again."""
+        beat = self._heartbeats.pop(run_id, None)
+        if beat is not None:
+            beat.stop()
+        with self.transaction() as cur:
+            cur.execute("UPDATE runs SET status = 'waiting', finished = NULL, error = NULL WHERE id = ?", [run_id])
 
     def mark_crashed(self) -> list[str]:
         """Record as crashed every running run whose owner process is gone; returns their ids."""

@@ -98,3 +98,22 @@ def wait_until(what: str, check: Callable[[], bool], deadline_s: float, logs: Ca
             raise AssertionError(f"{what}: not within {deadline_s:.0f} s\n{logs()[-4000:]}")
         time.sleep(1)
     return time.monotonic() - start
+
+
+def create_run(api: str, deployment: str, parameters: dict[str, Any]) -> str:
+    """A new flow run of the deployment ``flow/name`` with ``parameters``: its id."""
+    found = httpx.get(f"{api}/deployments/name/{deployment}", timeout=30)
+    found.raise_for_status()
+    answer = httpx.post(
+        f"{api}/deployments/{found.json()['id']}/create_flow_run", json={"parameters": parameters}, timeout=30
+    )
+    answer.raise_for_status()
+    return str(answer.json()["id"])
+
+
+def state_of(api: str, flow_run_id: str) -> tuple[str, str]:
+    """The flow run's state (type, name), e.g. ("PAUSED", "Suspended")."""
+    answer = httpx.get(f"{api}/flow_runs/{flow_run_id}", timeout=30)
+    answer.raise_for_status()
+    state = answer.json()["state"] or {}
+    return str(state.get("type", "")), str(state.get("name", ""))
