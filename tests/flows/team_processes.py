@@ -23,27 +23,6 @@ def host_env(home: Path, store: str) -> dict[str, str]:
     return data_dir_env(home) | {"VIDEO2BT_DB": store}
 
 
-def video_variants(video: Path, folder: Path, n: int) -> list[Path]:
-    """``n`` copies of ``video`` with the same streams and a different container comment each (a different
-    sha256: a video of its own to the inbox, the same work to plan)."""
-    import av
-
-    folder.mkdir(parents=True, exist_ok=True)
-    out = []
-    for i in range(n):
-        dst = folder / f"video_{i:02d}.mp4"
-        with av.open(str(video)) as src, av.open(str(dst), "w") as sink:
-            sink.metadata["comment"] = f"copy {i}"
-            streams = {s.index: sink.add_stream_from_template(s) for s in src.streams}
-            for packet in src.demux():
-                if packet.dts is None:
-                    continue
-                packet.stream = streams[packet.stream.index]
-                sink.mux(packet)
-        out.append(dst)
-    return out
-
-
 @dataclass
 class Worker:
     """One ``video2bt worker`` process; its output goes to a file."""

@@ -9,9 +9,10 @@ from pathlib import Path
 
 import pytest
 
+from demo.copies import distinct_copies
 from storage import Store
 from tests.flows.plan_processes import cli, resume
-from tests.flows.team_processes import create_run, host_env, start_worker, state_of, video_variants, wait_until
+from tests.flows.team_processes import create_run, host_env, start_worker, state_of, wait_until
 
 pytestmark = pytest.mark.slow
 
@@ -24,7 +25,7 @@ def test_runs_waiting_at_reviews_free_their_worker_and_resume_on_another(
     hosts = [host_env(tmp_path / f"host{i}", pg_url) | {"PREFECT_WORKER_QUERY_SECONDS": "2"} for i in range(2)]
     deployed = cli(hosts[0], "deploy", "--server", real_server, "--pool", "reviews")
     assert deployed.returncode == 0, deployed.stderr[-3000:]
-    videos = video_variants(demo_video, tmp_path / "videos", 4)
+    videos = distinct_copies(demo_video, tmp_path / "videos", 4)
     first = start_worker(hosts[0], real_server, "reviews", tmp_path / "first.log", "--results", str(results))
     workers = [first]
 

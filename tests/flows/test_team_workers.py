@@ -12,9 +12,10 @@ from pathlib import Path
 import httpx
 import pytest
 
+from demo.copies import distinct_copies
 from storage import Store
 from tests.flows.plan_processes import cli
-from tests.flows.team_processes import flow_runs, host_env, start_worker, video_variants, wait_until
+from tests.flows.team_processes import flow_runs, host_env, start_worker, wait_until
 
 pytestmark = pytest.mark.slow
 
@@ -53,7 +54,7 @@ def test_inbox_videos_are_each_planned_once_by_two_workers(
             return [r.inputs["video_sha256"] for r in store.runs("plan") if r.status == "completed"]
 
     try:
-        made = video_variants(demo_video, tmp_path / "made", VIDEOS)
+        made = distinct_copies(demo_video, tmp_path / "made", VIDEOS)
         for video in made:
             video.rename(inbox / video.name)  # whole files only: a pass must not see one half written
         found = httpx.get(f"{real_server}/deployments/name/inbox/inbox", timeout=30)
