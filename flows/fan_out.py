@@ -5,7 +5,9 @@ not again until the file changes). Each gets its run through ``run_deployment`` 
 of its sha256, so two passes of the inbox at once — on two workers, or a pass while the runs of the last one
 still wait in the pool's queue and have no store record yet — create one flow run per video: Prefect's server
 answers a second create with the same key by the run it made for the first. A video whose plan was interrupted
-or crashed gets a key with the number of such runs behind it (``<sha>#1``), so it is planned again, once.
+or crashed gets a key naming that stopped run (``<sha>#<run id>@<its start>``), so it is planned again, once, in
+the store record of the stopped run (as ``video2bt rerun`` does: its finished stages come back cached, nothing is
+stored twice).
 """
 
 from __future__ import annotations
@@ -17,26 +19,30 @@ from prefect import flow
 
 from flows.inbox import interrupted
 from storage import Store
+from storage.records import RunRecord
 
 PLAN_DEPLOYMENT = "plan/plan"
 """The ``plan`` flow's deployment (``flow name/deployment name``) that :func:`flows.deploy.deploy` registers."""
 
 
-def idempotency_key(sha256: str, attempts_stopped: int) -> str:
-    """The key of a video's plan run: its content, and how many of its runs were stopped before it."""
-    return sha256 if attempts_stopped == 0 else f"{sha256}#{attempts_stopped}"
+def idempotency_key(sha256: str, stopped: RunRecord | None) -> str:
+    """The key of a video's plan run: its content, and the stopped run it takes up (its id and start time, which
+    a rerun of that record changes, so a record stopped twice is taken up twice)."""
+    return sha256 if stopped is None else f"{sha256}#{stopped.id}@{stopped.started.isoformat()}"
 
 
-def stopped_runs(sha256s: set[str]) -> dict[str, int]:
-    """How many plan runs of each sha256 the store has as interrupted or crashed."""
+def stopped_runs(sha256s: set[str]) -> dict[str, RunRecord]:
+    """For each sha256 whose newest plan run was interrupted or crashed: that run."""
     with Store() as store:
-        runs = store.runs("plan")
-    out: dict[str, int] = {}
+        runs = store.runs("plan")  # newest first
+    out: dict[str, RunRecord] = {}
     for run in runs:
-        sha = run.inputs.get("video_sha256")
-        if sha in sha256s and (run.status == "crashed" or (run.status == "failed" and interrupted(run.error))):
-            out[str(sha)] = out.get(str(sha), 0) + 1
-    return out
+        sha = str(run.inputs.get("video_sha256"))
+        if sha in sha256s and sha not in out:
+            out[sha] = run
+    return {
+        sha: r for sha, r in out.items() if r.status == "crashed" or (r.status == "failed" and interrupted(r.error))
+    }
 
 
 @flow(name="inbox", log_prints=False)
@@ -55,10 +61,12 @@ def fan_out_inbox(inbox: str, pipeline: str = "default", review: str = "auto") -
     stopped = stopped_runs({sha for _, sha in todo})
     started: dict[str, str] = {}
     for path, sha in todo:
+        again = stopped.get(sha)
+        parameters = {"video": str(path), "pipeline": pipeline, "review": review}
         run = run_deployment(
             PLAN_DEPLOYMENT,
-            parameters={"video": str(path), "pipeline": pipeline, "review": review},
-            idempotency_key=idempotency_key(sha, stopped.get(sha, 0)),
+            parameters=parameters | ({"run_id": again.id} if again else {}),  # a stopped run goes on in its record
+            idempotency_key=idempotency_key(sha, again),
             timeout=0,  # start it, do not wait for it
             as_subflow=False,  # a subflow could not suspend at a review, and would hold this run's slot
         )

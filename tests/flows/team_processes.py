@@ -96,3 +96,25 @@ def state_of(api: str, flow_run_id: str) -> tuple[str, str]:
     answer.raise_for_status()
     state = answer.json()["state"] or {}
     return str(state.get("type", "")), str(state.get("name", ""))
+
+
+def inbox_on_two_hosts(server: str, store: str, work: Path, pool: str) -> tuple[Path, list[Worker]]:
+    """``video2bt deploy`` of an inbox (``work/inbox``, a pass every 5 s) on ``pool``, and two workers with their
+    own data dir and Prefect home and one result folder (``work/results``): the inbox and the workers."""
+    from tests.flows.plan_processes import cli
+
+    inbox = work / "inbox"
+    inbox.mkdir()
+    hosts = [host_env(work / f"host{i}", store) for i in range(2)]
+    deployed = cli(hosts[0], "deploy", "--server", server, "--pool", pool, "--inbox", str(inbox), "--interval", "5")
+    assert deployed.returncode == 0, deployed.stderr[-3000:]
+    assert "deployments: plan/plan, inbox/inbox" in deployed.stdout
+    results = str(work / "results")
+    return inbox, [
+        start_worker(env, server, pool, work / f"worker{i}.log", "--results", results) for i, env in enumerate(hosts)
+    ]
+
+
+def outputs(workers: list[Worker]) -> str:
+    """The end of what each worker printed (for a failing wait)."""
+    return "\n".join(w.output()[-3000:] for w in workers)

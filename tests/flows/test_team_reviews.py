@@ -12,7 +12,7 @@ import pytest
 from demo.copies import distinct_copies
 from storage import Store
 from tests.flows.plan_processes import cli, resume
-from tests.flows.team_processes import create_run, host_env, start_worker, state_of, wait_until
+from tests.flows.team_processes import create_run, host_env, outputs, start_worker, state_of, wait_until
 
 pytestmark = pytest.mark.slow
 
@@ -30,7 +30,7 @@ def test_runs_waiting_at_reviews_free_their_worker_and_resume_on_another(
     workers = [first]
 
     def logs() -> str:
-        return "\n".join(w.output()[-3000:] for w in workers)
+        return outputs(workers)
 
     def store_status() -> dict[str, str]:
         with Store() as store:

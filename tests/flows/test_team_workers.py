@@ -5,7 +5,6 @@ hosts) share the runs; the store is one PostgreSQL database."""
 from __future__ import annotations
 
 import os
-import shutil
 from collections import Counter
 from pathlib import Path
 
@@ -14,8 +13,7 @@ import pytest
 
 from demo.copies import distinct_copies
 from storage import Store
-from tests.flows.plan_processes import cli
-from tests.flows.team_processes import flow_runs, host_env, start_worker, wait_until
+from tests.flows.team_processes import flow_runs, inbox_on_two_hosts, outputs, wait_until
 
 pytestmark = pytest.mark.slow
 
@@ -33,21 +31,10 @@ def test_inbox_videos_are_each_planned_once_by_two_workers(
     real_server: str, pg_url: str, demo_video: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setenv("VIDEO2BT_DB", pg_url)
-    inbox, results = tmp_path / "inbox", tmp_path / "results"
-    inbox.mkdir()
-    hosts = [host_env(tmp_path / f"host{i}", pg_url) for i in range(2)]
-    deployed = cli(
-        hosts[0], "deploy", "--server", real_server, "--pool", "team", "--inbox", str(inbox), "--interval", "5"
-    )
-    assert deployed.returncode == 0, deployed.stderr[-3000:]
-    assert "deployments: plan/plan, inbox/inbox" in deployed.stdout
-    workers = [
-        start_worker(env, real_server, "team", tmp_path / f"worker{i}.log", "--results", str(results))
-        for i, env in enumerate(hosts)
-    ]
+    inbox, workers = inbox_on_two_hosts(real_server, pg_url, tmp_path, "team")
 
     def logs() -> str:
-        return "\n".join(w.output()[-2000:] for w in workers)
+        return outputs(workers)
 
     def completed() -> list[str]:
         with Store() as store:
@@ -58,7 +45,7 @@ def test_inbox_videos_are_each_planned_once_by_two_workers(
         for video in made:
             video.rename(inbox / video.name)  # whole files only: a pass must not see one half written
         found = httpx.get(f"{real_server}/deployments/name/inbox/inbox", timeout=30)
-        assert found.status_code == 200, (found.text, deployed.stdout)
+        assert found.status_code == 200, found.text
         inbox_id = found.json()["id"]
         _pass(real_server, inbox_id)
         _pass(real_server, inbox_id)  # two passes at once see the same new videos
@@ -82,4 +69,3 @@ def test_inbox_videos_are_each_planned_once_by_two_workers(
     assert len(ran_by) == 2, ran_by  # both workers planned some
     assert max(stopped) < 15, stopped  # SIGTERM ends a worker promptly (Prefect's alone took over 30 s)
     assert not any(p.name.endswith(".tmp") for p in inbox.iterdir())
-    shutil.rmtree(results, ignore_errors=True)
