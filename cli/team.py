@@ -36,13 +36,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _deploy(args: argparse.Namespace) -> int:
     from flows.team_server import use_server
 
-    use_server(args.server)  # before Prefect is imported: it reads PREFECT_API_URL once
-    from flows.deploy import deploy
-
     if (args.cron or args.interval) and args.inbox is None:
         from flows.pipelines import PipelineError
 
         raise PipelineError("--cron and --interval schedule the inbox: give --inbox DIR as well")
+    use_server(args.server)  # before Prefect is imported: it reads PREFECT_API_URL once
+    from flows.deploy import deploy
+
     done = deploy(
         args.server, args.pool, inbox=args.inbox, cron=args.cron, interval_s=args.interval, pipeline=args.pipeline
     )
