@@ -71,6 +71,8 @@ def main() -> None:
     work = fresh_environment("video2bt-bench-workers-")
     from demo.copies import short_demo
     from flows.server import ensure_server, free_port
+    from planning.wording import describe
+    from specs import load_assembly, load_domain, load_scene
     from storage.pg_cluster import start_cluster
 
     cluster = start_cluster()
@@ -78,7 +80,9 @@ def main() -> None:
     server = ensure_server(port=free_port(), log=work / "server.log", timeout_s=180)
     try:
         store = cluster.create_database("bench")
-        video = short_demo(work / "demo.mp4")
+        scene, domain = load_scene(), load_domain()
+        steps = load_assembly("gearset_3").steps[:2]  # two steps: the inbox's work is planning, not length
+        video = short_demo(work / "demo.mp4", steps, [describe(s, "en", scene, domain) for s in steps], scene)
         one = _run(server.url, store, work, video, 1, n)
         two = _run(server.url, store, work, video, 2, n)
     finally:

@@ -3,7 +3,12 @@ its own (a new video to an inbox) and the same work to plan. For batch tests and
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from schemas import Scene, Subtask
 
 
 def distinct_copies(video: Path, folder: Path, n: int, tag: str = "video") -> list[Path]:
@@ -25,19 +30,14 @@ def distinct_copies(video: Path, folder: Path, n: int, tag: str = "video") -> li
     return out
 
 
-def short_demo(out: Path) -> Path:
-    """A 2-step narrated demonstration (piper narration, hand motion, H.264 + AAC) at 320×240, 8 fps, in ``out``."""
+def short_demo(out: Path, steps: Sequence[Subtask], texts: Sequence[str], scene: Scene | None = None) -> Path:
+    """A narrated demonstration of ``steps`` (one spoken sentence each, piper; hand motion; H.264 + AAC) at
+    320×240, 8 fps, in ``out``; ``scene`` defaults to the default pipeline's."""
     from demo.audio import synthesize_narration
     from demo.render import DemoOptions, render_demo
-    from schemas import Subtask
     from specs import load_scene
 
-    scene = load_scene()
-    steps = (
-        Subtask(skill="insert", part="gear1", target="shaft1"),
-        Subtask(skill="insert", part="gear3", target="shaft3"),
-    )
-    texts = ("First put the large gear on the left shaft.", "Then the small gear goes onto the right shaft.")
-    narration = synthesize_narration(steps, texts, scene, narration_id="flowdemo")
+    scene = scene or load_scene()
+    narration = synthesize_narration(steps, texts, scene, narration_id=out.stem)
     render_demo(narration, out, scene=scene, source="piper", options=DemoOptions(fps=8, width=320, height=240))
     return out
