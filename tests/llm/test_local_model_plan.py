@@ -176,7 +176,9 @@ def test_smollm2_plans_a_shared_narration_and_each_review_shows_what_was_refused
         refused = [
             line for line in before.splitlines() if line.startswith(f"video2bt: {stage}: a model answer was refused")
         ]
-        rows = [line for line in page.splitlines() if line.startswith(f"| {stage} | ")]
+        # the stage column names the subtree a synthesize answer was for ("synthesize b0")
+        row = re.compile(rf"\| {stage}(?: b\d+)? \| ")
+        rows = [line for line in page.splitlines() if row.match(line)]
         assert len(rows) == len(refused), (stage, refused, page[-3000:])
         if refused:
             assert f"## Model answers refused: {len(refused)}" in page

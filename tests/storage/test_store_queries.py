@@ -102,8 +102,9 @@ def test_finishing_a_run_records_its_status_and_error_and_stops_its_heartbeat(tm
         record = store.run(run)
         assert (record.status, record.error) == ("failed", "boom") and record.finished is not None
         assert record.inputs == {"x": 1}
-        valid = [s for s in RUN_STATUSES if s != "running"]
-        for status in ("running", "exploded"):
+        # a run finishes in a final status: not still running, not waiting at a review
+        valid = [s for s in RUN_STATUSES if s not in ("running", "waiting")]
+        for status in ("running", "waiting", "exploded"):
             with pytest.raises(StoreError) as err:
                 store.finish_run(run, status)
             assert str(err.value) == f"unknown run status {status!r}; valid: {valid}"
