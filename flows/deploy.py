@@ -1,4 +1,4 @@
-"""``video2bt deploy``: the ``plan`` flow (and an inbox) as deployments on a process work pool of a server.
+"""``video2bt deploy``: the ``plan`` and ``assemble`` flows (and an inbox) as deployments on a process work pool.
 
 The deployments name their flows by module path (``flows.pipelines:plan_flow``), not by a file or a copy of the
 code: every host that runs a worker has video2bt installed, and imports the flow from its own installation.
@@ -15,6 +15,9 @@ from flows.fan_out import PLAN_DEPLOYMENT
 from flows.pipelines import PipelineError
 
 POOL_TYPE = "process"
+
+ASSEMBLE_DEPLOYMENT = "assemble/assemble"
+"""The ``assemble`` flow's deployment: a whole run (plan → match → execute) of one video on any worker."""
 
 
 @dataclass(frozen=True)
@@ -58,8 +61,8 @@ def deploy(
     interval_s: float | None = None,
     pipeline: str = "default",
 ) -> Deployed:
-    """Register ``plan/plan`` (and, with ``inbox``, ``inbox/inbox`` on ``cron`` or every ``interval_s``) on
-    ``pool`` of ``server``. Registering again updates them (same names)."""
+    """Register ``plan/plan``, ``assemble/assemble`` (and, with ``inbox``, ``inbox/inbox`` on ``cron`` or every
+    ``interval_s``) on ``pool`` of ``server``. Registering again updates them (same names)."""
     if inbox is not None and not inbox.is_dir():
         raise PipelineError(f"--inbox {inbox} is not a folder")
     if cron and interval_s:
@@ -78,14 +81,19 @@ def _register(pool: str, inbox: Path | None, cron: str | None, interval_s: float
     from prefect.deployments.runner import EntrypointType
 
     from flows.fan_out import fan_out_inbox
-    from flows.pipelines import plan_flow
+    from flows.pipelines import assemble_flow, plan_flow
 
     created = ensure_pool(pool)
     plan_name = PLAN_DEPLOYMENT.split("/", 1)[1]
     deployments: list[Any] = [
         plan_flow.to_deployment(
             name=plan_name, entrypoint_type=EntrypointType.MODULE_PATH, description="plan one video (video2bt)"
-        )
+        ),
+        assemble_flow.to_deployment(
+            name=ASSEMBLE_DEPLOYMENT.split("/", 1)[1],
+            entrypoint_type=EntrypointType.MODULE_PATH,
+            description="plan, match and execute one video on the pipeline's robot (video2bt)",
+        ),
     ]
     if inbox is not None:
         schedule: dict[str, object] = {"cron": cron} if cron else {"interval": interval_s or 60.0}
@@ -102,5 +110,5 @@ def _register(pool: str, inbox: Path | None, cron: str | None, interval_s: float
         *deployments, work_pool_name=pool, build=False, push=False, print_next_steps_message=False,
         ignore_warnings=True,
     )  # fmt: skip
-    names = (PLAN_DEPLOYMENT, *(("inbox/inbox",) if inbox is not None else ()))
+    names = (PLAN_DEPLOYMENT, ASSEMBLE_DEPLOYMENT, *(("inbox/inbox",) if inbox is not None else ()))
     return Deployed(pool=pool, pool_created=created, deployments=names)

@@ -54,7 +54,10 @@ def fan_out_inbox(inbox: str, pipeline: str = "default", review: str = "auto") -
     from prefect.deployments import run_deployment
 
     from flows.inbox import inbox_files
+    from flows.reconcile import reconcile
 
+    with Store() as store:  # a run whose worker died is crashed on both sides before it is taken up again
+        reconcile(store)
     todo, skipped = inbox_files(Path(inbox))
     for s in skipped:
         get_run_logger().info("not planned again: %s", s)

@@ -17,7 +17,10 @@ import socket
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
+
+from flows.reconcile import RECONCILE_EVERY_S
 
 STOP_GRACE_S = 5.0
 """How long a stopping worker gets to end by itself before it and its flow runs are killed."""
@@ -54,14 +57,46 @@ def run_worker(server: str, pool: str, limit: int, results: Path | None = None) 
         child = subprocess.Popen(worker_command(pool, limit), start_new_session=True)
         watch(child.pid)  # a kill -9 of this process must not leave the worker (and its flow runs) behind
         print(f"video2bt: worker on pool {pool!r} of {server} ({limit} run(s) at once); Ctrl-C stops it", flush=True)
+        keeper = Reconciler()
         while child.poll() is None and not stop.wait(0.2):
-            pass
+            keeper.maybe()
         if child.poll() is None:
             stop_worker(child)
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
     return 0 if stop.is_set() else int(child.returncode or 0)
+
+
+class Reconciler:
+    """Reconciles the store with the server (:func:`flows.reconcile.reconcile`) every ``every_s``, saying what it
+    changed; a store or server that fails is said once per distinct reason, and the worker goes on."""
+
+    def __init__(self, every_s: float = RECONCILE_EVERY_S) -> None:
+        self.every_s, self._next, self._said = every_s, time.monotonic() + every_s, ""
+
+    def maybe(self) -> None:
+        """Reconcile when it is due."""
+        from flows.reconcile import reconcile
+        from storage import Store
+
+        if time.monotonic() < self._next:
+            return
+        self._next = time.monotonic() + self.every_s
+        try:
+            with Store() as store:
+                done = reconcile(store)
+        except Exception as exc:  # a store or server that is away now may be back at the next round
+            reason = f"{type(exc).__name__}: {exc}"
+            if reason != self._said:
+                print(f"video2bt: worker: could not reconcile the store with the server: {reason}", flush=True)
+            self._said = reason
+            return
+        self._said = ""
+        for run_id in done.crashed_in_prefect:
+            print(f"video2bt: worker: run {run_id[:12]} lost its process: set Crashed in Prefect", flush=True)
+        for run_id in done.ended_in_store:
+            print(f"video2bt: worker: run {run_id[:12]} ended at its review in Prefect: ended in the store", flush=True)
 
 
 def stop_worker(child: subprocess.Popen[bytes], grace_s: float = STOP_GRACE_S) -> None:

@@ -243,6 +243,18 @@ class Store:
         with self.transaction() as cur:
             cur.execute("UPDATE runs SET status = 'waiting', finished = NULL, error = NULL WHERE id = ?", [run_id])
 
+    def end_waiting(self, run_id: str, status: str, error: str) -> bool:
+        """Finish a run that waits at a review and will not be resumed (its review timed out, or it was cancelled):
+        ``failed`` or ``cancelled`` with ``error``. False when it no longer waits (it was resumed meanwhile)."""
+        if status not in ("failed", "cancelled"):
+            raise StoreError(f"a waiting run ends {status!r}; valid: ['failed', 'cancelled']")
+        with self.transaction() as cur:
+            row = cur.execute(
+                "UPDATE runs SET status = ?, finished = ?, error = ? WHERE id = ? AND status = 'waiting' RETURNING id",
+                [status, _now(), error, run_id],
+            ).fetchone()
+        return bool(row)
+
     def mark_crashed(self) -> list[str]:
         """Record as crashed every running run whose owner process is gone; returns their ids."""
         crashed = []

@@ -160,3 +160,20 @@ def listening(port: int) -> bool:
     with socket.socket() as s:
         s.settimeout(1)
         return s.connect_ex(("127.0.0.1", port)) == 0
+
+
+def descriptor_pipeline(folder: Path) -> str:
+    """``folder/pipelines/quick.yaml``: the default pipeline with the descriptor matcher (the learned one trains for
+    minutes on first use; its own tests cover it). Its path."""
+    import yaml
+
+    from specs import SPECS_ROOT
+
+    spec = yaml.safe_load((SPECS_ROOT / "pipelines" / "default.yaml").read_text())
+    for stage in spec["stages"]:
+        if stage["name"] == "match":
+            stage["backend"] = "descriptor"
+    path = folder / "pipelines" / "quick.yaml"
+    path.parent.mkdir(exist_ok=True)
+    path.write_text(yaml.safe_dump(spec))
+    return str(path)

@@ -108,7 +108,7 @@ def inbox_on_two_hosts(server: str, store: str, work: Path, pool: str) -> tuple[
     hosts = [host_env(work / f"host{i}", store) for i in range(2)]
     deployed = cli(hosts[0], "deploy", "--server", server, "--pool", pool, "--inbox", str(inbox), "--interval", "5")
     assert deployed.returncode == 0, deployed.stderr[-3000:]
-    assert "deployments: plan/plan, inbox/inbox" in deployed.stdout
+    assert "deployments: plan/plan, assemble/assemble, inbox/inbox" in deployed.stdout
     results = str(work / "results")
     return inbox, [
         start_worker(env, server, pool, work / f"worker{i}.log", "--results", results) for i, env in enumerate(hosts)

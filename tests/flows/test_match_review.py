@@ -12,7 +12,6 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-import yaml
 from prefect import flow
 from prefect.client.orchestration import get_client
 from prefect.client.schemas.filters import FlowRunFilter, FlowRunFilterState, FlowRunFilterStateName
@@ -21,8 +20,9 @@ from prefect.flow_runs import resume_flow_run
 from flows.assemble import match_stages
 from flows.recorded import recorded_run
 from schemas import MatchOutcome
-from specs import SPECS_ROOT, load_pipeline
+from specs import load_pipeline
 from storage import Store
+from tests.flows.plan_processes import descriptor_pipeline
 
 pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("prefect_server")]
 
@@ -34,14 +34,7 @@ def match_review(pipeline: str) -> tuple[str, MatchOutcome]:
 
 
 def _pipeline(tmp_path: Path) -> str:
-    spec = yaml.safe_load((SPECS_ROOT / "pipelines" / "default.yaml").read_text())
-    for stage in spec["stages"]:
-        if stage["name"] == "match":
-            stage["backend"] = "descriptor"
-    path = tmp_path / "pipelines" / "quick.yaml"
-    path.parent.mkdir()
-    path.write_text(yaml.safe_dump(spec))
-    return str(path)
+    return descriptor_pipeline(tmp_path)
 
 
 def _resume_next(run_input: dict[str, Any], deadline_s: float = 180) -> None:

@@ -7,8 +7,11 @@ import os
 import signal
 from collections import Counter
 from pathlib import Path
+from uuid import UUID
 
 import pytest
+from prefect.client.orchestration import get_client
+from prefect.settings import PREFECT_API_URL, temporary_settings
 
 from demo.copies import distinct_copies
 from storage import Store
@@ -57,3 +60,8 @@ def test_a_worker_killed_mid_plan_leaves_its_run_to_the_other(
     assert states["transcribe"] == "Cached", states  # done by the killed worker, found in the shared results
     assert set(names.values()) == {1}  # nothing stored twice
     assert "transcribe cached" in other.output(), other.output()[-3000:]
+    # the killed flow run is not left Running in the server's UI: the store's news reached Prefect
+    with temporary_settings(updates={PREFECT_API_URL: real_server}), get_client(sync_client=True) as client:
+        lost = client.read_flow_run(UUID(str(run.provenance["flow_run_id"]))).state
+    assert lost is not None and lost.type.value == "CRASHED", lost
+    assert lost.message and "its process is gone" in lost.message

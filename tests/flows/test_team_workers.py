@@ -13,12 +13,16 @@ import pytest
 
 from demo.copies import distinct_copies
 from storage import Store
-from tests.flows.team_processes import flow_runs, inbox_on_two_hosts, outputs, wait_until
+from tests.flows.plan_processes import descriptor_pipeline
+from tests.flows.team_processes import create_run, flow_runs, inbox_on_two_hosts, outputs, state_of, wait_until
 
 pytestmark = pytest.mark.slow
 
 VIDEOS = int(os.environ.get("VIDEO2BT_TEAM_VIDEOS", "6"))
 """How many videos go into the inbox (the issue asks for 12; 6 keep the test within a few minutes on 2 cores)."""
+
+
+FINAL = ("COMPLETED", "FAILED", "CRASHED", "CANCELLED")
 
 
 def _pass(api: str, deployment_id: str) -> None:
@@ -50,13 +54,22 @@ def test_inbox_videos_are_each_planned_once_by_two_workers(
         _pass(real_server, inbox_id)
         _pass(real_server, inbox_id)  # two passes at once see the same new videos
         took = wait_until(f"{VIDEOS} videos planned", lambda: len(completed()) >= VIDEOS, 900, logs)
+        # a whole run (plan → match → execute) as a deployment too, on whichever worker is free
+        video = sorted(inbox.glob("*.mp4"))[0]
+        assembled = create_run(
+            real_server, "assemble/assemble", {"video": str(video), "pipeline": descriptor_pipeline(tmp_path)}
+        )
+        wait_until("the assemble run ended", lambda: state_of(real_server, assembled)[0] in FINAL, 900, logs)
         passes_before = len(flow_runs(real_server, "inbox/inbox"))
         wait_until("two more inbox passes", lambda: len(flow_runs(real_server, "inbox/inbox")) >= passes_before + 2,
                    120, logs)  # fmt: skip
     finally:
         stopped = [w.stop() for w in workers]
     print(f"{VIDEOS} videos planned in {took:.0f} s by 2 workers; workers stopped in {stopped}")
+    assert state_of(real_server, assembled) == ("COMPLETED", "Completed"), logs()
     with Store() as store:
+        (whole,) = store.runs("assemble")
+        executed = {a.name for a in store.artifacts(whole.id, "execute")}
         runs = store.runs("plan")
         names = Counter((a.run_id, a.stage, a.name) for r in runs for a in store.artifacts(r.id))
     by_video = Counter(r.inputs["video_sha256"] for r in runs)
@@ -69,3 +82,5 @@ def test_inbox_videos_are_each_planned_once_by_two_workers(
     assert len(ran_by) == 2, ran_by  # both workers planned some
     assert max(stopped) < 15, stopped  # SIGTERM ends a worker promptly (Prefect's alone took over 30 s)
     assert not any(p.name.endswith(".tmp") for p in inbox.iterdir())
+    assert whole.status == "completed" and whole.provenance.get("worker"), whole
+    assert "report" in executed, executed
