@@ -20,6 +20,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     deploy.add_argument("--cron", help='the inbox\'s schedule as a cron expression, e.g. "*/10 * * * *"')
     deploy.add_argument("--interval", type=float, help="the inbox's schedule in seconds (default 60; not with --cron)")
     deploy.add_argument("--pipeline", default="default", help="pipeline spec of the inbox's plans (default: default)")
+    deploy.add_argument(
+        "--results-block", metavar="TYPE/NAME",
+        help="keep every run's stage results in this storage block of the server (e.g. s3-bucket/team-results, "
+        "made once as the README shows), so any host finds them cached; workers need no --results then",
+    )  # fmt: skip
     deploy.set_defaults(handler=_deploy)
     worker = sub.add_parser("worker", help="run a worker of a work pool on this host (until Ctrl-C or SIGTERM)")
     worker.add_argument("--server", required=True, metavar="URL", help="the Prefect API, e.g. http://host:4200/api")
@@ -44,10 +49,13 @@ def _deploy(args: argparse.Namespace) -> int:
     from flows.deploy import deploy
 
     done = deploy(
-        args.server, args.pool, inbox=args.inbox, cron=args.cron, interval_s=args.interval, pipeline=args.pipeline
-    )
+        args.server, args.pool, inbox=args.inbox, cron=args.cron, interval_s=args.interval, pipeline=args.pipeline,
+        results_block=args.results_block,
+    )  # fmt: skip
     made = "made" if done.pool_created else "found"
     print(f"work pool {done.pool!r} ({made}); deployments: {', '.join(done.deployments)}", flush=True)
+    if done.results_block:
+        print(f"stage results of their runs: block {done.results_block}", flush=True)
     print(f"on each host: video2bt worker --server {args.server} --pool {done.pool} --limit 2", flush=True)
     return 0
 

@@ -7,7 +7,7 @@ The pool is made (``process`` type, Prefect's default job template) when the ser
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +27,7 @@ class Deployed:
     pool: str
     pool_created: bool
     deployments: tuple[str, ...]
+    results_block: str | None = None
 
 
 def ensure_pool(pool: str) -> bool:
@@ -60,9 +61,12 @@ def deploy(
     cron: str | None = None,
     interval_s: float | None = None,
     pipeline: str = "default",
+    results_block: str | None = None,
 ) -> Deployed:
     """Register ``plan/plan``, ``assemble/assemble`` (and, with ``inbox``, ``inbox/inbox`` on ``cron`` or every
-    ``interval_s``) on ``pool`` of ``server``. Registering again updates them (same names)."""
+    ``interval_s``) on ``pool`` of ``server``. Registering again updates them (same names). ``results_block``
+    (``<block type>/<name>``, a storage block on the server): where their runs keep stage results (see
+    :func:`flows.results.check_results_block`)."""
     if inbox is not None and not inbox.is_dir():
         raise PipelineError(f"--inbox {inbox} is not a folder")
     if cron and interval_s:
@@ -73,10 +77,18 @@ def deploy(
 
     use_server(server)
     with temporary_settings(updates={PREFECT_API_URL: server.rstrip("/")}):  # Prefect may have read it already
-        return _register(pool, inbox, cron, interval_s, pipeline)
+        env = {}
+        if results_block is not None:
+            from flows.results import check_results_block
+
+            env = {"PREFECT_RESULTS_DEFAULT_STORAGE_BLOCK": check_results_block(results_block)}
+        done = _register(pool, inbox, cron, interval_s, pipeline, env)
+        return replace(done, results_block=results_block)
 
 
-def _register(pool: str, inbox: Path | None, cron: str | None, interval_s: float | None, pipeline: str) -> Deployed:
+def _register(
+    pool: str, inbox: Path | None, cron: str | None, interval_s: float | None, pipeline: str, env: dict[str, str]
+) -> Deployed:
     from prefect import deploy as prefect_deploy
     from prefect.deployments.runner import EntrypointType
 
@@ -106,6 +118,8 @@ def _register(pool: str, inbox: Path | None, cron: str | None, interval_s: float
                 **schedule,  # type: ignore[arg-type]
             )
         )
+    for d in deployments:  # the flow-run processes a worker starts get these on top of the worker's own
+        d.job_variables = {"env": env} if env else {}
     prefect_deploy(
         *deployments, work_pool_name=pool, build=False, push=False, print_next_steps_message=False,
         ignore_warnings=True,
