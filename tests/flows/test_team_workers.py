@@ -18,8 +18,8 @@ from tests.flows.team_processes import create_run, flow_runs, inbox_on_two_hosts
 
 pytestmark = pytest.mark.slow
 
-VIDEOS = int(os.environ.get("VIDEO2BT_TEAM_VIDEOS", "6"))
-"""How many videos go into the inbox (the issue asks for 12; 6 keep the test within a few minutes on 2 cores)."""
+VIDEOS = int(os.environ.get("VIDEO2BT_TEAM_VIDEOS", "12"))
+"""How many videos go into the inbox (issue #29's 12: about 4 minutes on 2 cores; fewer for a quick look)."""
 
 
 FINAL = ("COMPLETED", "FAILED", "CRASHED", "CANCELLED")
