@@ -25,7 +25,8 @@ ACTIVE = ("RUNNING", "PENDING")
 """Prefect states of a flow run that some process still claims to be running."""
 
 LOOKED_AT = 500
-"""How many of the newest crashed or waiting runs are looked up (one request per kind)."""
+"""How many of the newest crashed and of the newest waiting runs are looked up (one request for each kind): a run
+crashed longer ago was reconciled then."""
 
 
 @dataclass(frozen=True)
@@ -40,7 +41,7 @@ class Reconciled:
 
 def _flow_run_ids(runs: list[RunRecord]) -> dict[UUID, RunRecord]:
     out: dict[UUID, RunRecord] = {}
-    for run in runs[:LOOKED_AT]:
+    for run in runs:
         try:
             out[UUID(str(run.provenance.get("flow_run_id")))] = run
         except ValueError:  # a run with no flow run (a record from before provenance had it)
@@ -65,9 +66,9 @@ def reconcile(store: Store) -> Reconciled:
     from prefect.states import Crashed
 
     store.mark_crashed()
-    runs = store.runs()
-    crashed = _flow_run_ids([r for r in runs if r.status == "crashed"])
-    waiting = _flow_run_ids([r for r in runs if r.status == "waiting"])
+    # the newest only: a store of a busy team holds many thousands of runs, read by every worker every 15 s
+    crashed = _flow_run_ids(store.runs(status="crashed", limit=LOOKED_AT))
+    waiting = _flow_run_ids(store.runs(status="waiting", limit=LOOKED_AT))
     to_crash: list[str] = []
     ended: list[str] = []
     with get_client(sync_client=True) as client:

@@ -271,10 +271,12 @@ class Store:
                 crashed.append(str(row["id"]))
         return crashed
 
-    def runs(self, flow: str | None = None) -> list[RunRecord]:
-        """All runs, newest first."""
-        sql = "SELECT * FROM runs" + (" WHERE flow = ?" if flow else "") + " ORDER BY started DESC"
-        return [self._run(row) for row in self._rows(sql, [flow] if flow else [])]
+    def runs(self, flow: str | None = None, *, status: str | None = None, limit: int | None = None) -> list[RunRecord]:
+        """All runs (of ``flow``; recorded with ``status``), newest first; the newest ``limit`` of them when given."""
+        where = [(c, v) for c, v in (("flow", flow), ("status", status)) if v is not None]
+        sql = "SELECT * FROM runs" + (" WHERE " + " AND ".join(f"{c} = ?" for c, _ in where) if where else "")
+        sql += " ORDER BY started DESC" + (f" LIMIT {int(limit)}" if limit is not None else "")
+        return [self._run(row) for row in self._rows(sql, [v for _, v in where])]
 
     def run(self, run_id: str) -> RunRecord:
         """The run with this id (a unique prefix is enough)."""

@@ -16,6 +16,7 @@ import pytest
 from storage import Store, StoreError, inputs_sha256
 from storage.records import RUN_STATUSES
 from storage.store import _now, default_lock_timeout_s
+from tests.storage.conftest import StoreAt
 
 
 def test_a_run_is_found_by_a_unique_prefix_and_an_ambiguous_or_unknown_one_is_refused(tmp_path: Path) -> None:
@@ -159,3 +160,19 @@ def test_mark_crashed_records_every_run_whose_owner_is_gone_and_leaves_live_ones
             assert record.error is not None and record.error.startswith("crashed: its process")
         assert store.run(live).status == "running"
         store.finish_run(live, "completed")
+
+
+def test_runs_are_filtered_by_flow_and_recorded_status_and_the_newest_are_kept(store_at: StoreAt) -> None:
+    with Store(store_at("f")) as store:
+        made = []
+        for i, (flow, status) in enumerate([("plan", "completed"), ("plan", "failed"), ("assemble", "failed")] * 2):
+            run = store.start_run(flow, {"i": i})
+            store.finish_run(run, status)
+            made.append((run, flow, status))
+        newest_failed = [r for r, _, s in reversed(made) if s == "failed"]
+        assert [r.id for r in store.runs(status="failed")] == newest_failed
+        assert [r.id for r in store.runs(status="failed", limit=3)] == newest_failed[:3]
+        assert [r.id for r in store.runs("plan", status="failed")] == [
+            r for r, f, s in reversed(made) if (f, s) == ("plan", "failed")
+        ]
+        assert len(store.runs("plan")) == 4 and len(store.runs(limit=2)) == 2 and store.runs(status="waiting") == []
