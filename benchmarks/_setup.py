@@ -20,3 +20,13 @@ def fresh_environment(prefix: str) -> Path:
 
     configure()
     return work
+
+
+def peak_rss_mib() -> dict[str, float]:
+    """Peak resident memory so far (MiB): of this process, and of the largest child it waited for (ffmpeg,
+    a model server …), from ``getrusage``; #30 asks the demo and one execution trial to stay under 2 GiB."""
+    import resource
+
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # Linux: KiB
+    child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    return {"process": round(own, 1), "largest_child": round(child, 1)}

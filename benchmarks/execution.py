@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import sys
 import time
 from pathlib import Path
@@ -66,6 +67,7 @@ def main() -> None:
                 "share": {k: round(v / total, 4) for k, v in parts.items()},
                 "seconds": {k: round(v, 3) for k, v in parts.items()},
                 "synthesis_s": round(synth, 4),
+                "peak_rss_mib": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
             }
         )
     )

@@ -10,7 +10,7 @@ import json
 import sys
 import time
 
-from _setup import fresh_environment
+from _setup import fresh_environment, peak_rss_mib
 
 
 def main() -> None:
@@ -22,6 +22,7 @@ def main() -> None:
     t0 = time.perf_counter()
     first = demo_flow(str(work / "out"), disturbance=disturbance)
     first_s = time.perf_counter() - t0
+    first_rss = peak_rss_mib()  # the first run is the one that does everything
     t0 = time.perf_counter()
     second = demo_flow(str(work / "out"), disturbance=disturbance)
     second_s = time.perf_counter() - t0
@@ -37,6 +38,7 @@ def main() -> None:
         "cached_run_s": round(second_s, 1),
         "cached_over_first": round(second_s / first_s, 3),
         "cached_stages": second["stages"],
+        "peak_rss_mib": first_rss,
         "execution": {"success": report["success"], "completed": report["completed"], "subtasks": report["subtasks"],
                       "disturbance": report["disturbance"], "sim_time_s": report["sim_time_s"]},
     }))  # fmt: skip
