@@ -12,6 +12,8 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from prefect.blocks.system import Secret
+from prefect.settings import PREFECT_API_URL, temporary_settings
 
 from storage import Store
 from tests.flows.plan_processes import cli
@@ -50,7 +52,6 @@ def s3(tmp_path: Path) -> Iterator[str]:
 def _bucket_block(api: str, endpoint: str, bucket: str, name: str) -> None:
     """What a team does once (the README's snippet): a bucket, and an ``s3-bucket`` block naming it."""
     import boto3
-    from prefect.settings import PREFECT_API_URL, temporary_settings
     from prefect_aws import AwsCredentials, S3Bucket
     from prefect_aws.client_parameters import AwsClientParameters
 
@@ -81,9 +82,20 @@ def test_results_in_a_bucket_are_found_cached_by_another_host(
     hosts = [host_env(tmp_path / f"host{i}", store) for i in range(2)]
     _bucket_block(real_server, s3, "video2bt-results", "team-results")
 
-    wrong = cli(hosts[0], "deploy", "--server", real_server, "--pool", "s3", "--results-block", "s3-bucket/nope")
-    assert wrong.returncode != 0 and wrong.stderr.count("\n") == 1, wrong.stderr
-    assert "no such block" in wrong.stderr and "s3-bucket/team-results" in wrong.stderr  # what there is instead
+    with temporary_settings(updates={PREFECT_API_URL: real_server}):
+        Secret(value="not a place for results").save("team-token", overwrite=True)
+    refused = {
+        "s3-bucket/nope": "the server has no such block",  # and which there are:
+        "secret/team-token": "is a Secret, which cannot hold results",
+        "team-results": "is no block name; valid: <block type>/<name>",
+    }
+    for slug, said in refused.items():
+        wrong = cli(hosts[0], "deploy", "--server", real_server, "--pool", "s3", "--results-block", slug)
+        assert wrong.returncode != 0 and wrong.stderr.count("\n") == 1, wrong.stderr
+        assert said in wrong.stderr, wrong.stderr
+        if "/" in slug:  # a block that is missing or of the wrong kind: the message lists the ones there are
+            assert "s3-bucket/team-results" in wrong.stderr, wrong.stderr
+        assert "not a place for results" not in wrong.stderr
     deployed = cli(
         hosts[0], "deploy", "--server", real_server, "--pool", "s3", "--results-block", "s3-bucket/team-results"
     )
