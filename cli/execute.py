@@ -10,14 +10,43 @@ import argparse
 import json
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 from cli.preflight import require_robot
 from cli.targets import add_pipeline_argument, use_specs_beside
 
+if TYPE_CHECKING:
+    from schemas.execution import M1
+
 DISTURBANCES = ("none", "I", "II", "III")
 PERCEPTIONS = ("runtime", "oracle")
 ROBOT_KINDS = ("mujoco", "franka")
+M1_KINDS = ("depth", "segmentation")
+"""``schemas.execution.M1_CHOICES`` (repeated here: building the parser imports no schema)."""
+
+
+def add_m1_argument(p: argparse.ArgumentParser) -> None:
+    """``--m1 depth|segmentation`` (and the deprecated ``--camera-only``, which is ``--m1 depth``)."""
+    p.add_argument(
+        "--m1", choices=M1_KINDS, default=None,
+        help="where runtime perception's masks come from: depth (default: the camera's depth image alone, as on "
+        "hardware) or segmentation (the ablation: the renderer's segmentation buffer plus seeded errors)",
+    )  # fmt: skip
+    p.add_argument("--camera-only", action="store_true", help="deprecated: the default now, the same as --m1 depth")
+
+
+def m1_from(args: argparse.Namespace) -> M1:
+    """The M1 the arguments name; ``--camera-only`` says it is deprecated and clashes with ``--m1 segmentation``."""
+    from execution.errors import ExecutionError
+
+    if getattr(args, "camera_only", False):
+        if args.m1 == "segmentation":
+            raise ExecutionError("--camera-only means --m1 depth: it cannot go with --m1 segmentation")
+        print("video2bt: --camera-only is deprecated: depth is the default M1 (--m1 depth)", file=sys.stderr)
+    m1 = cast("M1", args.m1 or "depth")
+    if m1 != "depth" and getattr(args, "perception", "runtime") != "runtime":
+        raise ExecutionError(f"--m1 {m1} is runtime perception's; --perception {args.perception} has no M1")
+    return m1
 
 
 def add_robot_arguments(p: argparse.ArgumentParser, *, host_help: str) -> None:
@@ -31,11 +60,7 @@ def add_robot_arguments(p: argparse.ArgumentParser, *, host_help: str) -> None:
     )
     p.add_argument("--control-port", type=int, default=1339, help="franka-sim's control channel (default: 1339)")
     p.add_argument("--camera-calibration", type=Path, help="a real FR3 cell: the RealSense's pose file (README)")
-    p.add_argument(
-        "--camera-only",
-        action="store_true",
-        help="franka-sim: perception's masks from depth alone, as on a real camera",
-    )
+    add_m1_argument(p)
 
 
 def add_groot2_argument(p: argparse.ArgumentParser) -> None:
@@ -53,8 +78,8 @@ def robot_from(args: argparse.Namespace, *, host_required: bool = True) -> Any:
     from schemas import RobotSpec
 
     if args.robot != "franka":
-        if args.host or args.simulated or args.camera_calibration or args.camera_only:
-            raise ExecutionError("--host, --simulated, --camera-calibration and --camera-only are for --robot franka")
+        if args.host or args.simulated or args.camera_calibration:
+            raise ExecutionError("--host, --simulated and --camera-calibration are for --robot franka")
         return None
     calibration = args.camera_calibration
     if calibration is not None and not calibration.is_file():
@@ -65,7 +90,7 @@ def robot_from(args: argparse.Namespace, *, host_required: bool = True) -> Any:
         )
     return RobotSpec(
         kind="franka", host=args.host or "127.0.0.1", simulated=args.simulated or not args.host,
-        control_port=args.control_port, segmented=not args.camera_only,
+        control_port=args.control_port,
         camera_calibration=str(calibration.resolve()) if calibration is not None else None,
     )  # fmt: skip
 
@@ -156,6 +181,7 @@ def _execute(args: argparse.Namespace) -> int:
     from execution.errors import ExecutionError
 
     robot = robot_from(args)
+    m1 = m1_from(args)
     if robot is not None and (args.video or args.perception != "runtime"):
         raise ExecutionError("--video and --perception oracle are the MuJoCo plant's; the FR3 has its own camera")
     if robot is None:
@@ -179,6 +205,7 @@ def _execute(args: argparse.Namespace) -> int:
         "seed": args.seed,
         "recovery": not args.no_recovery,
         "perception": args.perception,
+        "m1": m1,
         "robot": robot.model_dump() if robot is not None else "mujoco",
     }
 
@@ -194,6 +221,7 @@ def _execute(args: argparse.Namespace) -> int:
             tick_hz=args.tick_hz,
             robot=robot,
             groot2=groot2,
+            m1=m1,
         )
 
     with Store() as store:
@@ -312,13 +340,14 @@ def _study(args: argparse.Namespace, robot: Any) -> int:
     if unknown or not cells:
         raise ExecutionError(f"--disturbances {unknown or args.disturbances!r}: valid are {list(DISTURBANCES)}")
     ablation = args.ablation if args.ablation is not None else robot is None
+    m1 = m1_from(args)
     from execution import study
     from flows.execution_study import run_study
     from specs.loader import DEFAULT_PIPELINE
     from storage import Store
 
     inputs = {
-        "trials": args.trials, "seed": args.seed, "subtasks": list(sizes), "perception": args.perception,
+        "trials": args.trials, "seed": args.seed, "subtasks": list(sizes), "perception": args.perception, "m1": m1,
         "disturbances": list(cells), "ablation": ablation, "robot": robot.model_dump() if robot else "mujoco",
     } | ({"pipeline": args.pipeline} if args.pipeline != DEFAULT_PIPELINE else {})  # fmt: skip
     with Store() as store:
@@ -327,7 +356,7 @@ def _study(args: argparse.Namespace, robot: Any) -> int:
             results, wall = run_study(
                 args.trials, first_seed=args.seed, subtasks=sizes, workers=args.workers,
                 perception=args.perception, fresh=args.fresh, disturbances=cells, ablation=ablation, robot=robot,
-                pipeline=args.pipeline,
+                pipeline=args.pipeline, m1=m1,
             )  # fmt: skip
         except BaseException as exc:
             store.finish_run(run_id, "failed", str(exc))
@@ -336,14 +365,15 @@ def _study(args: argparse.Namespace, robot: Any) -> int:
             store.save_execution(run_id, spec.name, report)
         rows = study.cells(results)
         out = args.out
-        json_path = study.write_json(out / "execution_study.json", rows, results)
+        perception = study.perception_record(args.perception, m1)
+        json_path = study.write_json(out / "execution_study.json", rows, results, perception)
         png = study.figure(out / "execution_study.png", rows, results)
         store.save_metrics(run_id, {"wall_time_s": (wall, "s"), "trials": (float(len(results)), "count")})
         store.finish_run(run_id, "completed")
     if args.json:
         robot_name = robot.describe() if robot is not None else "the simulated Panda (MuJoCo)"
-        print(json.dumps({"robot": robot_name, "cells": [c.model_dump() for c in rows], "figure": str(png),
-                          "wall_time_s": round(wall, 1)}))  # fmt: skip
+        print(json.dumps({"robot": robot_name, "perception": perception, "cells": [c.model_dump() for c in rows],
+                          "figure": str(png), "wall_time_s": round(wall, 1)}))  # fmt: skip
         return 0
     print(study.table(rows))
     print(f"\n{len(results)} trials in {wall / 60:.1f} min wall; every trial: {json_path}; figure: {png}")

@@ -4,7 +4,8 @@ Two backends with one interface (:class:`Perception`):
 
 - :class:`RuntimePerception` (the default): ``perception.runtime.PerceptionRuntime`` — M1 masks and
   tracker, M2 poses from depth, ``update_state`` with the paper's three rules — on frames rendered
-  from the RGB-D camera (segmentation + depth, 320×240, one render per tick at the tick rate).
+  from the RGB-D camera (320×240, one render per tick at the tick rate). M1's masks come from the depth
+  image (``m1="depth"``, the default) or, as an ablation, from the rendered segmentation.
 - :class:`OraclePerception`: noisy true poses and the simplified rules of :mod:`execution.update_rules`;
   no rendering, for quick checks of the executor itself.
 
@@ -25,6 +26,7 @@ from execution.hand import HandState
 from execution.update_rules import track
 from perception.camera import CameraSource
 from schemas import Action, Fact, MatchResult, Scene, WorldState
+from schemas.execution import M1
 from sim.poses import PoseSource, PoseTuple
 from sim.robot import Robot
 from sim.view import WorldView
@@ -148,16 +150,18 @@ class RuntimePerception:
         *,
         coarse_robot: bool = True,
         camera: CameraSource | None = None,
+        m1: M1 = "depth",
     ) -> None:
         """``coarse_robot=False`` renders the world's own model (its geoms may change while it runs);
-        ``camera``: another frame source than the world's rendered camera (``world`` None: a real cell)."""
+        ``camera``: another frame source than the world's rendered camera (``world`` None: a real cell);
+        ``m1``: M1's masks from depth (default) or from the rendered segmentation (the ablation)."""
         from perception.runtime import PerceptionConfig, PerceptionRuntime
 
         self.phase = phase
         self.world = world
         self.robot = robot
         self.kinds = {o.id: o.kind for o in scene.objects}
-        config = PerceptionConfig(seed=seed, coarse_robot=coarse_robot)
+        config = PerceptionConfig(seed=seed, coarse_robot=coarse_robot, m1=m1)
         self.runtime = PerceptionRuntime(world, scene, match, config=config, camera=camera)
         self._poses = _RuntimePoses(self)
         self._retrieve = _RuntimeRetrieve(self)

@@ -20,6 +20,7 @@ from execution.perception_backends import OraclePerception, Perception, RuntimeP
 from execution.plant import Profile
 from execution.skill_plant import Disturber, SkillPlant
 from schemas import Domain, Fact, MatchResult, Scene
+from schemas.execution import M1
 from sim.panda import Panda
 from sim.world import SimWorld
 from skills import SKILLS, SkillState
@@ -47,11 +48,14 @@ class SimPlant(SkillPlant):
         profile: Profile | None = None,
         recorder: Recorder | None = None,
         match: MatchResult | None = None,
+        m1: M1 = "depth",
     ) -> None:
+        """``perception``: the runtime (rendered frames) or the oracle; ``m1``: the runtime's M1 masks from
+        depth (default) or from the rendered segmentation (the ablation)."""
         if perception not in PERCEPTIONS:
             raise ExecutionError(f"unknown perception {perception!r}; valid: {sorted(PERCEPTIONS)}")
         self.sim = world if world is not None else SimWorld(scene)
-        self._backend, self._seed, self._match = perception, seed, match
+        self._backend, self._seed, self._match, self._m1 = perception, seed, match, m1
         self.sim_robot = Panda(self.sim)
         super().__init__(
             domain, scene, self.sim_robot, SKILLS, update_state=update_state, disturber=disturber, profile=profile
@@ -67,8 +71,11 @@ class SimPlant(SkillPlant):
         return self.sim
 
     def _make_perception(self) -> Perception:
-        backend = PERCEPTIONS[self._backend]
-        return backend(self.sim, self.sim_robot, self.scene, self._seed, self._phase_of, self._match)
+        if self._backend == "oracle":
+            return OraclePerception(self.sim, self.sim_robot, self.scene, self._seed, self._phase_of, self._match)
+        return RuntimePerception(
+            self.sim, self.sim_robot, self.scene, self._seed, self._phase_of, self._match, m1=self._m1
+        )
 
     # -- Plant protocol ---------------------------------------------------------------------
     def now(self) -> float:

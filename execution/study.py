@@ -153,10 +153,21 @@ def trial_record(spec: TrialSpec, report: ExecutionReport) -> dict[str, object]:
     }
 
 
-def write_json(path: Path, rows: Sequence[Cell], results: Sequence[tuple[TrialSpec, ExecutionReport]]) -> Path:
-    """Write every trial and the cells to ``path``."""
+def perception_record(perception: str, m1: str) -> dict[str, str | None]:
+    """The study JSON's ``"perception"``: which M1 made the masks (None with the oracle, which has no M1)."""
+    return {"backend": perception, "m1": m1 if perception == "runtime" else None}
+
+
+def write_json(
+    path: Path,
+    rows: Sequence[Cell],
+    results: Sequence[tuple[TrialSpec, ExecutionReport]],
+    perception: dict[str, str | None] | None = None,
+) -> Path:
+    """Write every trial and the cells to ``path`` (``perception``: :func:`perception_record`, at the top)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    doc = {"cells": [c.model_dump() for c in rows], "trials": [trial_record(s, r) for s, r in results]}
+    doc: dict[str, object] = {} if perception is None else {"perception": perception}
+    doc |= {"cells": [c.model_dump() for c in rows], "trials": [trial_record(s, r) for s, r in results]}
     path.write_text(json.dumps(doc, indent=2))
     return path
 

@@ -15,6 +15,7 @@ from execution.errors import ExecutionError
 from execution.executor import TickObserver, execute
 from execution.plant import Profile
 from schemas import BTPlan, ExecutionEvent, ExecutionReport, MatchResult, RobotSpec
+from schemas.execution import M1, M1_CHOICES
 
 DISTURBANCE_CHOICES = ("none", "I", "II", "III")
 PERCEPTION_CHOICES = ("runtime", "oracle")
@@ -33,6 +34,7 @@ def run_trial(
     match: MatchResult | None = None,
     robot: RobotSpec | None = None,
     observer: TickObserver | None = None,
+    m1: M1 = "depth",
 ) -> ExecutionReport:
     """Execute ``plan`` once on a fresh simulated cell (or on the FR3 ``robot`` names).
 
@@ -43,6 +45,8 @@ def run_trial(
     ``robot``: ``kind="franka"`` runs on an FR3 through franky (:mod:`execution.franka.trial`); the cell
     is then whatever the robot's world is, reset between trials when it is ``video2bt franka-sim``.
     ``observer``: watches every tree and tick (a :class:`bt.groot2.Groot2Publisher`).
+    ``m1``: runtime perception's M1 masks from the camera's depth (default), or from the rendered
+    segmentation (the ablation, ground truth no camera has); the report records which.
     """
     os.environ.setdefault("MUJOCO_GL", "egl")
     from execution.sim_plant import SimPlant
@@ -53,6 +57,8 @@ def run_trial(
         raise ExecutionError(f"unknown disturbance {disturbance!r}; valid: {list(DISTURBANCE_CHOICES)}")
     if perception not in PERCEPTION_CHOICES:
         raise ExecutionError(f"unknown perception {perception!r}; valid: {list(PERCEPTION_CHOICES)}")
+    if m1 not in M1_CHOICES:
+        raise ExecutionError(f"unknown M1 {m1!r}; valid: {list(M1_CHOICES)}")
     config = (config or ExecutorConfig()).model_copy(update={"recovery": recovery})
     domain, scene = load_domain(plan.domain), load_scene(plan.scene)
     profile = profile if profile is not None else Profile()
@@ -61,7 +67,7 @@ def run_trial(
             raise ExecutionError("the FR3 runs with runtime perception and without --video (the camera is the cell's)")
         from execution.franka.trial import FrankaTrial, run_franka_trial
 
-        trial = FrankaTrial(plan, robot, domain, scene, disturbance, seed, config, profile, match, observer)
+        trial = FrankaTrial(plan, robot, domain, scene, disturbance, seed, config, profile, match, m1, observer)
         return run_franka_trial(trial)
     n = len(plan.task.subtasks)
     disturber = StudyDisturber(load_disturbance(disturbance), seed, n) if disturbance != "none" else None
@@ -76,6 +82,7 @@ def run_trial(
         profile=profile,
         recorder=recorder,
         match=match,
+        m1=m1,
     )
     try:
         seeded = ExecutionEvent(t=0.0, tick=0, kind="info", detail=plant.perception.seeding())
@@ -84,7 +91,8 @@ def run_trial(
         )
     finally:
         plant.close()
-    report = report.model_copy(update={"match": match, "events": (seeded, *report.events)})
+    used = m1 if perception == "runtime" else None
+    report = report.model_copy(update={"match": match, "m1": used, "events": (seeded, *report.events)})
     if recorder is not None and video is not None:
         report = report.model_copy(update={"video": str(recorder.write(video))})
     return report

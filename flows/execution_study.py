@@ -14,6 +14,7 @@ from typing import Any
 
 from execution.study import DISTURBANCES, TrialSpec, assemblies_for, grid
 from schemas import BTPlan, ExecutionReport, RobotSpec
+from schemas.execution import M1
 from specs.loader import DEFAULT_PIPELINE
 
 
@@ -29,11 +30,13 @@ def run_study(
     ablation: bool = True,
     robot: RobotSpec | None = None,
     pipeline: str = DEFAULT_PIPELINE,
+    m1: M1 = "depth",
 ) -> tuple[list[tuple[TrialSpec, ExecutionReport]], float]:
     """Run the grid on ``pipeline``'s domain, scene and that scene's assemblies (``subtasks``: the sizes to run,
     default all); returns (spec, report) per trial in grid order and the wall time in seconds.
 
     On an FR3 (``robot``) the trials run one after another in this process: one robot, one arm at a time.
+    ``m1``: runtime perception's M1 masks from depth (default) or from the rendered segmentation (the ablation).
     """
     from prefect import flow
     from prefect.futures import as_completed
@@ -58,7 +61,9 @@ def run_study(
 
     @flow(name="eval-execution", task_runner=runner)
     def study() -> list[ExecutionReport]:
-        futures = [trial.submit(plans[s.subtasks], s.disturbance, s.seed, s.recovery, perception, robot) for s in specs]
+        futures = [
+            trial.submit(plans[s.subtasks], s.disturbance, s.seed, s.recovery, perception, robot, m1) for s in specs
+        ]
         index = {id(f): k for k, f in enumerate(futures)}
         reports: dict[int, ExecutionReport] = {}
         for done, future in enumerate(as_completed(futures), 1):

@@ -2,8 +2,9 @@
 
 The detector sees only the camera: colour, metric depth and the camera calibration (intrinsics and
 pose). It back-projects every pixel into the world frame, keeps the points that stand a little above
-the table plane inside the workspace — minus the footprints of objects whose poses are known a priori
-(the base plate with its shafts, the robot base, the tool rack) — cuts the mask at depth
+the table plane inside the workspace — minus the objects whose poses are known a priori (the base plate
+with its shafts, the robot base, the tool rack: their whole footprints, or at run time only their own
+surfaces, :mod:`matching.fixtures`) — cuts the mask at depth
 discontinuities (two parts seen one behind the other), takes connected components, splits touching
 blobs with a distance-transform watershed, and numbers the masks 1…N in reading order.
 """
@@ -11,17 +12,19 @@ blobs with a distance-transform watershed, and numbers the masks 1…N in readin
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 import cv2
 import numpy as np
 from numpy.typing import NDArray
 
 from matching.errors import MatchError
-from matching.holes import holed_faces, join_holed
+from matching.fixtures import known_objects
+from matching.holes import holed_faces, join_holed, relabel
 from matching.sizes import Surface, part_surfaces, pixel_areas, smallest_top_area, widest_at, xy_span
 from schemas.errors import ExitCode
-from schemas.scene import GripperGeometry, RobotGeometry, Scene
-from schemas.shapes import bounds, is_round, total_height
+from schemas.scene import Scene
+from schemas.shapes import total_height
 
 
 class DetectionError(MatchError):
@@ -75,6 +78,8 @@ class DetectConfig:
     workspace_y: tuple[float, float] = (-0.42, 0.42)
     known_margin: float = 0.015
     """Margin around the footprints of objects with known poses (fixed plates, robot base, tool rack)."""
+    fixtures: Literal["footprint", "surface"] = "footprint"
+    """Drop all of a fixture's footprint, or only its own surfaces (parts on it stay): :mod:`matching.fixtures`."""
     disc_radius: float = 0.13
     """Footprint radius assumed for the robot base and each resting tool."""
     depth_jump: float = 0.006
@@ -158,7 +163,8 @@ def detect(
     depth = np.asarray(cv2.medianBlur(depth.astype(np.float32), 3), np.float32)
     pts = camera.backproject(depth)
     cand = candidates(depth, camera, scene, cfg, points=pts)
-    areas = pixel_areas(pts, camera.position, camera.fy)
+    areas = np.zeros(depth.shape)  # only candidate pixels are ever summed: every blob lies inside ``cand``
+    areas[cand] = pixel_areas(pts[cand], camera.position, camera.fy)
     big_enough = _SizeRule(areas, cfg.min_area_px, cfg.min_part_share * smallest_top_area(scene))
     surfaces = part_surfaces(scene)
     labels = _merge_occluded(_components(cand, cfg, big_enough, pts, surfaces), depth, pts, surfaces, cfg)
@@ -190,10 +196,14 @@ def candidates(
     footprint, not on the far side of a depth edge (``depth``: already median-filtered)."""
     pts = camera.backproject(depth) if points is None else points
     z = pts[..., 2]
-    cand = (z > cfg.min_height) & (z < max_height(scene, cfg)) & (depth > 0)
+    cand = (z > cfg.min_height) & (depth > 0)
     cand &= (pts[..., 0] > cfg.workspace_x[0]) & (pts[..., 0] < cfg.workspace_x[1])
     cand &= (pts[..., 1] > cfg.workspace_y[0]) & (pts[..., 1] < cfg.workspace_y[1])
-    cand &= ~_known_footprints(pts, scene, cfg)
+    # the known objects and the height limit are tested on the pixels left so far only (the same answer, cheaper)
+    idx = np.flatnonzero(cand)
+    sub = pts.reshape(-1, 3)[idx]
+    known, ceiling = known_objects(sub, scene, cfg, max_height(scene, cfg))
+    cand.reshape(-1)[idx] = (sub[:, 2] < ceiling) & ~known
     cand &= ~_depth_edges(depth, cfg.depth_jump)
     opened = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
     return np.asarray(opened, bool)
@@ -208,28 +218,6 @@ def max_height(scene: Scene, cfg: DetectConfig) -> float:
 def _reading_key(blob: NDArray[np.bool_]) -> tuple[int, float]:
     ys, xs = np.nonzero(blob)
     return int(ys.mean() // 80), float(xs.mean())
-
-
-def _known_footprints(pts: NDArray[np.float64], scene: Scene, cfg: DetectConfig) -> NDArray[np.bool_]:
-    """Pixels whose world point lies over an object with an a-priori known pose (not a part)."""
-    out = np.zeros(pts.shape[:2], bool)
-    x, y = pts[..., 0], pts[..., 1]
-    for obj in scene.objects:
-        if obj.kind == "part" or obj.parent is not None:
-            continue
-        ox, oy, _ = obj.pose.position
-        geo = obj.geometry
-        if isinstance(geo, RobotGeometry | GripperGeometry):
-            out |= (x - ox) ** 2 + (y - oy) ** 2 < cfg.disc_radius**2
-        elif is_round(geo):
-            out |= (x - ox) ** 2 + (y - oy) ** 2 < (bounds(geo)[0] + cfg.known_margin) ** 2
-        else:  # a rectangular footprint (a plate, a block, a mesh's bounding box)
-            hx, hy, _ = bounds(geo)
-            c, s = np.cos(-obj.pose.yaw), np.sin(-obj.pose.yaw)
-            lx = c * (x - ox) - s * (y - oy)
-            ly = s * (x - ox) + c * (y - oy)
-            out |= (np.abs(lx) < hx + cfg.known_margin) & (np.abs(ly) < hy + cfg.known_margin)
-    return out
 
 
 def _depth_edges(depth: NDArray[np.float32], jump: float) -> NDArray[np.bool_]:
@@ -342,11 +330,7 @@ def _merge_occluded(
             widest = widest_at(surfaces, max(faces[i], faces[j]), cfg.surface_tolerance)
             if xy_span(together) <= widest + cfg.span_margin:
                 parent[root(j)] = root(i)
-    out = np.zeros_like(labels)
-    for k in range(1, n + 1):
-        out[labels == k] = root(k - 1) + 1
-    _, compact = np.unique(out, return_inverse=True)
-    return compact.reshape(labels.shape).astype(np.int32)
+    return relabel(labels, [root(k) for k in range(n)])
 
 
 def _face(points: NDArray[np.float64]) -> float:

@@ -63,6 +63,7 @@ def join_holed(
         return labels
     blob_pts = [points[labels == k] for k in range(1, n + 1)]
     tops = [float(np.median(p[:, 2])) for p in blob_pts]
+    boxes = [(p[:, 0].min(), p[:, 0].max(), p[:, 1].min(), p[:, 1].max()) for p in blob_pts]
     parent = list(range(n))
 
     def root(i: int) -> int:
@@ -76,8 +77,8 @@ def join_holed(
                 continue
             top = 0.5 * (tops[i] + tops[j])
             near = [f for f in faces if abs(f.height - top) <= face_tolerance]
-            if not near:
-                continue
+            if not near or _box_gap(boxes[i], boxes[j]) > max(f.hole for f in near) + margin:
+                continue  # the boxes alone are farther apart than any hole (a lower bound of the gap)
             gap = _gap(blob_pts[i], blob_pts[j])
             near = [f for f in near if gap <= f.hole + margin]
             if not near:
@@ -89,8 +90,22 @@ def join_holed(
                 for f in near
             ):
                 parent[root(j)] = root(i)
-    out = np.zeros_like(labels)
-    for k in range(1, n + 1):
-        out[labels == k] = root(k - 1) + 1
-    _, compact = np.unique(out, return_inverse=True)
-    return compact.reshape(labels.shape).astype(np.int32)
+    return relabel(labels, [root(k) for k in range(n)])
+
+
+def _box_gap(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> float:
+    """Top-view distance (m) between two (xmin, xmax, ymin, ymax) boxes: at most the points' smallest distance."""
+    dx = max(0.0, a[0] - b[1], b[0] - a[1])
+    dy = max(0.0, a[2] - b[3], b[2] - a[3])
+    return float(np.hypot(dx, dy))
+
+
+def relabel(labels: NDArray[np.int32], roots: list[int]) -> NDArray[np.int32]:
+    """``labels`` (0: background, 1…n) with blob k+1 joined to blob ``roots[k]`` + 1, renumbered 1…m in the
+    order of the roots (0 stays background): one table lookup instead of a pass per blob."""
+    n = len(roots)
+    joined = np.zeros(n + 1, np.int64)
+    joined[1:] = np.asarray(roots, np.int64) + 1
+    present = np.bincount(labels.ravel(), minlength=n + 1)[: n + 1] > 0
+    values = np.unique(joined[present])
+    return np.asarray(np.searchsorted(values, joined)[labels], np.int32)

@@ -49,18 +49,29 @@ class CameraSource(Protocol):
 
 
 class RenderedCamera:
-    """Frames drawn from a MuJoCo world's fixed camera: segmentation and depth in one pass."""
+    """Frames drawn from a MuJoCo world's fixed camera: segmentation and depth in one pass (depth alone when
+    nobody reads the segmentation: the depth M1)."""
 
-    def __init__(self, world: WorldView, model: mujoco.MjModel, camera: str, width: int, height: int) -> None:
+    def __init__(
+        self,
+        world: WorldView,
+        model: mujoco.MjModel,
+        camera: str,
+        width: int,
+        height: int,
+        *,
+        segmentation: bool = True,
+    ) -> None:
         """``model``: the world's model or a render copy of it (:func:`perception.runtime.coarse_robot`)."""
         from perception.render import DepthSegRenderer
 
         self.world = world
+        self.segmentation = segmentation
         self.renderer = DepthSegRenderer(model, camera, width, height)
 
     def capture(self) -> CameraFrame:
         """Render the world's current state."""
-        seg, depth = self.renderer.render(self.world.data)
+        seg, depth = self.renderer.render(self.world.data, segmentation=self.segmentation)
         camera = self.renderer.camera_model(self.world.data)
         return CameraFrame(t=self.world.time, depth=depth, camera=camera, segmentation=seg)
 

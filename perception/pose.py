@@ -91,12 +91,16 @@ class DepthNoise:
             raise PerceptionError(f"bad depth noise {self}: sigma must be ≥ 0, invalid_p in [0, 1)")
         noisy = np.array(depth, dtype=np.float32, copy=True)
         flat = noisy.reshape(-1)
-        idx = np.arange(flat.size) if where is None else where
-        z = flat[idx]
+        if where is None:  # the whole image (the depth M1): drawn in float32, half the cost
+            flat += rng.standard_normal(flat.size, dtype=np.float32) * np.float32(self.sigma_per_m2) * flat**2
+            if self.invalid_p > 0:
+                flat[rng.random(flat.size, dtype=np.float32) < np.float32(self.invalid_p)] = 0.0
+            return noisy
+        z = flat[where]
         z = z + rng.standard_normal(z.size).astype(np.float32) * np.float32(self.sigma_per_m2) * z**2
         if self.invalid_p > 0:
             z[rng.random(z.size) < self.invalid_p] = 0.0
-        flat[idx] = z
+        flat[where] = z
         return noisy
 
 

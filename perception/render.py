@@ -79,8 +79,11 @@ class DepthSegRenderer:
             rot=data.cam_xmat[self.cam_id].reshape(3, 3).copy(),
         )
 
-    def render(self, data: mujoco.MjData) -> tuple[NDArray[np.int32], NDArray[np.float32]]:
-        """(segmentation (H, W, 2) as (geom id, type) with −1 for background, depth (H, W) in metres)."""
+    def render(
+        self, data: mujoco.MjData, *, segmentation: bool = True
+    ) -> tuple[NDArray[np.int32] | None, NDArray[np.float32]]:
+        """(segmentation (H, W, 2) as (geom id, type) with −1 for background, depth (H, W) in metres); with
+        ``segmentation=False`` only the depth buffer is read back (the id colours stay the cheapest shading)."""
         mj = self._mj
         self._gl.make_current()
         mj.mjv_updateScene(self.model, data, self._opt, None, self._cam, mj.mjtCatBit.mjCAT_ALL.value, self._scene)
@@ -90,7 +93,10 @@ class DepthSegRenderer:
         flags[mj.mjtRndFlag.mjRND_SEGMENT] = 1
         flags[mj.mjtRndFlag.mjRND_IDCOLOR] = 1
         mj.mjr_render(self._rect, self._scene, self._ctx)
-        mj.mjr_readPixels(self._rgb, self._depth, self._rect, self._ctx)
+        mj.mjr_readPixels(self._rgb if segmentation else None, self._depth, self._rect, self._ctx)
+        return (self._segmentation() if segmentation else None), self._metric_depth()
+
+    def _segmentation(self) -> NDArray[np.int32]:
         rgb = np.flipud(self._rgb).astype(np.int32)
         segid = rgb[..., 0] + (rgb[..., 1] << 8) + (rgb[..., 2] << 16)
         n = self._scene.ngeom
@@ -100,7 +106,9 @@ class DepthSegRenderer:
             g = geoms[i]
             if g.segid >= 0:
                 lut[g.segid + 1] = (g.objid, g.objtype)
-        seg = lut[np.clip(segid, 0, n)]
+        return np.asarray(lut[np.clip(segid, 0, n)], np.int32)
+
+    def _metric_depth(self) -> NDArray[np.float32]:
         extent = self.model.stat.extent
         near = np.float32(self.model.vis.map.znear * extent)
         far = np.float32(self.model.vis.map.zfar * extent)
@@ -108,8 +116,7 @@ class DepthSegRenderer:
         d = -(np.float32(2) * far * near) / (far - near)
         c, d = np.float32(-0.5) * c - np.float32(0.5), np.float32(-0.5) * d
         raw = np.flipud(self._depth).astype(np.float64)
-        depth = (d / (raw + c)).astype(np.float32)
-        return seg, depth
+        return (d / (raw + c)).astype(np.float32)
 
     def close(self) -> None:
         """Free the GL context."""

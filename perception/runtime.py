@@ -1,10 +1,14 @@
 """The perception runtime on the simulated camera: render → M1 (masks + tracker) → M2 (poses) → UpdateState.
 
-:class:`PerceptionRuntime` renders only what perception needs — segmentation and depth from the
-RGB-D camera, in *one* render pass at 320×240 (the id colours and the depth buffer of the same
-draw), with the Panda drawn by its collision hulls (:func:`coarse_robot`) — adds depth noise,
-segments, tracks and estimates poses. It is also a ``PoseSource`` for
-the skills (:meth:`PerceptionRuntime.pose`) and serves ``retrieve_pose``.
+:class:`PerceptionRuntime` renders only what perception needs — depth (and the segmentation where the
+ablation reads it) from the RGB-D camera, in *one* render pass at 320×240, with the Panda drawn by its
+collision hulls (:func:`coarse_robot`) — adds depth noise, segments, tracks and estimates poses. It is
+also a ``PoseSource`` for the skills (:meth:`PerceptionRuntime.pose`) and serves ``retrieve_pose``.
+
+M1 (``PerceptionConfig.m1``) is ``"depth"`` by default: masks from the depth image alone, by the matching
+stage's detector (:func:`perception.detected.detected_frame`), as a real camera allows. ``"segmentation"``
+is the labelled ablation: masks from the renderer's segmentation buffer plus seeded errors
+(:class:`perception.masks.MaskGenerator`) — ground truth no camera has, kept to compare against.
 
 The tracker's names come from the approved match of the matching stage, carried onto the first
 frame's masks by 3-D position (:func:`perception.seeding.transfer_match`). When no matching stage ran,
@@ -41,6 +45,7 @@ from perception.update_state import (
 )
 from perception.vacancy import vacated
 from schemas.bt import Action
+from schemas.execution import M1, M1_CHOICES
 from schemas.match import MaskMatch, MatchResult
 from schemas.scene import Pose, Scene
 from schemas.world import WorldState
@@ -55,6 +60,8 @@ PoseTuple = tuple[NDArray[np.float64], NDArray[np.float64]]
 class PerceptionConfig:
     """Everything perception can be tuned by; the defaults are the documented noise levels."""
 
+    m1: M1 = "depth"
+    """M1's masks from depth alone (the default, as on hardware) or from the rendered segmentation (ablation)."""
     camera: str = "realsense"
     width: int = 320
     height: int = 240
@@ -69,6 +76,10 @@ class PerceptionConfig:
     and the arm only occludes (its hulls are a little larger than its visual meshes: occlusion errs safe)."""
     pose_scope: Literal["all", "action"] = "all"
     """M2 for every tracked object each frame ("all", cheap here) or only the current action's parts."""
+
+    def __post_init__(self) -> None:
+        if self.m1 not in M1_CHOICES:
+            raise PerceptionError(f"unknown M1 {self.m1!r}; valid: {list(M1_CHOICES)}")
 
     @classmethod
     def noiseless(cls, **kw: object) -> PerceptionConfig:
@@ -95,7 +106,8 @@ class PerceptionRuntime:
         camera: CameraSource | None = None,
     ) -> None:
         """``camera``: where frames come from (default: the world's own RGB-D camera, rendered). Without a
-        world (a real cell) give ``scene`` and ``camera``; frames without segmentation get detector masks."""
+        world (a real cell) give ``scene`` and ``camera``. ``config.m1`` picks the masks' source; the
+        segmentation ablation needs a simulated world and frames that carry a segmentation."""
         if world is None and (scene is None or camera is None):
             raise PerceptionError("perception without a simulated world needs the scene spec and a camera source")
         self.world = world
@@ -105,15 +117,23 @@ class PerceptionRuntime:
         if camera is None:
             assert world is not None
             model = coarse_robot(world.model) if cfg.coarse_robot else world.model
-            camera = RenderedCamera(world, model, cfg.camera, cfg.width, cfg.height)
+            segmented = cfg.m1 == "segmentation"  # the depth M1 reads only the depth buffer back
+            camera = RenderedCamera(world, model, cfg.camera, cfg.width, cfg.height, segmentation=segmented)
         self.source = camera
         self._rng = np.random.default_rng(cfg.seed)
         self._masks: MaskGenerator | None = None
-        if world is not None:
+        if cfg.m1 == "segmentation":
+            if world is None:
+                raise PerceptionError(
+                    "M1 'segmentation' reads the simulator's segmentation: it needs a simulated world"
+                )
             layout = layout_from_model(world.model, self.scene, cfg.masks.kinds)
             self._masks = MaskGenerator(layout, cfg.masks, seed=cfg.seed + 1)
         self.camera = camera.capture().camera
         self.estimator = PoseEstimator(self.scene, self.camera, cfg.pose)
+        self.memory = RuleMemory()
+        self._moved_at: dict[str, float] = {}
+        self._moving: frozenset[str] = frozenset()
         if first_frame is None:
             first_frame, self.first_truth = self.frame(errors=False)
         self.first_frame = first_frame
@@ -125,19 +145,23 @@ class PerceptionRuntime:
             else spec_prior_match(self.scene, first_frame, self.estimator)
         )
         self.tracker = Tracker(self.match, first_frame, cfg.tracker)
-        self.memory = RuleMemory()
         self.last: tuple[MaskObservation, PoseEstimates] | None = None
         self.last_truth: MaskTruth | None = None
-        self._moved_at: dict[str, float] = {}
-        self._moving: frozenset[str] = frozenset()
         """What the last frame's masks really showed: for tests and benchmarks only, never read here."""
 
     # ------------------------------------------------------------------ frames
     def frame(self, *, errors: bool = True) -> tuple[InstanceFrame, MaskTruth]:
-        """Take and segment one frame at the world's current time (no tracking)."""
+        """Take and segment one frame at the world's current time (no tracking).
+
+        M1 "depth": the detector's masks on the depth image, with the sensor's noise added where the frame
+        is a render (a real camera brings its own). M1 "segmentation": the ablation's masks."""
         shot = self.source.capture()
-        if shot.segmentation is None or self._masks is None:
-            return detected_frame(shot, self.scene)  # a real camera's frame: masks from depth
+        if self.config.m1 == "depth":
+            if self.world is not None:
+                shot = replace(shot, depth=self.config.depth_noise.apply(shot.depth, self._rng))
+            return detected_frame(shot, self.scene)
+        if shot.segmentation is None:
+            raise PerceptionError("M1 'segmentation' needs frames with a rendered segmentation; this camera has none")
         return self.segment(shot.segmentation, shot.depth, shot.t, errors=errors)
 
     def segment(

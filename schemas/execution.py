@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from schemas.base import Frozen
 from schemas.match import MatchResult
@@ -22,6 +22,11 @@ class ExecutionEvent(Frozen):
     stage: int | None = None
 
 
+M1 = Literal["depth", "segmentation"]
+"""Where perception's M1 masks come from: the depth image alone, as a camera allows (the default), or the
+renderer's segmentation buffer plus seeded errors (the labelled ablation: ground truth no camera has)."""
+M1_CHOICES: tuple[M1, ...] = ("depth", "segmentation")
+
 RobotKind = Literal["mujoco", "franka"]
 ROBOTS: tuple[RobotKind, ...] = ("mujoco", "franka")
 
@@ -38,10 +43,14 @@ class RobotSpec(Frozen):
     camera_calibration: str | None = Field(
         default=None, description="a real cell's RealSense pose file (perception.realsense.load_calibration)"
     )
-    segmented: bool = Field(
-        default=True,
-        description="franka-sim: masks from the rendered segmentation; False: from depth alone, as on a real camera",
-    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _legacy_segmented(cls, data: object) -> object:
+        """Reports stored before M1 became a trial setting (``ExecutionReport.m1``) carry ``segmented``: drop it."""
+        if isinstance(data, dict) and "segmented" in data:
+            return {k: v for k, v in data.items() if k != "segmented"}
+        return data
 
     def describe(self) -> str:
         """One line for the trace and the report."""
@@ -71,6 +80,9 @@ class ExecutionReport(Frozen):
         default=None, description="the approved match perception was seeded from (None: the scene spec's poses)"
     )
     robot: RobotSpec = Field(default_factory=RobotSpec, description="the robot the plan ran on")
+    m1: M1 | None = Field(
+        default=None, description="where perception's M1 masks came from (None: oracle perception, or not recorded)"
+    )
 
     @property
     def ts(self) -> float:

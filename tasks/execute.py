@@ -8,6 +8,7 @@ to force a fresh run). The flow process stores the returned reports (``storage.S
 from __future__ import annotations
 
 from schemas import BTPlan, ExecutionReport, MatchResult, RobotSpec
+from schemas.execution import M1
 from tasks.conventions import stage_task
 from tasks.spec_contents import PlanSpecs
 
@@ -24,12 +25,14 @@ def execute_stage(
     match: MatchResult | None = None,
     robot: RobotSpec | None = None,
     groot2: str | None = None,
+    m1: M1 = "depth",
 ) -> ExecutionReport:
     """Execute ``plan`` once on a fresh simulated cell; ``video``: write the robot camera MP4 there.
 
     ``match``: the approved match; its named masks seed perception (``None``: the scene spec's poses).
     ``robot``: the FR3 to drive instead (``kind="franka"``); callers refresh its cache, the world is real.
     ``groot2``: ``[ADDRESS:]PORT`` to publish the running tree on for Groot2 (callers refresh the cache).
+    ``m1``: perception's M1 masks from depth (default) or from the rendered segmentation (the ablation).
     """
     import sys
     from contextlib import ExitStack
@@ -58,6 +61,7 @@ def execute_stage(
             match=match,
             robot=robot,
             observer=observer,
+            m1=m1,
         )
 
 
@@ -69,8 +73,11 @@ def execution_trial(
     recovery: bool,
     perception: str = "runtime",
     robot: RobotSpec | None = None,
+    m1: M1 = "depth",
 ) -> ExecutionReport:
     """One trial of the execution study (no video), on the simulated Panda or the FR3 ``robot`` names."""
     from execution.trial import run_trial
 
-    return run_trial(plan, disturbance=disturbance, seed=seed, recovery=recovery, perception=perception, robot=robot)
+    return run_trial(
+        plan, disturbance=disturbance, seed=seed, recovery=recovery, perception=perception, robot=robot, m1=m1
+    )

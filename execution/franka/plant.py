@@ -7,7 +7,8 @@ the running skill every :data:`POLL_S` until the tick period has passed, while f
 Perception runs the runtime (M1 masks and tracker, M2 poses, the three rules) on frames of the cell's
 camera. On franky-sim the camera is rendered from a mirror of the simulator's own world
 (:class:`sim.mirror.MirrorWorld`, synced before every look), placed like the D435i of the MuJoCo plant —
-with its segmentation as M1's input, or without it (``camera_only``: masks from depth, as on hardware);
+with M1's masks from its depth alone (``m1="depth"``, the default, as on hardware) or, as an ablation,
+from its rendered segmentation;
 the same mirror lets the study's disturber push parts inside the simulator and scores a run by the
 simulator's geometry. On hardware there is no mirror: the camera is a RealSense
 (:class:`perception.realsense.RealSenseCamera`), disturbances come from people, and a run is scored by
@@ -27,6 +28,7 @@ from execution.plant import Moment, Profile
 from execution.skill_plant import Disturber, SkillPlant
 from perception.camera import CameraSource, DepthOnly, RenderedCamera
 from schemas import Domain, Fact, MatchResult, Scene
+from schemas.execution import M1
 from sim.errors import SimError
 from sim.mirror import MirrorWorld
 from sim.poses import PoseTuple
@@ -49,20 +51,23 @@ class FrankaPlant(SkillPlant):
         mirror: MirrorWorld | None,
         *,
         camera: CameraSource | None = None,
-        camera_only: bool = False,
+        m1: M1 = "depth",
         seed: int = 0,
         update_state: bool = True,
         disturber: Disturber | None = None,
         profile: Profile | None = None,
         match: MatchResult | None = None,
     ) -> None:
-        """``mirror``: franky-sim's world (None on hardware, where ``camera`` must be given)."""
+        """``mirror``: franky-sim's world (None on hardware, where ``camera`` must be given); ``m1``: M1's masks
+        from depth, or from the mirror's rendered segmentation (the ablation; franky-sim only)."""
         if mirror is None and camera is None:
             raise ExecutionError("an FR3 cell without the simulator's mirror needs a camera source (a RealSense)")
+        if m1 == "segmentation" and mirror is None:
+            raise ExecutionError("M1 'segmentation' reads a simulator's segmentation: a real cell has only --m1 depth")
         self.mirror = mirror
         self.cell = cell
         self._seed, self._match = seed, match
-        self._camera, self._camera_only = camera, camera_only
+        self._camera, self._m1 = camera, m1
         if mirror is not None:
             cell.sync = mirror.sync
         super().__init__(domain, scene, cell, SKILLS, update_state=update_state, disturber=disturber,
@@ -73,12 +78,14 @@ class FrankaPlant(SkillPlant):
 
     def _make_perception(self) -> Perception:
         camera = self._camera
-        if self.mirror is not None and self._camera_only:
+        if self.mirror is not None and self._m1 == "depth":
             # the mirror's own model: coupling the wide gripper switches geoms in it, which a render copy would miss
-            camera = DepthOnly(RenderedCamera(self.mirror, self.mirror.model, "realsense", 320, 240))
+            camera = DepthOnly(
+                RenderedCamera(self.mirror, self.mirror.model, "realsense", 320, 240, segmentation=False)
+            )
         return RuntimePerception(
             self.mirror, self.cell, self.scene, self._seed, self._phase_of, self._match, coarse_robot=False,
-            camera=camera,
+            camera=camera, m1=self._m1,
         )  # fmt: skip
 
     def view(self) -> MirrorWorld | None:

@@ -23,6 +23,7 @@ from execution.franka.cell import FrankaCell
 from execution.franka.plant import FrankaPlant
 from execution.plant import Profile
 from schemas import BTPlan, Domain, ExecutionEvent, ExecutionReport, MatchResult, RobotSpec, Scene
+from schemas.execution import M1
 from sim.mirror import ControlClient, MirrorWorld
 
 HOMING_TIMEOUT_S = 60.0
@@ -41,6 +42,8 @@ class FrankaTrial:
     config: ExecutorConfig
     profile: Profile
     match: MatchResult | None
+    m1: M1 = "depth"
+    """M1's masks from the camera's depth, or from the mirror's rendered segmentation (the ablation)"""
     observer: TickObserver | None = None
     """watches every tree and tick (Groot2); a breakpoint holds the tick loop while franky finishes the motion
     it was given, so the arm comes to rest at that motion's end"""
@@ -60,7 +63,7 @@ def run_franka_trial(trial: FrankaTrial) -> ExecutionReport:
         )  # fmt: skip
     finally:
         plant.close()
-    update = {"match": trial.match, "robot": trial.robot, "events": (*events, *report.events)}
+    update = {"match": trial.match, "robot": trial.robot, "m1": trial.m1, "events": (*events, *report.events)}
     return report.model_copy(update=update)
 
 
@@ -81,7 +84,7 @@ def _simulated_cell(trial: FrankaTrial) -> FrankaPlant:
         disturber = StudyDisturber(load_disturbance(trial.disturbance), trial.seed, n) if disturbed else None
         plant = FrankaPlant(
             trial.domain, trial.scene, FrankaCell(arm, trial.scene, coupler=mirror.couple), mirror,
-            camera_only=not trial.robot.segmented, seed=trial.seed, update_state=trial.config.recovery,
+            m1=trial.m1, seed=trial.seed, update_state=trial.config.recovery,
             disturber=disturber, profile=trial.profile, match=trial.match,
         )  # fmt: skip
         undo.pop_all()
@@ -107,7 +110,7 @@ def _real_cell(trial: FrankaTrial) -> FrankaPlant:
         undo.callback(arm.close)
         _home(arm)
         plant = FrankaPlant(
-            trial.domain, trial.scene, FrankaCell(arm, trial.scene), None, camera=camera, seed=trial.seed,
+            trial.domain, trial.scene, FrankaCell(arm, trial.scene), None, camera=camera, m1=trial.m1, seed=trial.seed,
             update_state=trial.config.recovery, profile=trial.profile, match=trial.match,
         )  # fmt: skip
         undo.pop_all()

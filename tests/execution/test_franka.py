@@ -68,7 +68,8 @@ def test_the_gear_ends_on_its_shaft_in_the_simulators_physics(runs: dict[str, An
     report = _report(run)
     assert run["rc"] == 0 and report["success"], report["reason"]
     robot = report["robot"]
-    assert (robot["kind"], robot["host"], robot["simulated"], robot["segmented"]) == ("franka", "127.0.0.1", True, True)
+    assert (robot["kind"], robot["host"], robot["simulated"]) == ("franka", "127.0.0.1", True)
+    assert report["m1"] == "depth"  # the camera's depth alone, by default
     # the simulator's own bodies, asked over its control channel: the gear's bore around shaft 1, on the plate
     assert _on_shaft(run), (run["gear1"], run["shaft1"])
     kinds = [e["detail"] for e in report["events"] if e["kind"] == "status"]

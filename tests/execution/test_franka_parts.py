@@ -129,10 +129,13 @@ def test_the_pipeline_spec_names_the_robot_and_refuses_unknown_ones() -> None:
     ("argv", "expected"),
     [
         (["execute", "gearset_1", "--robot", "franka"], "--robot franka needs --host"),
-        (["execute", "gearset_1", "--host", "10.0.0.2"], "--host, --simulated, --camera-calibration and --camera-only"),
+        (["execute", "gearset_1", "--host", "10.0.0.2"], "--host, --simulated and --camera-calibration"),
         (["execute", "gearset_1", "--robot", "franka", "--host", "h", "--camera-calibration", "nope.yaml"], "no such"),
         (["execute", "gearset_1", "--robot", "franka", "--host", "h", "--perception", "oracle"], "the FR3 has its own"),
         (["eval", "execution", "--disturbances", "none,IV"], "--disturbances ['IV']: valid are"),
+        (["execute", "gearset_1", "--perception", "oracle", "--m1", "segmentation"], "--perception oracle has no M1"),
+        (["execute", "gearset_1", "--camera-only", "--m1", "segmentation"], "--camera-only means --m1 depth"),
+        (["eval", "execution", "--camera-only", "--m1", "segmentation"], "--camera-only means --m1 depth"),
     ],
 )
 def test_robot_options_fail_with_one_line(argv: list[str], expected: str, capsys: pytest.CaptureFixture[str]) -> None:
@@ -188,3 +191,22 @@ def test_a_part_is_looked_for_with_the_view_clear_before_it_is_called_lost(seen_
     assert (found is not None) == (seen_from == LOOKS)
     assert poses.looks == LOOKS and len(syncs) == LOOKS  # a fresh frame for every look
     assert time.monotonic() - t0 >= LOOKS * LOOK_S - 0.01  # spread over time, not one frame asked six times
+
+
+def test_m1_is_depth_unless_the_ablation_is_named() -> None:
+    from bt.synthesize import synthesize_plan
+    from cli.execute import M1_KINDS
+    from execution.trial import run_trial
+    from perception.masks import PerceptionError
+    from perception.runtime import PerceptionConfig
+    from schemas.execution import M1_CHOICES
+    from specs import load_assembly, load_domain
+
+    assert M1_KINDS == M1_CHOICES and PerceptionConfig().m1 == "depth"
+    with pytest.raises(PerceptionError, match=r"unknown M1 'sam'; valid: \['depth', 'segmentation'\]"):
+        PerceptionConfig(m1="sam")  # type: ignore[arg-type]
+    with pytest.raises(ExecutionError, match=r"unknown M1 'sam'; valid: \['depth', 'segmentation'\]"):
+        plan = synthesize_plan(load_assembly("gearset_1").steps, load_domain(), load_scene())
+        run_trial(plan, m1="sam")  # type: ignore[arg-type]
+    # reports stored while M1 was a robot setting still load
+    assert RobotSpec.model_validate({"kind": "franka", "segmented": True}) == RobotSpec(kind="franka")

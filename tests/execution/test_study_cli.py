@@ -27,6 +27,8 @@ def test_eval_execution_prints_cells_writes_the_figure_and_shows_progress(tmp_pa
     assert all(c["trials"] == 1 and 0 <= c["TS"] <= 1 for c in cells.values())
     assert cells[(1, "none", True)]["DRR"] is None
     assert Path(report["figure"]).is_file() and Path(report["figure"]).read_bytes()[:4] == b"\x89PNG"
+    assert report["perception"] == {"backend": "oracle", "m1": None}  # the oracle has no M1
+    assert json.loads((out / "execution_study.json").read_text())["perception"] == report["perception"]
     progress = [line for line in proc.stderr.splitlines() if line.startswith("[")]
     assert len(progress) == 4 and progress[-1].startswith("[4/4 ")
     assert any("gearset_1-none-s0-rec" in line for line in progress)

@@ -15,9 +15,11 @@ from perception.masks import InstanceMask
 from perception.pose import DepthNoise, PoseConfig, PoseEstimator, fit_circle, wrap_half_turn
 from perception.runtime import PerceptionConfig, PerceptionRuntime
 from perception.update_state import UpdateRules, trusted
+from schemas.execution import M1
 from schemas.match import MaskMatch, MatchResult
 from schemas.world import WorldState
 from sim.world import SimWorld
+from tests.perception.scoring import mask_of
 
 PARTS = ("gear1", "compound_gear", "gear2", "gear3", "cover_plate")
 
@@ -67,7 +69,7 @@ def _errors(world: SimWorld, rt: PerceptionRuntime, part: str, trials: int, rng:
         x, y, yaw = rng.uniform(0.26, 0.4), rng.uniform(-0.2, 0.2), rng.uniform(-math.pi, math.pi)
         world.set_body_pose(part, (x, y, 0.0), (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)))
         frame, truth = rt.frame()
-        mask = next((m for m in frame.masks if truth.names[m.number] == (part,)), None)
+        mask = mask_of(world, rt.camera, frame, truth, part)
         est = rt.estimator.estimate(part, mask, frame.depth, float(k))
         if est is None:  # a drop-out of the segmenter
             continue
@@ -79,7 +81,11 @@ def _errors(world: SimWorld, rt: PerceptionRuntime, part: str, trials: int, rng:
     return np.asarray(out)
 
 
-def test_m2_error_statistics_against_ground_truth(world: SimWorld, rt: PerceptionRuntime) -> None:
+@pytest.mark.parametrize("m1", ["depth", "segmentation"])
+def test_m2_error_statistics_against_ground_truth(world: SimWorld, m1: M1) -> None:
+    """M2 is as accurate on the depth detector's masks (the default M1) as on the segmentation ablation's."""
+    world.reset()
+    rt = PerceptionRuntime(world, config=PerceptionConfig(seed=11, m1=m1))
     rng = np.random.default_rng(5)
     stats = {}
     for part in PARTS:
@@ -100,6 +106,7 @@ def test_m2_error_statistics_against_ground_truth(world: SimWorld, rt: Perceptio
         assert max_z < 0.003, stats
         assert max_yaw < math.radians(3), stats
     assert max(s[0] for s in stats.values()) > 0.0003, stats  # the error is real, not zero
+    rt.close()
 
 
 def test_missing_or_tiny_masks_give_no_pose(world: SimWorld, rt: PerceptionRuntime) -> None:
@@ -116,7 +123,8 @@ def test_missing_or_tiny_masks_give_no_pose(world: SimWorld, rt: PerceptionRunti
 def test_half_hidden_gear_is_found_from_its_rim(world: SimWorld, rt: PerceptionRuntime) -> None:
     world.reset()
     frame, truth = rt.frame(errors=False)
-    mask = next(m for m in frame.masks if truth.names[m.number] == ("gear1",))
+    mask = mask_of(world, rt.camera, frame, truth, "gear1")
+    assert mask is not None
     cut = int(mask.centroid[0])
     half = mask.pixels.copy()
     half[:, :cut] = False  # the left half hidden …
@@ -138,7 +146,8 @@ def test_half_hidden_gear_is_found_from_its_rim(world: SimWorld, rt: PerceptionR
 def test_half_hidden_plate_is_found_from_its_outline(world: SimWorld, rt: PerceptionRuntime) -> None:
     world.reset()
     frame, truth = rt.frame(errors=False)
-    mask = next(m for m in frame.masks if truth.names[m.number] == ("cover_plate",))
+    mask = mask_of(world, rt.camera, frame, truth, "cover_plate")
+    assert mask is not None
     cut = int(mask.centroid[0]) + 5
     part = mask.pixels.copy()
     part[:, :cut] = False  # more than half of the plate hidden …
@@ -208,7 +217,7 @@ def test_gear_under_a_stacked_gear_is_found_from_its_lower_layer(world: SimWorld
     world.set_body_pose("gear2", (shaft[0], shaft[1], z0 + compound.thickness + compound.layers[0][1]))  # type: ignore[union-attr]
     frame, truth = rt.frame(errors=False)
     for name in ("compound_gear", "gear2"):
-        mask = next(m for m in frame.masks if truth.names[m.number] == (name,))
+        mask = mask_of(world, rt.camera, frame, truth, name)
         est = rt.estimator.estimate(name, mask, frame.depth, 0.0)
         assert est is not None and est.fit == "circle" and trusted(est, UpdateRules())
         assert np.linalg.norm(est.position - world.body_pose(name)[0]) < 0.003, (name, est)

@@ -1,4 +1,7 @@
-"""M1 tracking on the real render: seeding, continuity, losses under merges, swaps, re-detection."""
+"""M1 tracking on the real render: seeding, continuity, losses under merges, swaps, re-detection.
+
+These run on the segmentation ablation's masks: its seeded errors (drop-outs, merges) are what the tracker is
+tested against, and its truth scores which mask is which part."""
 
 from __future__ import annotations
 
@@ -26,7 +29,7 @@ def world() -> Iterator[SimWorld]:
 
 def runtime(world: SimWorld, **kw: object) -> PerceptionRuntime:
     world.reset()
-    return PerceptionRuntime(world, config=PerceptionConfig.noiseless(**kw))
+    return PerceptionRuntime(world, config=PerceptionConfig.noiseless(m1="segmentation", **kw))
 
 
 def seen_as(rt: PerceptionRuntime, m1: MaskObservation, name: str) -> tuple[str, ...] | None:
@@ -47,7 +50,7 @@ def test_spec_prior_seed_names_every_part_correctly(world: SimWorld) -> None:
 
 def test_tracks_follow_moving_parts_through_drop_outs(world: SimWorld) -> None:
     world.reset()
-    rt = PerceptionRuntime(world, config=PerceptionConfig(seed=4, masks=MaskConfig(dropout_p=0.2)))
+    rt = PerceptionRuntime(world, config=PerceptionConfig(seed=4, m1="segmentation", masks=MaskConfig(dropout_p=0.2)))
     start = world.body_pose("gear2")[0]
     lost_frames = 0
     for k in range(1, 16):
