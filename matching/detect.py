@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from matching.errors import MatchError
-from matching.fixtures import known_objects
+from matching.fixtures import floors, known_objects
 from matching.holes import holed_faces, join_holed, relabel
 from matching.sizes import Surface, part_surfaces, pixel_areas, smallest_top_area, widest_at, xy_span
 from schemas.errors import ExitCode
@@ -167,10 +167,11 @@ def detect(
     areas[cand] = pixel_areas(pts[cand], camera.position, camera.fy)
     big_enough = _SizeRule(areas, cfg.min_area_px, cfg.min_part_share * smallest_top_area(scene))
     surfaces = part_surfaces(scene)
-    labels = _merge_occluded(_components(cand, cfg, big_enough, pts, surfaces), depth, pts, surfaces, cfg)
+    rel = _above_floor(pts, cand, scene, cfg)  # heights above what each part stands on (a plate, the table)
+    labels = _merge_occluded(_components(cand, cfg, big_enough, rel, surfaces), depth, rel, surfaces, cfg)
     labels = join_holed(
         labels,
-        pts,
+        rel,
         holed_faces(scene),
         same_top=cfg.same_top,
         face_tolerance=cfg.surface_tolerance,
@@ -207,6 +208,19 @@ def candidates(
     cand &= ~_depth_edges(depth, cfg.depth_jump)
     opened = cv2.morphologyEx(cand.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
     return np.asarray(opened, bool)
+
+
+def _above_floor(
+    pts: NDArray[np.float64], cand: NDArray[np.bool_], scene: Scene, cfg: DetectConfig
+) -> NDArray[np.float64]:
+    """``pts`` with each candidate's height taken above its floor (:func:`matching.fixtures.floors`): a part on
+    a plate shows its faces at the heights the scene spec gives them. The points themselves when no part can
+    stand on a fixture (``"footprint"`` mode)."""
+    if cfg.fixtures == "footprint":
+        return pts
+    rel = pts.copy()
+    rel[..., 2][cand] -= floors(pts[cand], scene, cfg)
+    return rel
 
 
 def max_height(scene: Scene, cfg: DetectConfig) -> float:

@@ -39,6 +39,25 @@ def known_objects(
     return _surfaces(pts, scene, cfg, ceiling)
 
 
+def floors(pts: NDArray[np.float64], scene: Scene, cfg: DetectConfig) -> NDArray[np.float64]:
+    """Per point (…, 3), the height of the surface a part there stands on: a fixed plate's top face over its
+    footprint, the table (0) elsewhere; all 0 in ``"footprint"`` mode (no part stands on a fixture there).
+    Face heights and part sizes compare with a point's height above its floor."""
+    out = np.zeros(pts.shape[:-1])
+    if cfg.fixtures == "footprint":
+        return out
+    x, y = pts[..., 0], pts[..., 1]
+    for obj in scene.objects:
+        geo = obj.geometry
+        if obj.kind == "part" or obj.parent is not None or isinstance(geo, RobotGeometry | GripperGeometry):
+            continue
+        if not is_round(geo):  # a plate, a block: parts stand on its top face
+            top = obj.pose.position[2] + bounds(geo)[2]
+            over = _inside(x, y, obj.pose.position[:2], obj.pose.yaw, geo, cfg.known_margin)
+            out = np.where(over, np.maximum(out, top), out)
+    return out
+
+
 def _footprints(pts: NDArray[np.float64], scene: Scene, cfg: DetectConfig) -> NDArray[np.bool_]:
     """Pixels whose world point lies over an object with an a-priori known pose (not a part)."""
     out = np.zeros(pts.shape[:-1], bool)
