@@ -43,7 +43,9 @@ def m1_from(args: argparse.Namespace) -> M1:
         if args.m1 == "segmentation":
             raise ExecutionError("--camera-only means --m1 depth: it cannot go with --m1 segmentation")
         print("video2bt: --camera-only is deprecated: depth is the default M1 (--m1 depth)", file=sys.stderr)
-    m1 = cast("M1", args.m1 or "depth")
+    from schemas.execution import DEFAULT_M1
+
+    m1 = cast("M1", args.m1 or DEFAULT_M1)
     if m1 != "depth" and getattr(args, "perception", "runtime") != "runtime":
         raise ExecutionError(f"--m1 {m1} is runtime perception's; --perception {args.perception} has no M1")
     return m1

@@ -26,7 +26,7 @@ from execution.hand import HandState
 from execution.update_rules import track
 from perception.camera import CameraSource
 from schemas import Action, Fact, MatchResult, Scene, WorldState
-from schemas.execution import M1
+from schemas.execution import DEFAULT_M1, M1
 from sim.poses import PoseSource, PoseTuple
 from sim.robot import Robot
 from sim.view import WorldView
@@ -150,7 +150,7 @@ class RuntimePerception:
         *,
         coarse_robot: bool = True,
         camera: CameraSource | None = None,
-        m1: M1 = "depth",
+        m1: M1 = DEFAULT_M1,
     ) -> None:
         """``coarse_robot=False`` renders the world's own model (its geoms may change while it runs);
         ``camera``: another frame source than the world's rendered camera (``world`` None: a real cell);

@@ -20,7 +20,7 @@ from execution.perception_backends import OraclePerception, Perception, RuntimeP
 from execution.plant import Profile
 from execution.skill_plant import Disturber, SkillPlant
 from schemas import Domain, Fact, MatchResult, Scene
-from schemas.execution import M1
+from schemas.execution import DEFAULT_M1, M1
 from sim.panda import Panda
 from sim.world import SimWorld
 from skills import SKILLS, SkillState
@@ -48,7 +48,7 @@ class SimPlant(SkillPlant):
         profile: Profile | None = None,
         recorder: Recorder | None = None,
         match: MatchResult | None = None,
-        m1: M1 = "depth",
+        m1: M1 = DEFAULT_M1,
     ) -> None:
         """``perception``: the runtime (rendered frames) or the oracle; ``m1``: the runtime's M1 masks from
         depth (default) or from the rendered segmentation (the ablation)."""

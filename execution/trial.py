@@ -15,7 +15,7 @@ from execution.errors import ExecutionError
 from execution.executor import TickObserver, execute
 from execution.plant import Profile
 from schemas import BTPlan, ExecutionEvent, ExecutionReport, MatchResult, RobotSpec
-from schemas.execution import M1, M1_CHOICES
+from schemas.execution import DEFAULT_M1, M1, M1_CHOICES
 
 DISTURBANCE_CHOICES = ("none", "I", "II", "III")
 PERCEPTION_CHOICES = ("runtime", "oracle")
@@ -34,7 +34,7 @@ def run_trial(
     match: MatchResult | None = None,
     robot: RobotSpec | None = None,
     observer: TickObserver | None = None,
-    m1: M1 = "depth",
+    m1: M1 = DEFAULT_M1,
 ) -> ExecutionReport:
     """Execute ``plan`` once on a fresh simulated cell (or on the FR3 ``robot`` names).
 

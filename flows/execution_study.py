@@ -14,7 +14,7 @@ from typing import Any
 
 from execution.study import DISTURBANCES, TrialSpec, assemblies_for, grid
 from schemas import BTPlan, ExecutionReport, RobotSpec
-from schemas.execution import M1
+from schemas.execution import DEFAULT_M1, M1
 from specs.loader import DEFAULT_PIPELINE
 
 
@@ -30,7 +30,7 @@ def run_study(
     ablation: bool = True,
     robot: RobotSpec | None = None,
     pipeline: str = DEFAULT_PIPELINE,
-    m1: M1 = "depth",
+    m1: M1 = DEFAULT_M1,
 ) -> tuple[list[tuple[TrialSpec, ExecutionReport]], float]:
     """Run the grid on ``pipeline``'s domain, scene and that scene's assemblies (``subtasks``: the sizes to run,
     default all); returns (spec, report) per trial in grid order and the wall time in seconds.

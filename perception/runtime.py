@@ -45,7 +45,7 @@ from perception.update_state import (
 )
 from perception.vacancy import vacated
 from schemas.bt import Action
-from schemas.execution import M1, M1_CHOICES
+from schemas.execution import DEFAULT_M1, M1, M1_CHOICES
 from schemas.match import MaskMatch, MatchResult
 from schemas.scene import Pose, Scene
 from schemas.world import WorldState
@@ -60,7 +60,7 @@ PoseTuple = tuple[NDArray[np.float64], NDArray[np.float64]]
 class PerceptionConfig:
     """Everything perception can be tuned by; the defaults are the documented noise levels."""
 
-    m1: M1 = "depth"
+    m1: M1 = DEFAULT_M1
     """M1's masks from depth alone (the default, as on hardware) or from the rendered segmentation (ablation)."""
     camera: str = "realsense"
     width: int = 320

@@ -26,6 +26,8 @@ M1 = Literal["depth", "segmentation"]
 """Where perception's M1 masks come from: the depth image alone, as a camera allows (the default), or the
 renderer's segmentation buffer plus seeded errors (the labelled ablation: ground truth no camera has)."""
 M1_CHOICES: tuple[M1, ...] = ("depth", "segmentation")
+DEFAULT_M1: M1 = "depth"
+"""The M1 every command, study and plant uses unless told otherwise."""
 
 RobotKind = Literal["mujoco", "franka"]
 ROBOTS: tuple[RobotKind, ...] = ("mujoco", "franka")

@@ -8,7 +8,7 @@ to force a fresh run). The flow process stores the returned reports (``storage.S
 from __future__ import annotations
 
 from schemas import BTPlan, ExecutionReport, MatchResult, RobotSpec
-from schemas.execution import M1
+from schemas.execution import DEFAULT_M1, M1
 from tasks.conventions import stage_task
 from tasks.spec_contents import PlanSpecs
 
@@ -25,7 +25,7 @@ def execute_stage(
     match: MatchResult | None = None,
     robot: RobotSpec | None = None,
     groot2: str | None = None,
-    m1: M1 = "depth",
+    m1: M1 = DEFAULT_M1,
 ) -> ExecutionReport:
     """Execute ``plan`` once on a fresh simulated cell; ``video``: write the robot camera MP4 there.
 
@@ -73,7 +73,7 @@ def execution_trial(
     recovery: bool,
     perception: str = "runtime",
     robot: RobotSpec | None = None,
-    m1: M1 = "depth",
+    m1: M1 = DEFAULT_M1,
 ) -> ExecutionReport:
     """One trial of the execution study (no video), on the simulated Panda or the FR3 ``robot`` names."""
     from execution.trial import run_trial

@@ -28,7 +28,7 @@ from execution.plant import Moment, Profile
 from execution.skill_plant import Disturber, SkillPlant
 from perception.camera import CameraSource, DepthOnly, RenderedCamera
 from schemas import Domain, Fact, MatchResult, Scene
-from schemas.execution import M1
+from schemas.execution import DEFAULT_M1, M1
 from sim.errors import SimError
 from sim.mirror import MirrorWorld
 from sim.poses import PoseTuple
@@ -51,7 +51,7 @@ class FrankaPlant(SkillPlant):
         mirror: MirrorWorld | None,
         *,
         camera: CameraSource | None = None,
-        m1: M1 = "depth",
+        m1: M1 = DEFAULT_M1,
         seed: int = 0,
         update_state: bool = True,
         disturber: Disturber | None = None,

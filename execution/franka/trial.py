@@ -23,7 +23,7 @@ from execution.franka.cell import FrankaCell
 from execution.franka.plant import FrankaPlant
 from execution.plant import Profile
 from schemas import BTPlan, Domain, ExecutionEvent, ExecutionReport, MatchResult, RobotSpec, Scene
-from schemas.execution import M1
+from schemas.execution import DEFAULT_M1, M1
 from sim.mirror import ControlClient, MirrorWorld
 
 HOMING_TIMEOUT_S = 60.0
@@ -42,7 +42,7 @@ class FrankaTrial:
     config: ExecutorConfig
     profile: Profile
     match: MatchResult | None
-    m1: M1 = "depth"
+    m1: M1 = DEFAULT_M1
     """M1's masks from the camera's depth, or from the mirror's rendered segmentation (the ablation)"""
     observer: TickObserver | None = None
     """watches every tree and tick (Groot2); a breakpoint holds the tick loop while franky finishes the motion

@@ -23,8 +23,8 @@ from perception.vacancy import face_points, looks_through
 from schemas.scene import Scene
 from schemas.shapes import footprint_period, wrap_period
 from sim.world import SimWorld
-from tests.perception.scoring import mask_of
 from specs import load_scene
+from tests.perception.scoring import mask_of
 
 PARTS = ("block", "drum", "lever")
 
