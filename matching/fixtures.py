@@ -12,7 +12,7 @@ Two ways (``DetectConfig.fixtures``):
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,8 +21,23 @@ from schemas.scene import GripperGeometry, RobotGeometry, Scene
 from schemas.shapes import BoxPrimitive, CylinderPrimitive, bounds, is_round, total_height
 
 if TYPE_CHECKING:
-    from matching.detect import DetectConfig
     from schemas.shapes import SolidGeometry
+
+
+class FixtureSettings(Protocol):
+    """What of :class:`matching.detect.DetectConfig` this module reads (named here: detect imports this module)."""
+
+    @property
+    def fixtures(self) -> Literal["footprint", "surface"]: ...
+    @property
+    def known_margin(self) -> float: ...
+    @property
+    def disc_radius(self) -> float: ...
+    @property
+    def min_height(self) -> float: ...
+    @property
+    def surface_tolerance(self) -> float: ...
+
 
 PIN_MARGIN = 0.004
 """Margin (m) around a shaft, peg or standoff in ``"surface"`` mode: a pixel's width at the runtime's range
@@ -30,7 +45,7 @@ PIN_MARGIN = 0.004
 
 
 def known_objects(
-    pts: NDArray[np.float64], scene: Scene, cfg: DetectConfig, ceiling: float
+    pts: NDArray[np.float64], scene: Scene, cfg: FixtureSettings, ceiling: float
 ) -> tuple[NDArray[np.bool_], NDArray[np.float64] | float]:
     """(points (…, 3) that belong to a known object, the height below which a point may be a part's:
     ``ceiling``, or per point where ``"surface"`` mode raises it over a fixture)."""
@@ -39,7 +54,7 @@ def known_objects(
     return _surfaces(pts, scene, cfg, ceiling)
 
 
-def floors(pts: NDArray[np.float64], scene: Scene, cfg: DetectConfig) -> NDArray[np.float64]:
+def floors(pts: NDArray[np.float64], scene: Scene, cfg: FixtureSettings) -> NDArray[np.float64]:
     """Per point (…, 3), the height of the surface a part there stands on: a fixed plate's top face over its
     footprint, the table (0) elsewhere; all 0 in ``"footprint"`` mode (no part stands on a fixture there).
     Face heights and part sizes compare with a point's height above its floor."""
@@ -58,7 +73,7 @@ def floors(pts: NDArray[np.float64], scene: Scene, cfg: DetectConfig) -> NDArray
     return out
 
 
-def _footprints(pts: NDArray[np.float64], scene: Scene, cfg: DetectConfig) -> NDArray[np.bool_]:
+def _footprints(pts: NDArray[np.float64], scene: Scene, cfg: FixtureSettings) -> NDArray[np.bool_]:
     """Pixels whose world point lies over an object with an a-priori known pose (not a part)."""
     out = np.zeros(pts.shape[:-1], bool)
     x, y = pts[..., 0], pts[..., 1]
@@ -75,7 +90,7 @@ def _footprints(pts: NDArray[np.float64], scene: Scene, cfg: DetectConfig) -> ND
 
 
 def _surfaces(
-    pts: NDArray[np.float64], scene: Scene, cfg: DetectConfig, ceiling: float
+    pts: NDArray[np.float64], scene: Scene, cfg: FixtureSettings, ceiling: float
 ) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
     out = np.zeros(pts.shape[:-1], bool)
     top = np.full(pts.shape[:-1], ceiling)
