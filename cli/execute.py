@@ -29,26 +29,29 @@ def add_m1_argument(p: argparse.ArgumentParser) -> None:
     """``--m1 depth|segmentation`` (and the deprecated ``--camera-only``, which is ``--m1 depth``)."""
     p.add_argument(
         "--m1", choices=M1_KINDS, default=None,
-        help="where runtime perception's masks come from: depth (default: the camera's depth image alone, as on "
-        "hardware) or segmentation (the ablation: the renderer's segmentation buffer plus seeded errors)",
+        help="where runtime perception's masks come from: depth (the camera's depth image alone, as on hardware) "
+        "or segmentation (default until depth meets the execution study's bars: the renderer's segmentation "
+        "buffer plus seeded errors)",
     )  # fmt: skip
-    p.add_argument("--camera-only", action="store_true", help="deprecated: the default now, the same as --m1 depth")
+    p.add_argument("--camera-only", action="store_true", help="deprecated: the same as --m1 depth")
 
 
 def m1_from(args: argparse.Namespace) -> M1:
-    """The M1 the arguments name; ``--camera-only`` says it is deprecated and clashes with ``--m1 segmentation``."""
+    """The M1 the arguments name (``schemas.execution.DEFAULT_M1`` when none); ``--camera-only`` is ``--m1 depth``
+    with a deprecation note, and clashes with ``--m1 segmentation``; an M1 named for oracle perception is refused."""
     from execution.errors import ExecutionError
-
-    if getattr(args, "camera_only", False):
-        if args.m1 == "segmentation":
-            raise ExecutionError("--camera-only means --m1 depth: it cannot go with --m1 segmentation")
-        print("video2bt: --camera-only is deprecated: depth is the default M1 (--m1 depth)", file=sys.stderr)
     from schemas.execution import DEFAULT_M1
 
-    m1 = cast("M1", args.m1 or DEFAULT_M1)
-    if m1 != "depth" and getattr(args, "perception", "runtime") != "runtime":
-        raise ExecutionError(f"--m1 {m1} is runtime perception's; --perception {args.perception} has no M1")
-    return m1
+    chosen = cast("M1 | None", args.m1)
+    if getattr(args, "camera_only", False):
+        if chosen == "segmentation":
+            raise ExecutionError("--camera-only means --m1 depth: it cannot go with --m1 segmentation")
+        print("video2bt: --camera-only is deprecated: say --m1 depth", file=sys.stderr)
+        chosen = "depth"
+    perception = getattr(args, "perception", "runtime")
+    if chosen is not None and perception != "runtime":
+        raise ExecutionError(f"--m1 {chosen} is runtime perception's; --perception {perception} has no M1")
+    return chosen or DEFAULT_M1
 
 
 def add_robot_arguments(p: argparse.ArgumentParser, *, host_help: str) -> None:
@@ -184,6 +187,8 @@ def _execute(args: argparse.Namespace) -> int:
 
     robot = robot_from(args)
     m1 = m1_from(args)
+    if robot is not None and robot.kind == "franka" and not robot.simulated and args.m1 == "segmentation":
+        raise ExecutionError("--m1 segmentation reads a simulator's segmentation: a real cell has only --m1 depth")
     if robot is not None and (args.video or args.perception != "runtime"):
         raise ExecutionError("--video and --perception oracle are the MuJoCo plant's; the FR3 has its own camera")
     if robot is None:

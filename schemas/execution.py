@@ -23,11 +23,14 @@ class ExecutionEvent(Frozen):
 
 
 M1 = Literal["depth", "segmentation"]
-"""Where perception's M1 masks come from: the depth image alone, as a camera allows (the default), or the
-renderer's segmentation buffer plus seeded errors (the labelled ablation: ground truth no camera has)."""
+"""Where perception's M1 masks come from: the depth image alone, as a camera allows, or the renderer's
+segmentation buffer plus seeded errors (ground truth no camera has; the default until depth meets the bars)."""
 M1_CHOICES: tuple[M1, ...] = ("depth", "segmentation")
-DEFAULT_M1: M1 = "depth"
-"""The M1 every command, study and plant uses unless told otherwise."""
+DEFAULT_M1: M1 = "segmentation"
+"""The M1 every command, study and plant uses unless told otherwise. Still the segmentation buffer: on the depth
+M1 the 5-subtask execution study gave TS 20 % (1/5 undisturbed and under III; issue 30), its masks not telling a
+gear stacked on another from it, and a default must meet the study's bars (TS ≥ 90 % / ≥ 80 %). ``--m1 depth``
+runs the camera-only path."""
 
 RobotKind = Literal["mujoco", "franka"]
 ROBOTS: tuple[RobotKind, ...] = ("mujoco", "franka")

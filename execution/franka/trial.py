@@ -43,7 +43,8 @@ class FrankaTrial:
     profile: Profile
     match: MatchResult | None
     m1: M1 = DEFAULT_M1
-    """M1's masks from the camera's depth, or from the mirror's rendered segmentation (the ablation)"""
+    """M1's masks from the camera's depth, or from the mirror's rendered segmentation (franky-sim only: a real
+    cell always sees from depth)"""
     observer: TickObserver | None = None
     """watches every tree and tick (Groot2); a breakpoint holds the tick loop while franky finishes the motion
     it was given, so the arm comes to rest at that motion's end"""
@@ -63,7 +64,8 @@ def run_franka_trial(trial: FrankaTrial) -> ExecutionReport:
         )  # fmt: skip
     finally:
         plant.close()
-    update = {"match": trial.match, "robot": trial.robot, "m1": trial.m1, "events": (*events, *report.events)}
+    m1 = trial.m1 if trial.robot.simulated else "depth"  # a real camera gives no segmentation buffer
+    update = {"match": trial.match, "robot": trial.robot, "m1": m1, "events": (*events, *report.events)}
     return report.model_copy(update=update)
 
 
@@ -110,7 +112,7 @@ def _real_cell(trial: FrankaTrial) -> FrankaPlant:
         undo.callback(arm.close)
         _home(arm)
         plant = FrankaPlant(
-            trial.domain, trial.scene, FrankaCell(arm, trial.scene), None, camera=camera, m1=trial.m1, seed=trial.seed,
+            trial.domain, trial.scene, FrankaCell(arm, trial.scene), None, camera=camera, m1="depth", seed=trial.seed,
             update_state=trial.config.recovery, profile=trial.profile, match=trial.match,
         )  # fmt: skip
         undo.pop_all()

@@ -26,7 +26,8 @@ out = {}
 with netns.simulator(control_port=1339) as ready:
     out["ready"] = ready
     control = ControlClient("127.0.0.1", 1339)
-    for name, extra in (("plain", []), ("III", ["--disturbance", "III", "--seed", "0"])):
+    # the plain run sees from the camera's depth alone (as on hardware), the disturbed one takes the default M1
+    for name, extra in (("plain", ["--m1", "depth"]), ("III", ["--disturbance", "III", "--seed", "0"])):
         done = subprocess.run(
             [sys.executable, "-m", "cli.main", "execute", "gearset_1", "--robot", "franka", "--host", "127.0.0.1",
              "--simulated", "--json", *extra], capture_output=True, text=True, timeout=400)
@@ -69,7 +70,7 @@ def test_the_gear_ends_on_its_shaft_in_the_simulators_physics(runs: dict[str, An
     assert run["rc"] == 0 and report["success"], report["reason"]
     robot = report["robot"]
     assert (robot["kind"], robot["host"], robot["simulated"]) == ("franka", "127.0.0.1", True)
-    assert report["m1"] == "depth"  # the camera's depth alone, by default
+    assert report["m1"] == "depth"  # the camera's depth alone, as asked
     # the simulator's own bodies, asked over its control channel: the gear's bore around shaft 1, on the plate
     assert _on_shaft(run), (run["gear1"], run["shaft1"])
     kinds = [e["detail"] for e in report["events"] if e["kind"] == "status"]

@@ -193,7 +193,7 @@ def test_a_part_is_looked_for_with_the_view_clear_before_it_is_called_lost(seen_
     assert time.monotonic() - t0 >= LOOKS * LOOK_S - 0.01  # spread over time, not one frame asked six times
 
 
-def test_m1_is_depth_unless_the_ablation_is_named() -> None:
+def test_m1_is_segmentation_until_depth_meets_the_study_bars_and_a_bad_one_is_refused() -> None:
     from bt.synthesize import synthesize_plan
     from cli.execute import M1_KINDS
     from execution.trial import run_trial
@@ -202,7 +202,8 @@ def test_m1_is_depth_unless_the_ablation_is_named() -> None:
     from schemas.execution import M1_CHOICES
     from specs import load_assembly, load_domain
 
-    assert M1_KINDS == M1_CHOICES and PerceptionConfig().m1 == "depth"
+    # depth gives TS 20 % on the 5-subtask study (stacked gears): not the default until it meets the bars
+    assert M1_KINDS == M1_CHOICES and PerceptionConfig().m1 == "segmentation"
     with pytest.raises(PerceptionError, match=r"unknown M1 'sam'; valid: \['depth', 'segmentation'\]"):
         PerceptionConfig(m1="sam")  # type: ignore[arg-type]
     with pytest.raises(ExecutionError, match=r"unknown M1 'sam'; valid: \['depth', 'segmentation'\]"):

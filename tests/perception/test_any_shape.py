@@ -67,9 +67,9 @@ def world(scene: Scene) -> Iterator[SimWorld]:
 @pytest.fixture(scope="module")
 def rt(world: SimWorld) -> Iterator[PerceptionRuntime]:
     world.reset()
-    # the depth M1 (the default). The yaw bound below sits at the noise's tail for either M1: over noise seeds
-    # 5-8, 2 of 24 block poses miss it on depth, 2 of 24 on the segmentation ablation (one a centroid fit)
-    r = PerceptionRuntime(world, config=PerceptionConfig(seed=7))
+    # the depth M1: any shape from the camera alone. The yaw bound below sits at the noise's tail for either M1:
+    # over noise seeds 5-8, 2 of 24 block poses miss it on depth, 2 of 24 on segmentation (one a centroid fit)
+    r = PerceptionRuntime(world, config=PerceptionConfig(seed=7, m1="depth"))
     yield r
     r.close()
 

@@ -7,7 +7,7 @@ import pytest
 
 from perception.camera import DepthOnly, RenderedCamera
 from perception.masks import PerceptionError
-from perception.runtime import PerceptionRuntime, coarse_robot
+from perception.runtime import PerceptionConfig, PerceptionRuntime, coarse_robot
 from sim.world import SimWorld
 
 
@@ -29,7 +29,8 @@ def test_depth_only_frames_carry_no_segmentation(world: SimWorld) -> None:
 
 @pytest.mark.parametrize("with_world", [True, False], ids=["simulated-world", "no-world (a real cell)"])
 def test_parts_are_found_tracked_and_posed_from_depth_alone(world: SimWorld, with_world: bool) -> None:
-    runtime = PerceptionRuntime(world if with_world else None, world.scene, camera=_camera_only(world))
+    config = PerceptionConfig(m1="depth")
+    runtime = PerceptionRuntime(world if with_world else None, world.scene, config=config, camera=_camera_only(world))
     try:
         # the spec prior seeds every part from the detector's masks of the first frame
         assert {p.name for p in runtime.match.pairs} == set(world.scene.ids("part"))

@@ -83,7 +83,7 @@ def _errors(world: SimWorld, rt: PerceptionRuntime, part: str, trials: int, rng:
 
 @pytest.mark.parametrize("m1", ["depth", "segmentation"])
 def test_m2_error_statistics_against_ground_truth(world: SimWorld, m1: M1) -> None:
-    """M2 is as accurate on the depth detector's masks (the default M1) as on the segmentation ablation's."""
+    """M2 is as accurate on the depth detector's masks (the camera-only M1) as on the segmentation buffer's."""
     world.reset()
     rt = PerceptionRuntime(world, config=PerceptionConfig(seed=11, m1=m1))
     rng = np.random.default_rng(5)
