@@ -4,6 +4,7 @@ cached by a content hash of scene + config + code, one-to-one with reviewer cons
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
 
 import pytest
 
@@ -15,6 +16,15 @@ from schemas.scene import GearGeometry, Scene
 from specs import load_scene
 
 SMALL = TrainConfig(views=12, clutter_views=4, variants=1, epochs=25, batch=32)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def own_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """A data dir of this module's own, so the cache starts empty however often the module runs in one session
+    or one tests folder (mutmut runs it again in the folder its stats run trained in)."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("VIDEO2BT_HOME", str(tmp_path_factory.mktemp("learned-home")))
+        yield
 
 
 @pytest.fixture(scope="module")
