@@ -68,6 +68,18 @@ def _configure(group: str, modules: list[str]) -> None:
         mutants_dir=mutants_dir,
         resolved_mutated_source_paths=[(REPO / mutants_dir / p).resolve() for p in base.source_paths],
         pytest_add_cli_args_test_selection=[f"tests/{group}"],
+        # Test ids as they are written: pytest escapes a non-ASCII id (``[zh-\u5220\u9664]``) and then finds no
+        # such test when pytest.main runs a second time in the same process (mutmut's clean run, each mutant), exits
+        # 4 and mutmut counts the mutant "suspicious" (exit 35), unrun: 623 of feasible.py's 691 mutants were lost so.
+        pytest_add_cli_args=[
+            *base.pytest_add_cli_args,
+            "-o",
+            "disable_test_id_escaping_and_forfeit_all_rights_to_community_support=true",
+        ],
+        # Mutants are forked from a fork server, not from the process that ran the stats: that one's tests left
+        # children of their own (the Prefect test server), and ForkRunner's os.wait() reaped one of them as if it
+        # were a mutant (``KeyError: <pid>``, the flows run crashed). The fork server ignores children it did not fork.
+        process_isolation=configuration.ProcessIsolation.FORKSERVER,
         log_file_path=str(mutants_dir / "mutmut-debug.log"),
     )
 
