@@ -80,6 +80,10 @@ def _configure(group: str, modules: list[str]) -> None:
         # children of their own (the Prefect test server), and ForkRunner's os.wait() reaped one of them as if it
         # were a mutant (``KeyError: <pid>``, the flows run crashed). The fork server ignores children it did not fork.
         process_isolation=configuration.ProcessIsolation.FORKSERVER,
+        # A mutant's time limit is (its tests' call time + this) × timeout_multiplier; the stats time only the calls,
+        # not the fixtures, and a module fixture that renders a view (matching) takes seconds on 2 shared cores: with
+        # mutmut's 1 s, 26 of edits.py's first 170 mutants "timed out" in the fixture, counted killed untested.
+        timeout_constant=10.0,
         log_file_path=str(mutants_dir / "mutmut-debug.log"),
     )
 
