@@ -77,3 +77,41 @@ def test_a_point_on_the_image_border_is_inside_it(point: tuple[int, int], scene:
     # nothing stands on the flat table there: the point is looked at, and refused for that reason only
     with pytest.raises(DetectionError, match=f"nothing stands on the table at \\({point[0]}, {point[1]}\\)"):
         apply_edits(_detection(_ellipse(14, 11)), [DetectionEdit(kind="add", point=point)], scene)
+
+
+def _dumbbell() -> tuple[NDArray[np.bool_], tuple[int, int], tuple[int, int]]:
+    """A big disc and a small one joined by a thin neck, and their centres as (x, y)."""
+    yy, xx = np.mgrid[0:H, 0:W]
+    big = (xx - 24) ** 2 + (yy - 20) ** 2 <= 11**2
+    small = (xx - 50) ** 2 + (yy - 20) ** 2 <= 7**2
+    neck = (abs(yy - 20) <= 1) & (xx >= 24) & (xx <= 50)
+    return np.asarray(big | small | neck), (24, 20), (50, 20)
+
+
+@pytest.mark.parametrize("at", ["big", "small"])
+def test_a_point_inside_a_mask_splits_it_and_the_new_mask_is_the_piece_at_the_point(at: str, scene: Scene) -> None:
+    blob, big_centre, small_centre = _dumbbell()
+    point = big_centre if at == "big" else small_centre  # the big centre is the blob's distance-transform peak
+    edited, named = apply_edits(_detection(blob), [DetectionEdit(kind="add", point=point, name="gear1")], scene)
+    pieces = {m.number: m.pixels for m in edited.masks}
+    assert sorted(pieces) == [1, 2] and named == {2: "gear1"}  # the new mask is the one the edit names
+    old, new = pieces[1], pieces[2]
+    assert not (old & new).any() and np.array_equal(old | new, blob)
+    x, y = point
+    assert new[y, x] and not old[y, x]
+    if at == "big":  # a point at the peak: the other piece grows from the blob's end farthest from it
+        ys, xs = np.nonzero(blob)
+        far = int(np.argmax((ys - y) ** 2 + (xs - x) ** 2))
+        assert old[ys[far], xs[far]] and old[small_centre[1], small_centre[0]]
+    else:  # elsewhere: the other piece grows from the peak
+        assert old[big_centre[1], big_centre[0]]
+
+
+def test_a_split_seeds_its_pieces_at_the_two_farthest_apart_peaks(scene: Scene) -> None:
+    blob, big_centre, small_centre = _dumbbell()
+    edited, _ = apply_edits(_detection(blob), [DetectionEdit(kind="split", masks=(1,))], scene)
+    pieces = {m.number: m.pixels for m in edited.masks}
+    assert sorted(pieces) == [1, 2]
+    assert not (pieces[1] & pieces[2]).any() and np.array_equal(pieces[1] | pieces[2], blob)
+    assert pieces[1][big_centre[1], big_centre[0]]  # the highest peak keeps the mask's number
+    assert pieces[2][small_centre[1], small_centre[0]]  # the peak farthest from it seeds the new mask
