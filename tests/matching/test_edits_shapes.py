@@ -115,3 +115,17 @@ def test_a_split_seeds_its_pieces_at_the_two_farthest_apart_peaks(scene: Scene) 
     assert not (pieces[1] & pieces[2]).any() and np.array_equal(pieces[1] | pieces[2], blob)
     assert pieces[1][big_centre[1], big_centre[0]]  # the highest peak keeps the mask's number
     assert pieces[2][small_centre[1], small_centre[0]]  # the peak farthest from it seeds the new mask
+
+
+def test_a_named_split_gives_the_name_to_the_mask_that_keeps_its_number(scene: Scene) -> None:
+    blob, big_centre, _ = _dumbbell()
+    edited, named = apply_edits(_detection(blob), [DetectionEdit(kind="split", masks=(1,), name="gear2")], scene)
+    assert edited.numbers == (1, 2) and named == {1: "gear2"}
+    assert {m.number: m.pixels for m in edited.masks}[1][big_centre[1], big_centre[0]]
+
+
+def test_a_mask_too_small_for_two_pieces_is_not_split(scene: Scene) -> None:
+    tiny = np.zeros((H, W), bool)
+    tiny[10:16, 10:16] = True  # 36 pixels: each half would be under MIN_PIECE_PX
+    with pytest.raises(DetectionError, match=r"^mask 1 is too small to split \(36 pixels\)$"):
+        apply_edits(_detection(tiny), [DetectionEdit(kind="split", masks=(1,))], scene)
