@@ -192,37 +192,43 @@ def report(selected: dict[str, list[str]], markdown: bool = False) -> int:
     return 0
 
 
-def check_survivors(selected: dict[str, list[str]]) -> int:
-    """Try each survivor of the last run against the tests as they are now, without a whole run: the mutant is
-    written into its module (mutmut's ``apply``), the group's fast tests run with ``-x``, and the module is put
-    back. Answers whether the tests written since the run kill it; a full run stays the measure."""
-    from mutmut.mutation.diff_apply import apply_mutant
+def check_survivors(selected: dict[str, list[str]], tests: list[str] | None = None) -> int:
+    """Try each survivor of the last run against the tests as they are now, without a whole run: the tests (the
+    group's fast tests, or ``tests``) are copied into the group's mutants folder and run there with ``-x``, once
+    per survivor, the survivor switched on as mutmut does (``MUTANT_UNDER_TEST``). The working tree is not
+    touched, so this is safe beside a run. Answers whether the tests written since the run kill it; a full run
+    stays the measure."""
+    import shutil
 
     equivalent = _equivalent()
     still = 0
     for group, modules in selected.items():
-        for module, key, line, code in _results(group, modules):
-            if code not in SURVIVED or key in equivalent:
-                continue
-            _configure(group, GROUPS[group])
-            path = REPO / module
-            original = path.read_text(encoding="utf-8")
-            try:
-                for attempt in range(5):  # a run in progress rewrites the .meta file that apply reads
-                    try:
-                        apply_mutant(key)
-                        break
-                    except FileNotFoundError:
-                        if attempt == 4:
-                            raise
-                        time.sleep(1)
-                cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-m", "not slow", "-p", "no:cacheprovider"]
-                done = subprocess.run(
-                    [*cmd, f"tests/{group}"], cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO)},
-                    capture_output=True, check=False,
-                )  # fmt: skip
-            finally:
-                path.write_text(original, encoding="utf-8")
+        names = [
+            (module, key, line)
+            for module, key, line, code in _results(group, modules)
+            if code in SURVIVED and key not in equivalent
+        ]
+        if not names:
+            continue
+        chosen = tests or [f"tests/{group}"]
+        folder = REPO / _mutants_dir(group)
+        for path in chosen:  # the tests as they are now, beside the mutated sources
+            src, dst = REPO / path, folder / path
+            if src.is_dir():
+                shutil.copytree(src, dst, dirs_exist_ok=True)
+            else:
+                shutil.copy2(src, dst)
+        cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-m", "not slow", "-p", "no:cacheprovider", "-p", "no:randomly"]
+        cmd += ["-o", "disable_test_id_escaping_and_forfeit_all_rights_to_community_support=true", *chosen]
+        env = {**os.environ, "PYTHONPATH": str(folder)}
+        env.setdefault("VIDEO2BT_SHARED", str(REPO.parent / "shared"))
+        if subprocess.run(cmd, cwd=folder, env=env, capture_output=True, check=False).returncode != 0:
+            print(f"{group}: the tests fail without a mutant; nothing checked", flush=True)
+            continue
+        for module, key, line in names:
+            done = subprocess.run(
+                cmd, cwd=folder, env={**env, "MUTANT_UNDER_TEST": key}, capture_output=True, check=False
+            )
             killed = done.returncode != 0
             still += not killed
             print(f"{'killed  ' if killed else 'survives'}  {module}:{line}  {key}", flush=True)
@@ -251,6 +257,7 @@ def main() -> int:
     parser.add_argument("--report", action="store_true", help="print the last run's table, run nothing")
     parser.add_argument("--markdown", action="store_true", help="print the table as markdown (for the README)")
     parser.add_argument("--check-survivors", action="store_true", help="try the survivors against today's tests")
+    parser.add_argument("--tests", nargs="+", help="with --check-survivors: these test files or folders only")
     parser.add_argument("--show", action="store_true", help="print the diff of each named mutant or survivor")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     parser.add_argument("--group", help=argparse.SUPPRESS)  # the child process of one group
@@ -262,7 +269,7 @@ def main() -> int:
         return show(args.modules)
     selected = _select(args.modules)
     if args.check_survivors:
-        return check_survivors(selected)
+        return check_survivors(selected, args.tests)
     if not args.report:
         shared, link = REPO.parent / "shared", REPO / "mutants" / "shared"
         if shared.is_dir() and not link.exists():  # ../shared of each mutants/<group> copy (the menagerie, data)
