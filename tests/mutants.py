@@ -218,8 +218,14 @@ def check_survivors(selected: dict[str, list[str]], tests: list[str] | None = No
                 shutil.copytree(src, dst, dirs_exist_ok=True)
             else:
                 shutil.copy2(src, dst)
-        cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-m", "not slow", "-p", "no:cacheprovider", "-p", "no:randomly"]
-        cmd += ["-o", "disable_test_id_escaping_and_forfeit_all_rights_to_community_support=true", *chosen]
+        cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-m", "not slow", "-p", "no:cacheprovider"]
+        cmd += [
+            "-p",
+            "no:randomly",
+            "-o",
+            "disable_test_id_escaping_and_forfeit_all_rights_to_community_support=true",
+            *chosen,
+        ]
         env = {**os.environ, "PYTHONPATH": str(folder)}
         env.setdefault("VIDEO2BT_SHARED", str(REPO.parent / "shared"))
         if subprocess.run(cmd, cwd=folder, env=env, capture_output=True, check=False).returncode != 0:

@@ -45,7 +45,9 @@ def test_refusals_say_what_does_not_fit() -> None:
         assign(p, (1, 2), ("a", "b"), {}, matcher="t", none=np.array([0.1, 0.2, 0.3]))
     with pytest.raises(MatchError, match=r"^constraint names mask 5, which does not exist; masks: \[1, 2\]$"):
         check_constraints({5: "a"}, (1, 2), ("a", "b"))
-    with pytest.raises(MatchError, match=r"^constraint names 'z' for mask 1, not a part of the scene; parts: \['a', 'b'\]$"):
+    with pytest.raises(
+        MatchError, match=r"^constraint names 'z' for mask 1, not a part of the scene; parts: \['a', 'b'\]$"
+    ):
         check_constraints({1: "z"}, (1, 2), ("a", "b"))
     with pytest.raises(MatchError, match=r"^constraints give \['a'\] to two masks: \{1: 'a', 2: 'a'\}$"):
         check_constraints({1: "a", 2: "a"}, (1, 2), ("a", "b"))
