@@ -4,11 +4,12 @@ need no person (``auto``, ``none``) or are unknown. The slow UI tests see these 
 from __future__ import annotations
 
 from datetime import UTC, datetime
+from types import SimpleNamespace
 
 import pytest
 from prefect.settings import PREFECT_UI_URL, temporary_settings
 
-from flows.review import REVIEW_POLICIES, flow_run_url, pause_line, request_review, suspends
+from flows.review import REVIEW_POLICIES, _log_to_run, flow_run_url, pause_line, request_review, suspends
 from flows.summaries import UI_PAGES
 from schemas.errors import Video2BTError
 
@@ -64,3 +65,33 @@ def test_an_unknown_policy_is_refused_with_the_valid_ones() -> None:
 
 def test_outside_a_flow_run_a_review_pauses_rather_than_suspends() -> None:
     assert suspends() is False
+
+
+def _in_run(monkeypatch: pytest.MonkeyPatch, deployment_id: str | None, parent_task_run_id: str | None) -> None:
+    """FlowRunContext.get() as inside a flow run with these ids (a real one needs a deployment and a worker)."""
+    from prefect.context import FlowRunContext
+
+    run = SimpleNamespace(deployment_id=deployment_id, parent_task_run_id=parent_task_run_id)
+    monkeypatch.setattr(FlowRunContext, "get", classmethod(lambda cls: SimpleNamespace(flow_run=run)))
+
+
+def test_a_deployment_run_that_is_no_subflow_suspends(monkeypatch: pytest.MonkeyPatch) -> None:
+    _in_run(monkeypatch, "deployment-1", None)
+    assert suspends() is True
+
+
+@pytest.mark.parametrize(("deployment", "parent"), [(None, None), ("deployment-1", "task-run-7")])
+def test_a_local_run_or_a_subflow_pauses(
+    monkeypatch: pytest.MonkeyPatch, deployment: str | None, parent: str | None
+) -> None:
+    _in_run(monkeypatch, deployment, parent)
+    assert suspends() is False
+
+
+def test_the_pause_line_goes_to_the_runs_log_as_a_warning(monkeypatch: pytest.MonkeyPatch) -> None:
+    import prefect.logging
+
+    logged: list[str] = []
+    monkeypatch.setattr(prefect.logging, "get_run_logger", lambda: SimpleNamespace(warning=logged.append))
+    _log_to_run("video2bt: review: plan waits for you")
+    assert logged == ["video2bt: review: plan waits for you"]
