@@ -33,6 +33,8 @@ lint: setup
 # Mutation testing of the core modules, each against its own package's fast tests (README "Development"):
 # `make mutants` runs them all; `make mutants MODULES="bt/svr.py storage"` the modules (or groups) a change
 # touches. Verdicts are kept in mutants/ (git-ignored), so a rerun tries only what changed.
+# JOBS: mutants tested at once (2 by default: the machine's 2 cores are shared).
 MODULES ?=
+JOBS ?= 2
 mutants: setup
-	nice -n 19 $(BIN)/python tests/mutants.py $(MODULES)
+	nice -n 19 $(BIN)/python tests/mutants.py --jobs $(JOBS) $(MODULES)
