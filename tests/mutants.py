@@ -135,7 +135,14 @@ def _results(group: str, modules: list[str]) -> list[tuple[str, str, int, int | 
         meta = REPO / _mutants_dir(group) / (module + ".meta")
         if not meta.exists():
             continue
-        data = json.loads(meta.read_text(encoding="utf-8"))
+        for attempt in range(10):  # a run in progress rewrites the file now and then
+            try:
+                data = json.loads(meta.read_text(encoding="utf-8"))
+                break
+            except json.JSONDecodeError:
+                if attempt == 9:
+                    raise
+                time.sleep(0.5)
         spans = data.get("source_span_by_key", {})
         for key, code in data["exit_code_by_key"].items():
             rows.append((module, key, spans.get(key, [0])[0], code))

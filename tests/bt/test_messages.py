@@ -5,13 +5,15 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from py_trees.common import Status
 
-from bt import SymbolicWorld, build, halt_tree
+from bt import SymbolicWorld, build, extend, halt_tree
 from bt.diagnostics import Diagnostic, diagnostics_json
+from bt.errors import BTError
 from bt.svr import check_svr, parse_tree
 from bt.virtual_tick import TraceEvent
-from schemas import Action, Condition, Domain, Scene, Selector, Sequence
+from schemas import Action, BTPlan, Condition, Domain, Scene, Selector, Sequence
 
 PICK = Action(action="pick_up", args=("panda", "parallel_gripper", "gear2"))
 POSE = Action(action="retrieve_pose", args=("gear2",))
@@ -79,3 +81,9 @@ def test_halting_an_action_that_never_started_is_harmless(domain: Domain, scene:
     world = SymbolicWorld(domain, scene)
     world.halt(POSE)
     assert world.running == ()
+
+
+def test_a_stage_out_of_range_names_the_stages_there_are(plan5: BTPlan, domain: Domain) -> None:
+    last = len(plan5.subtrees) - 1
+    with pytest.raises(BTError, match=rf"^stage {last + 1} out of range; the plan has stages 0\.\.{last}$"):
+        extend(plan5, last + 1, domain)
