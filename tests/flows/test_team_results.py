@@ -7,6 +7,7 @@ from __future__ import annotations
 import shutil
 import socket
 import subprocess
+import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -27,7 +28,7 @@ FINAL = ("COMPLETED", "FAILED", "CRASHED", "CANCELLED")
 @pytest.fixture
 def s3(tmp_path: Path) -> Iterator[str]:
     """moto's S3 server on a free 127.0.0.1 port: its endpoint URL."""
-    moto = shutil.which("moto_server")
+    moto = shutil.which("moto_server", path=str(Path(sys.executable).parent))  # the venv's, whatever PATH says
     assert moto, "moto_server is missing: pip install 'moto[server]' (a dev dependency)"
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
