@@ -1,7 +1,7 @@
 """Perception speed: time per frame (render, M1, M2, rules) and the real-time factor of a
 pick-and-insert with physics + IK alone and with perception at 10 Hz, for both M1s side by side in one run:
-``depth`` (the default: masks from the depth image alone) and ``segmentation`` (the ablation, the path every
-frame took before depth became the default). Prints one JSON object, with the process's peak RSS.
+``depth`` (masks from the depth image alone, as a camera allows) and ``segmentation`` (the renderer's
+segmentation buffer plus seeded errors, still the default M1). Prints one JSON object, with the process's peak RSS.
 
     .venv/bin/python benchmarks/perception.py [--frames 60]
 """

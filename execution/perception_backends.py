@@ -5,7 +5,7 @@ Two backends with one interface (:class:`Perception`):
 - :class:`RuntimePerception` (the default): ``perception.runtime.PerceptionRuntime`` — M1 masks and
   tracker, M2 poses from depth, ``update_state`` with the paper's three rules — on frames rendered
   from the RGB-D camera (320×240, one render per tick at the tick rate). M1's masks come from the depth
-  image (``m1="depth"``, the default) or, as an ablation, from the rendered segmentation.
+  image (``m1="depth"``) or from the rendered segmentation (``schemas.execution.DEFAULT_M1`` says which by default).
 - :class:`OraclePerception`: noisy true poses and the simplified rules of :mod:`execution.update_rules`;
   no rendering, for quick checks of the executor itself.
 
@@ -154,7 +154,7 @@ class RuntimePerception:
     ) -> None:
         """``coarse_robot=False`` renders the world's own model (its geoms may change while it runs);
         ``camera``: another frame source than the world's rendered camera (``world`` None: a real cell);
-        ``m1``: M1's masks from depth (default) or from the rendered segmentation (the ablation)."""
+        ``m1``: M1's masks from depth or from the rendered segmentation (default: ``DEFAULT_M1``)."""
         from perception.runtime import PerceptionConfig, PerceptionRuntime
 
         self.phase = phase

@@ -51,7 +51,7 @@ class SimPlant(SkillPlant):
         m1: M1 = DEFAULT_M1,
     ) -> None:
         """``perception``: the runtime (rendered frames) or the oracle; ``m1``: the runtime's M1 masks from
-        depth (default) or from the rendered segmentation (the ablation)."""
+        depth or from the rendered segmentation (default: ``schemas.execution.DEFAULT_M1``)."""
         if perception not in PERCEPTIONS:
             raise ExecutionError(f"unknown perception {perception!r}; valid: {sorted(PERCEPTIONS)}")
         self.sim = world if world is not None else SimWorld(scene)

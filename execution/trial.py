@@ -45,8 +45,8 @@ def run_trial(
     ``robot``: ``kind="franka"`` runs on an FR3 through franky (:mod:`execution.franka.trial`); the cell
     is then whatever the robot's world is, reset between trials when it is ``video2bt franka-sim``.
     ``observer``: watches every tree and tick (a :class:`bt.groot2.Groot2Publisher`).
-    ``m1``: runtime perception's M1 masks from the camera's depth (default), or from the rendered
-    segmentation (the ablation, ground truth no camera has); the report records which.
+    ``m1``: runtime perception's M1 masks from the camera's depth, or from the rendered segmentation (ground
+    truth no camera has; default: ``schemas.execution.DEFAULT_M1``); the report records which.
     """
     os.environ.setdefault("MUJOCO_GL", "egl")
     from execution.sim_plant import SimPlant

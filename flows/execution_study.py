@@ -36,7 +36,7 @@ def run_study(
     default all); returns (spec, report) per trial in grid order and the wall time in seconds.
 
     On an FR3 (``robot``) the trials run one after another in this process: one robot, one arm at a time.
-    ``m1``: runtime perception's M1 masks from depth (default) or from the rendered segmentation (the ablation).
+    ``m1``: runtime perception's M1 masks from depth or from the rendered segmentation (default: ``DEFAULT_M1``).
     """
     from prefect import flow
     from prefect.futures import as_completed

@@ -29,7 +29,6 @@ def check_results_block(slug: str) -> str:
         raise PipelineError(
             f"--results-block {slug!r} is no block name; valid: <block type>/<name>, e.g. s3-bucket/team"
         )
-    kind, _ = slug.split("/", 1)
     try:
         block = Block.load(slug)
     except ValueError as exc:
@@ -38,22 +37,23 @@ def check_results_block(slug: str) -> str:
                 f"--results-block {slug!r}: the server has no such block; it has: {_blocks()}"
             ) from None
         if "No class found for dispatch key" in str(exc) or "block type" in str(exc).lower():
-            needs = PACKAGES.get(kind, f"the package that defines block type {kind!r}")
-            raise PipelineError(
-                f"--results-block {slug!r}: this host cannot load {kind!r} blocks: install {needs}"
-            ) from None
+            raise _cannot_load(slug) from None
         raise
     except KeyError:  # Prefect's registry of block classes has no such type here
-        needs = PACKAGES.get(kind, f"the package that defines block type {kind!r}")
-        raise PipelineError(
-            f"--results-block {slug!r}: this host cannot load {kind!r} blocks: install {needs}"
-        ) from None
+        raise _cannot_load(slug) from None
     if not isinstance(block, WritableFileSystem):
         raise PipelineError(
             f"--results-block {slug!r} is a {type(block).__name__}, which cannot hold results; "
             f"valid: a storage block (s3-bucket, local-file-system, …); the server has: {_blocks()}"
         )
     return slug
+
+
+def _cannot_load(slug: str) -> PipelineError:
+    """The error for a block type this host has no class for, naming the package that brings it."""
+    kind = slug.split("/", 1)[0]
+    needs = PACKAGES.get(kind, f"the package that defines block type {kind!r}")
+    return PipelineError(f"--results-block {slug!r}: this host cannot load {kind!r} blocks: install {needs}")
 
 
 def _blocks() -> list[str]:

@@ -20,7 +20,8 @@ import threading
 import time
 from pathlib import Path
 
-from flows.reconcile import RECONCILE_EVERY_S
+from flows.reconcile import RECONCILE_EVERY_S, reconcile
+from storage import Store
 
 STOP_GRACE_S = 5.0
 """How long a stopping worker gets to end by itself before it and its flow runs are killed."""
@@ -77,9 +78,6 @@ class Reconciler:
 
     def maybe(self) -> None:
         """Reconcile when it is due."""
-        from flows.reconcile import reconcile
-        from storage import Store
-
         if time.monotonic() < self._next:
             return
         self._next = time.monotonic() + self.every_s

@@ -1,4 +1,4 @@
-"""M1 from depth alone (the runtime's default): class-agnostic part masks, as a real camera allows.
+"""M1 from depth alone (``--m1 depth``): class-agnostic part masks, as a real camera allows.
 
 Every frame — a real RealSense's, or one rendered from a simulator — gets its masks from the matching stage's
 detector (:func:`matching.detect.detect`: points standing above the table inside the workspace, minus the

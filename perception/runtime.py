@@ -5,10 +5,10 @@ ablation reads it) from the RGB-D camera, in *one* render pass at 320×240, with
 collision hulls (:func:`coarse_robot`) — adds depth noise, segments, tracks and estimates poses. It is
 also a ``PoseSource`` for the skills (:meth:`PerceptionRuntime.pose`) and serves ``retrieve_pose``.
 
-M1 (``PerceptionConfig.m1``) is ``"depth"`` by default: masks from the depth image alone, by the matching
-stage's detector (:func:`perception.detected.detected_frame`), as a real camera allows. ``"segmentation"``
-is the labelled ablation: masks from the renderer's segmentation buffer plus seeded errors
-(:class:`perception.masks.MaskGenerator`) — ground truth no camera has, kept to compare against.
+M1 (``PerceptionConfig.m1``, default :data:`schemas.execution.DEFAULT_M1`) is ``"depth"``: masks from the depth
+image alone, by the matching stage's detector (:func:`perception.detected.detected_frame`), as a real camera
+allows; or ``"segmentation"``: masks from the renderer's segmentation buffer plus seeded errors
+(:class:`perception.masks.MaskGenerator`) — ground truth no camera has.
 
 The tracker's names come from the approved match of the matching stage, carried onto the first
 frame's masks by 3-D position (:func:`perception.seeding.transfer_match`). When no matching stage ran,
@@ -61,7 +61,7 @@ class PerceptionConfig:
     """Everything perception can be tuned by; the defaults are the documented noise levels."""
 
     m1: M1 = DEFAULT_M1
-    """M1's masks from depth alone (the default, as on hardware) or from the rendered segmentation (ablation)."""
+    """M1's masks from depth alone (as on hardware) or from the rendered segmentation (see ``DEFAULT_M1``)."""
     camera: str = "realsense"
     width: int = 320
     height: int = 240

@@ -32,7 +32,7 @@ def execute_stage(
     ``match``: the approved match; its named masks seed perception (``None``: the scene spec's poses).
     ``robot``: the FR3 to drive instead (``kind="franka"``); callers refresh its cache, the world is real.
     ``groot2``: ``[ADDRESS:]PORT`` to publish the running tree on for Groot2 (callers refresh the cache).
-    ``m1``: perception's M1 masks from depth (default) or from the rendered segmentation (the ablation).
+    ``m1``: perception's M1 masks from depth or from the rendered segmentation (default: ``DEFAULT_M1``).
     """
     import sys
     from contextlib import ExitStack

@@ -25,6 +25,8 @@ os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
 from flows.prefect_env import configure  # noqa: E402
+from schemas import Domain, Scene  # noqa: E402
+from specs import load_domain, load_scene  # noqa: E402
 
 configure()
 
@@ -35,6 +37,18 @@ def shared_dir() -> Path:
     if not SHARED.is_dir():
         pytest.skip(f"shared data folder {SHARED} is absent")
     return SHARED
+
+
+@pytest.fixture(scope="session")
+def domain() -> Domain:
+    """The shipped default domain (the gearset's), loaded once; a test module may define its own."""
+    return load_domain()
+
+
+@pytest.fixture(scope="session")
+def scene() -> Scene:
+    """The shipped default scene, loaded once (frozen: tests share it)."""
+    return load_scene()
 
 
 @pytest.fixture(scope="session")

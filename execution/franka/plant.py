@@ -7,8 +7,8 @@ the running skill every :data:`POLL_S` until the tick period has passed, while f
 Perception runs the runtime (M1 masks and tracker, M2 poses, the three rules) on frames of the cell's
 camera. On franky-sim the camera is rendered from a mirror of the simulator's own world
 (:class:`sim.mirror.MirrorWorld`, synced before every look), placed like the D435i of the MuJoCo plant —
-with M1's masks from its depth alone (``m1="depth"``, the default, as on hardware) or, as an ablation,
-from its rendered segmentation;
+with M1's masks from its depth alone (``m1="depth"``, as on hardware, where it is the only choice) or from
+its rendered segmentation;
 the same mirror lets the study's disturber push parts inside the simulator and scores a run by the
 simulator's geometry. On hardware there is no mirror: the camera is a RealSense
 (:class:`perception.realsense.RealSenseCamera`), disturbances come from people, and a run is scored by

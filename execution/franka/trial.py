@@ -64,9 +64,13 @@ def run_franka_trial(trial: FrankaTrial) -> ExecutionReport:
         )  # fmt: skip
     finally:
         plant.close()
-    m1 = trial.m1 if trial.robot.simulated else "depth"  # a real camera gives no segmentation buffer
-    update = {"match": trial.match, "robot": trial.robot, "m1": m1, "events": (*events, *report.events)}
+    update = {"match": trial.match, "robot": trial.robot, "m1": _m1(trial), "events": (*events, *report.events)}
     return report.model_copy(update=update)
+
+
+def _m1(trial: FrankaTrial) -> M1:
+    """The M1 the trial sees by: its own on franky-sim; depth on a real cell, whose camera has no segmentation."""
+    return trial.m1 if trial.robot.simulated else "depth"
 
 
 def _simulated_cell(trial: FrankaTrial) -> FrankaPlant:
@@ -112,8 +116,8 @@ def _real_cell(trial: FrankaTrial) -> FrankaPlant:
         undo.callback(arm.close)
         _home(arm)
         plant = FrankaPlant(
-            trial.domain, trial.scene, FrankaCell(arm, trial.scene), None, camera=camera, m1="depth", seed=trial.seed,
-            update_state=trial.config.recovery, profile=trial.profile, match=trial.match,
+            trial.domain, trial.scene, FrankaCell(arm, trial.scene), None, camera=camera, m1=_m1(trial),
+            seed=trial.seed, update_state=trial.config.recovery, profile=trial.profile, match=trial.match,
         )  # fmt: skip
         undo.pop_all()
     return plant

@@ -1,4 +1,4 @@
-"""Shared fixtures for the BT tests: the gearset specs and the synthesized 1-, 3- and 5-step plans."""
+"""Shared fixtures for the BT tests: the synthesized 1-, 3- and 5-step plans (the specs: tests/conftest.py)."""
 
 from __future__ import annotations
 
@@ -6,17 +6,7 @@ import pytest
 
 from bt import synthesize_plan
 from schemas import BTPlan, Domain, Scene
-from specs import load_assembly, load_domain, load_scene
-
-
-@pytest.fixture(scope="session")
-def domain() -> Domain:
-    return load_domain()
-
-
-@pytest.fixture(scope="session")
-def scene() -> Scene:
-    return load_scene()
+from specs import load_assembly
 
 
 @pytest.fixture(scope="session")

@@ -1,4 +1,4 @@
-"""The gearset's domain, scene and five-step plan, shared by the executor tests."""
+"""The gearset's five-step plan, shared by the executor tests (the domain and scene: tests/conftest.py)."""
 
 from __future__ import annotations
 
@@ -6,17 +6,7 @@ import pytest
 
 from bt.synthesize import synthesize_plan
 from schemas import BTPlan, Domain, Scene
-from specs import load_assembly, load_domain, load_scene
-
-
-@pytest.fixture(scope="module")
-def domain() -> Domain:
-    return load_domain()
-
-
-@pytest.fixture(scope="module")
-def scene() -> Scene:
-    return load_scene()
+from specs import load_assembly
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Shared fixtures of the planning tests: the gearset domain and scene, loaded once."""
+"""Planning test fixtures: the vocabulary and the second assembly's specs (the default ones: tests/conftest.py)."""
 
 from __future__ import annotations
 
@@ -11,16 +11,6 @@ os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 from planning.vocabulary import Vocabulary, vocabulary
 from schemas import Domain, Scene
 from specs import load_domain, load_scene
-
-
-@pytest.fixture(scope="session")
-def domain() -> Domain:
-    return load_domain()
-
-
-@pytest.fixture(scope="session")
-def scene() -> Scene:
-    return load_scene()
 
 
 @pytest.fixture(scope="session")

@@ -11,7 +11,7 @@ import pytest
 
 from schemas import Domain, Fact, Scene
 from schemas.domain import ActionDef, SkillDef
-from specs import load_assembly, load_domain, load_pipeline, load_scene
+from specs import load_assembly, load_pipeline
 from specs.semantics import (
     MATCHERS,
     check_assembly,
@@ -20,16 +20,6 @@ from specs.semantics import (
     check_scene,
     normalise_alias,
 )
-
-
-@pytest.fixture(scope="module")
-def domain() -> Domain:
-    return load_domain()
-
-
-@pytest.fixture(scope="module")
-def scene() -> Scene:
-    return load_scene()
 
 
 def _objects(scene: Scene) -> list[str]:
