@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 from schemas.scene import Scene
 from sim.errors import SimError
+from sim.franky_hand import squeeze_as_commanded
 from sim.franky_tool import ToolChanger, has_blades, is_coupled, set_coupled
 from sim.franky_world import FRANKA_EXTRA, add_gearset, gearset_elements
 
@@ -263,7 +264,7 @@ def serve(
     stop = stop or threading.Event()
     control = ControlChannel(control_port)
     with MujocoSimulator(enable_visualization=False) as sim:
-        sim.add_robot()
+        squeeze_as_commanded(sim.add_robot())
         add_gearset(sim.scene, sim.worldbody, gearset_elements(scene))
         with SimulationServer(sim, hostname_candidates=[host]) as server:
             if has_blades(sim.model):

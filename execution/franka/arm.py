@@ -238,8 +238,8 @@ class FrankaArm:
         stopped within ``tolerance`` of it.
 
         The fingers are sent to close fully and the band is checked here, from the width they stopped at:
-        the same test as libfranka's epsilons on a real hand, and a firm squeeze on franky-sim, whose fingers
-        push only as hard as they are short of their target.
+        the same test as libfranka's epsilons on a real hand. On franky-sim the fingers push with ``force``
+        because ``video2bt franka-sim`` stiffens its hand servo (:mod:`sim.franky_hand`).
         """
         self._free_gripper()
         self._band = (width - tolerance, width + tolerance)

@@ -36,7 +36,8 @@ HAND_TIP_BELOW_TCP, BLADE_TIP_BELOW_TCP = 0.008, 0.009
 """How far the fingertips (FR3 pads, or the blades) reach below the tool's tcp (m)."""
 GRASP_FORCE = 70.0
 """Newtons the hand squeezes with: the Franka Hand's continuous force. A friction grasp of a 0.6 kg steel gear by
-its narrow top layer pivots in the fingers at 40 N (seen tilted ~10° over the shaft in franky-sim)."""
+its narrow top layer pivots and slips in the fingers when held loosely (seen on franky-sim while its hand servo
+squeezed only ~20 N whatever was asked: :mod:`sim.franky_hand`)."""
 MOTIONS: dict[str, tuple[bool, float]] = {
     "transit": (False, 0.0),
     "descend": (True, SETTLE_S),
