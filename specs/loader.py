@@ -348,14 +348,19 @@ def folder_files(folder: Path) -> list[Path]:
     return sorted(p for d in kinds for suffix in ("*.yaml", "*.yml") for p in d.rglob(suffix) if p.is_file())
 
 
+_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+"""PyYAML's safe loader in C (libyaml) when it was built with it: the same values and marks, ~10× faster than the
+Python one (a scene spec took 0.3 s to read twice, and a plan reads its specs a dozen times)."""
+
+
 def _read(path: Path) -> tuple[Any, yaml.Node | None]:
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecError(path, f"cannot read: {exc}") from None
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        root = yaml.compose(text, Loader=_LOADER)
+        data = yaml.load(text, Loader=_LOADER)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         problem = getattr(exc, "problem", None) or str(exc)

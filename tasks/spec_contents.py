@@ -114,7 +114,7 @@ def _references(kind: str, path: Path, data: Any) -> list[tuple[str, Path | None
 
 def _yaml(path: Path) -> Any:
     try:
-        return yaml.safe_load(path.read_bytes())
+        return yaml.load(path.read_bytes(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     except (OSError, yaml.YAMLError):
         return None  # an unreadable spec contributes its bytes only; loading it fails in the stage
 
