@@ -6,6 +6,13 @@ runs every stage, the second finds them all in Prefect's cache. ``evidence`` tim
 with registration (the default: the camera is looked for among the named ones) and without (the true camera
 given, only checked), and the same on the demo rendered from a pose near the ``side`` viewpoint that is no named
 camera (registration refines the pose there; without it the true pose is given, as to the old calibrated path).
+
+Prefect's ephemeral server is started (and timed, ``prefect_server_start_s``) before the first plan, so ``plan_s`` is
+the plan itself and ``plan_with_server_s`` what a first ``video2bt plan`` on a fresh data dir costs;
+``prefect_server_restart_s``: the server's start in a later process (its database made already). ``stage_order``
+times the video's first three stages without Prefect, the Whisper model loaded: one after another (transcribe, key
+frames, evidence with the key frames: the flow before evidence ran beside transcription) and as the flow runs them now
+(evidence on its own thread while the narration is transcribed and the key frames chosen), alternately, best of two.
 """
 
 from __future__ import annotations
@@ -63,6 +70,88 @@ def evidence_cost(video: Path, off_video: Path, filmed: Any, off_camera: str, du
     return out
 
 
+def prefect_server_start() -> float:
+    """Seconds until Prefect's ephemeral server of this process answers (the first plan would start it)."""
+    from prefect.client.orchestration import get_client
+
+    t0 = time.perf_counter()
+    with get_client(sync_client=True) as client:
+        client.api_healthcheck()
+    return time.perf_counter() - t0
+
+
+def prefect_server_restart() -> float:
+    """What :func:`prefect_server_start` costs a later ``video2bt`` process: timed in a child process on the same
+    Prefect home, its database made already (the first start on a fresh data dir also creates and migrates it)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import time; t0 = time.perf_counter()\n"
+        "from prefect.client.orchestration import get_client\n"
+        "with get_client(sync_client=True) as c: c.api_healthcheck()\n"
+        "print(time.perf_counter() - t0)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=300)
+    return float(done.stdout.split()[-1])
+
+
+def spec_reading() -> dict[str, float]:
+    """One ``load_scene()`` (the scene and its domain, read and checked) with PyYAML's Python safe loader (before)
+    and its libyaml one (now), best of five each; a plan reads its specs about a dozen times."""
+    import yaml
+
+    from specs import load_scene, loader
+
+    out = {}
+    for name, chosen in (("python_loader_s", yaml.SafeLoader), ("libyaml_loader_s", loader._LOADER)):
+        saved, loader._LOADER = loader._LOADER, chosen
+        try:
+            out[name] = round(_best_s(load_scene, repeats=5)[0], 3)
+        finally:
+            loader._LOADER = saved
+    return out
+
+
+def stage_order(video: Path, duration_s: float) -> dict[str, Any]:
+    """Transcription, key frames and visual evidence of ``video`` one after another (before) and with the evidence
+    on its own thread meanwhile (as the flow runs them now); without Prefect, the Whisper model loaded once first."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from evidence.visual import visual_evidence
+    from frontend.keyframes import select_keyframes
+    from frontend.transcribe import transcribe
+    from frontend.whisper_model import load_model
+    from specs import load_scene
+
+    scene = load_scene()
+    load_model()
+
+    def sequential() -> Any:
+        frames = tuple(select_keyframes(video, transcript=transcribe(video, scene=scene)))
+        return visual_evidence(video, scene, keyframes=frames)
+
+    def concurrent() -> Any:
+        with ThreadPoolExecutor(max_workers=1) as pool:
+            looking = pool.submit(visual_evidence, video, scene, keyframes=None)
+            select_keyframes(video, transcript=transcribe(video, scene=scene))
+            return looking.result()
+
+    best = {"sequential": float("inf"), "concurrent": float("inf")}
+    found: dict[str, Any] = {}
+    for _ in range(2):  # alternately, so a change in the machine's load hits both
+        for name, fn in (("sequential", sequential), ("concurrent", concurrent)):
+            seconds, found[name] = _best_s(fn, repeats=1)
+            best[name] = min(best[name], seconds)
+    return {
+        "sequential_s": round(best["sequential"], 2),
+        "concurrent_s": round(best["concurrent"], 2),
+        "sequential_per_video_s": round(best["sequential"] / duration_s, 3),
+        "concurrent_per_video_s": round(best["concurrent"] / duration_s, 3),
+        "same_evidence": found["sequential"] == found["concurrent"],
+    }
+
+
 def main() -> None:
     work = fresh_environment("video2bt-bench-planning-")
     from demo.audio import synthesize_narration
@@ -78,6 +167,7 @@ def main() -> None:
     truth = render_demo(synthesize_narration(steps, SAY, scene), video, scene=scene)
     render_s = time.perf_counter() - t0
 
+    server_s = prefect_server_start()
     t0 = time.perf_counter()
     first = plan_flow(str(video))
     first_s = time.perf_counter() - t0
@@ -97,13 +187,21 @@ def main() -> None:
         synthesize_narration(steps, SAY, scene), off_video, scene=filmed, options=DemoOptions(camera=near_side.name)
     )
     evidence = evidence_cost(video, off_video, filmed, near_side.name, truth.duration_s)
+    order = stage_order(video, truth.duration_s)
+    stages = {k: v for k, v in stage_s.items() if not k.startswith("store.")}
     print(json.dumps({
         "video_duration_s": round(truth.duration_s, 2),
         "render_s": round(render_s, 2),
+        "prefect_server_start_s": round(server_s, 2),
+        "prefect_server_restart_s": round(prefect_server_restart(), 2),
         "plan_s": round(first_s, 2),
         "plan_time_per_video_s": round(first_s / truth.duration_s, 3),
+        "plan_with_server_s": round(server_s + first_s, 2),
+        "plan_with_server_per_video_s": round((server_s + first_s) / truth.duration_s, 3),
         "stages_s": {k: round(v, 2) for k, v in stage_s.items()},
-        "stages_time_per_video_s": round(sum(stage_s.values()) / truth.duration_s, 3),
+        "stages_time_per_video_s": round(sum(stages.values()) / truth.duration_s, 3),
+        "stage_order": order,
+        "load_scene": spec_reading(),
         "cached_rerun_s": round(second_s, 2),
         "cached_stages": second["stages"],
         "subtasks": len(first["plan"]["task"]["subtasks"]),
