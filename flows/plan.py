@@ -82,9 +82,9 @@ def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: Pipeli
             artifacts=_keyframe_artifacts,
         )  # fmt: skip
         evidence, evidence_note = (None, skipped or "") if looking is None else looking.result()
-    if "evidence" in ctx.stage_states:  # the stages in the pipeline's order, whichever ended first
-        ctx.stage_states["evidence"] = ctx.stage_states.pop("evidence")
-        ctx.stage_seconds["evidence"] = ctx.stage_seconds.pop("evidence")
+    for table in (ctx.stage_states, ctx.stage_seconds):  # the stages in the pipeline's order, whichever ended first
+        if "evidence" in table:
+            table["evidence"] = table.pop("evidence")
     from evidence.visual import KEYFRAMES_NEEDED
 
     if evidence_note == KEYFRAMES_NEEDED:
