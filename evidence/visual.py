@@ -199,36 +199,22 @@ def movements_from_runs(
     return tuple(out)
 
 
-KEYFRAMES_NEEDED = "the video holds fewer than two still stretches of its own: its key frames are needed"
-"""The reason of the evidence asked for with its key frames not known yet (``keyframes=None``) of a video that needs
-them (:func:`needs_keyframes`)."""
-
-
-def needs_keyframes(evidence: VisualEvidence) -> bool:
-    """Whether ``evidence`` was asked for before the key frames were known, of a video that needs them: ask again
-    with them (the flow reads the video while the narration is transcribed, and key frames come after that)."""
-    return not evidence.used and evidence.reason == KEYFRAMES_NEEDED
-
-
 def visual_evidence(
-    video: Path | str, scene: Scene, *, keyframes: Sequence[KeyFrame] | None = (), camera: str | None = None
+    video: Path | str, scene: Scene, *, keyframes: Sequence[KeyFrame] = (), camera: str | None = None
 ) -> VisualEvidence:
     """Which part moved where, and when, in a demonstration video, or why the video cannot tell (abstains).
 
     Uses only the frames and prior knowledge (the scene spec and the named cameras of its world). The
     camera is registered among those cameras and refined near the best one; with ``camera``, that named camera
     is only checked, not searched for. ``keyframes`` with images are used when the video has no still stretch of
-    its own (each key frame then stands for one arrangement of the parts); ``None``: they are not known yet, and
-    such a video gives evidence that abstains with :data:`KEYFRAMES_NEEDED` (:func:`needs_keyframes`). Raises
-    :class:`EvidenceError` for an unreadable video or an unknown ``camera``.
+    its own (each key frame then stands for one arrangement of the parts). Raises :class:`EvidenceError` for an
+    unreadable video or an unknown ``camera``.
     """
     path = Path(video)
     if not path.is_file():
         raise EvidenceError(f"video {str(path)!r} does not exist")
     source = f"video:{path.name}"
     runs = still_runs(decode_frames(path))
-    if len(runs) < 2 and keyframes is None:
-        return VisualEvidence(source=source, used=False, reason=KEYFRAMES_NEEDED)
     if len(runs) < 2 and keyframes:
         runs = keyframe_runs(keyframes)
     if not runs:

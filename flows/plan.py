@@ -6,10 +6,8 @@ review points, and stores every artifact (the flow process writes DuckDB; tasks 
 
 from __future__ import annotations
 
-import contextvars
 import sys
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -56,39 +54,23 @@ def model_api_base(pipeline: PipelineSpec, opts: PlanOptions) -> str | None:
 
 def plan_stages(ctx: RunContext, video: str, video_sha256: str, pipeline: PipelineSpec, opts: PlanOptions) -> BTPlan:
     """Run the planning stages of one video (or audio file) inside the current flow; returns the approved BT plan."""
+    transcript: Transcript = run_stage(
+        ctx, "transcribe", transcribe_stage, video, video_sha256, pipeline.scene, opts.language,
+        artifacts=lambda t: {"transcript": t},
+    )  # fmt: skip
+    keyframes: tuple[KeyFrame, ...] = run_stage(
+        ctx, "keyframes", keyframes_stage, video, video_sha256, transcript, opts.keyframes_at,
+        artifacts=_keyframe_artifacts,
+    )  # fmt: skip
     interpret_spec = pipeline.stage("interpret")
     backend = opts.model or interpret_spec.backend
-    skipped = (
-        "visual evidence not used: the input is audio only"
+    evidence, evidence_note = (
+        (None, "visual evidence not used: the input is audio only")
         if audio_only(video)
-        else None
+        else _evidence(ctx, video, video_sha256, pipeline, keyframes)
         if interpret_spec.options.get("evidence", True)
-        else "visual evidence not used: switched off in the pipeline (interpret.options.evidence)"
+        else (None, "visual evidence not used: switched off in the pipeline (interpret.options.evidence)")
     )
-    # Visual evidence reads the video while the narration is transcribed (the two are independent; a video with no
-    # still stretch of its own needs the key frames, and is read again once they are known).
-    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="video2bt-evidence") as pool:
-        looking = (
-            pool.submit(contextvars.copy_context().run, _evidence, ctx, video, video_sha256, pipeline, None)
-            if skipped is None
-            else None
-        )
-        transcript: Transcript = run_stage(
-            ctx, "transcribe", transcribe_stage, video, video_sha256, pipeline.scene, opts.language,
-            artifacts=lambda t: {"transcript": t},
-        )  # fmt: skip
-        keyframes: tuple[KeyFrame, ...] = run_stage(
-            ctx, "keyframes", keyframes_stage, video, video_sha256, transcript, opts.keyframes_at,
-            artifacts=_keyframe_artifacts,
-        )  # fmt: skip
-        evidence, evidence_note = (None, skipped or "") if looking is None else looking.result()
-    for table in (ctx.stage_states, ctx.stage_seconds):  # the stages in the pipeline's order, whichever ended first
-        if "evidence" in table:
-            table["evidence"] = table.pop("evidence")
-    from evidence.visual import KEYFRAMES_NEEDED
-
-    if evidence_note == KEYFRAMES_NEEDED:
-        evidence, evidence_note = _evidence(ctx, video, video_sha256, pipeline, keyframes)
     task: TaskPlan = run_stage(
         ctx, "interpret", interpret_stage, transcript, keyframes, pipeline.domain, pipeline.scene,
         backend, evidence, opts.endpoints.get(backend), attempts=interpret_spec.attempts,
@@ -236,16 +218,14 @@ def _keyframe_artifacts(frames: tuple[KeyFrame, ...]) -> dict[str, ArtifactValue
 
 
 def _evidence(
-    ctx: RunContext, video: str, sha: str, pipeline: PipelineSpec, keyframes: tuple[KeyFrame, ...] | None
+    ctx: RunContext, video: str, sha: str, pipeline: PipelineSpec, keyframes: tuple[KeyFrame, ...]
 ) -> tuple[VisualEvidence | None, str]:
-    """The evidence the interpreter gets, and one line for the reviewer saying whether it was used and why
-    (``keyframes`` None: not known yet; the line is :data:`evidence.visual.KEYFRAMES_NEEDED` when they are needed).
+    """The evidence the interpreter gets, and one line for the reviewer saying whether it was used and why.
 
     Visual evidence helps but is never required: a video it cannot read, or footage it cannot register to the
     scene (it abstains), gives none, and the plan comes from the narration alone.
     """
     from evidence.errors import EvidenceError
-    from evidence.visual import KEYFRAMES_NEEDED, needs_keyframes
 
     try:
         found: VisualEvidence = run_stage(
@@ -254,7 +234,7 @@ def _evidence(
     except EvidenceError as exc:
         ctx.record("evidence", {"error": str(exc)})
         return None, f"visual evidence not used: {exc}"
-    return usable(found), KEYFRAMES_NEEDED if needs_keyframes(found) else found.summary()
+    return usable(found), found.summary()
 
 
 def _checks(plan: BTPlan, pipeline: PipelineSpec) -> dict[str, Any]:

@@ -13,11 +13,11 @@ from tasks.conventions import stage_task
 
 @stage_task("evidence", uncached=("video",))
 def evidence_stage(
-    video: str, video_sha256: str, scene: str | None = None, keyframes: tuple[KeyFrame, ...] | None = ()
+    video: str, video_sha256: str, scene: str | None = None, keyframes: tuple[KeyFrame, ...] = ()
 ) -> VisualEvidence:
     """Which part moved where, seen from the camera the video registers to among the scene's named cameras; when
     it registers to none (not this scene, or filmed from elsewhere) the evidence abstains (``used`` False, a
-    reason, no movements). ``keyframes`` None: not known yet (:func:`evidence.visual.needs_keyframes`)."""
+    reason, no movements)."""
     from evidence.visual import visual_evidence
     from specs import load_scene
 

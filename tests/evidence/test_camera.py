@@ -16,7 +16,7 @@ import pytest
 from demo.values import DemoTruth
 from evidence.camera import MAX_FIT_ERROR, fit_error, register_camera
 from evidence.render import StateRenderer, initial_state
-from evidence.visual import KEYFRAMES_NEEDED, needs_keyframes, visual_evidence
+from evidence.visual import visual_evidence
 from schemas.evidence import Movement, VisualEvidence, usable
 from schemas.scene import Scene, Viewpoint
 from sim.model import CameraSpec
@@ -141,10 +141,6 @@ def test_footage_without_any_still_stretch_abstains(scene: Scene, tmp_path: Path
     evidence = visual_evidence(video, scene)
     assert not evidence.used and evidence.reason == "the footage holds no still stretch to read"
     assert evidence.summary() == "visual evidence not used: the footage holds no still stretch to read"
-    # asked before its key frames are known (the plan flow reads the video while it transcribes), it asks for them
-    early = visual_evidence(video, scene, keyframes=None)
-    assert needs_keyframes(early) and not early.used and early.reason == KEYFRAMES_NEEDED
-    assert not needs_keyframes(evidence)
 
 
 def test_a_named_camera_given_is_only_checked(demo_09: dict[str, tuple[Path, DemoTruth]], scene: Scene) -> None:
