@@ -9,10 +9,8 @@ camera (registration refines the pose there; without it the true pose is given, 
 
 Prefect's ephemeral server is started (and timed, ``prefect_server_start_s``) before the first plan, so ``plan_s`` is
 the plan itself and ``plan_with_server_s`` what a first ``video2bt plan`` on a fresh data dir costs;
-``prefect_server_restart_s``: the server's start in a later process (its database made already). ``stage_order``
-times the video's first three stages without Prefect, the Whisper model loaded: one after another (transcribe, key
-frames, evidence with the key frames: the flow before evidence ran beside transcription) and as the flow runs them now
-(evidence on its own thread while the narration is transcribed and the key frames chosen), alternately, best of two.
+``prefect_server_restart_s``: the server's start in a later process (its database made already). ``load_scene``:
+reading the scene spec (and its domain) with PyYAML's Python safe loader (before) and its libyaml one (now).
 """
 
 from __future__ import annotations
@@ -113,45 +111,6 @@ def spec_reading() -> dict[str, float]:
     return out
 
 
-def stage_order(video: Path, duration_s: float) -> dict[str, Any]:
-    """Transcription, key frames and visual evidence of ``video`` one after another (before) and with the evidence
-    on its own thread meanwhile (as the flow runs them now); without Prefect, the Whisper model loaded once first."""
-    from concurrent.futures import ThreadPoolExecutor
-
-    from evidence.visual import visual_evidence
-    from frontend.keyframes import select_keyframes
-    from frontend.transcribe import transcribe
-    from frontend.whisper_model import load_model
-    from specs import load_scene
-
-    scene = load_scene()
-    load_model()
-
-    def sequential() -> Any:
-        frames = tuple(select_keyframes(video, transcript=transcribe(video, scene=scene)))
-        return visual_evidence(video, scene, keyframes=frames)
-
-    def concurrent() -> Any:
-        with ThreadPoolExecutor(max_workers=1) as pool:
-            looking = pool.submit(visual_evidence, video, scene, keyframes=None)
-            select_keyframes(video, transcript=transcribe(video, scene=scene))
-            return looking.result()
-
-    best = {"sequential": float("inf"), "concurrent": float("inf")}
-    found: dict[str, Any] = {}
-    for _ in range(2):  # alternately, so a change in the machine's load hits both
-        for name, fn in (("sequential", sequential), ("concurrent", concurrent)):
-            seconds, found[name] = _best_s(fn, repeats=1)
-            best[name] = min(best[name], seconds)
-    return {
-        "sequential_s": round(best["sequential"], 2),
-        "concurrent_s": round(best["concurrent"], 2),
-        "sequential_per_video_s": round(best["sequential"] / duration_s, 3),
-        "concurrent_per_video_s": round(best["concurrent"] / duration_s, 3),
-        "same_evidence": found["sequential"] == found["concurrent"],
-    }
-
-
 def main() -> None:
     work = fresh_environment("video2bt-bench-planning-")
     from demo.audio import synthesize_narration
@@ -187,7 +146,6 @@ def main() -> None:
         synthesize_narration(steps, SAY, scene), off_video, scene=filmed, options=DemoOptions(camera=near_side.name)
     )
     evidence = evidence_cost(video, off_video, filmed, near_side.name, truth.duration_s)
-    order = stage_order(video, truth.duration_s)
     stages = {k: v for k, v in stage_s.items() if not k.startswith("store.")}
     print(json.dumps({
         "video_duration_s": round(truth.duration_s, 2),
@@ -200,7 +158,6 @@ def main() -> None:
         "plan_with_server_per_video_s": round((server_s + first_s) / truth.duration_s, 3),
         "stages_s": {k: round(v, 2) for k, v in stage_s.items()},
         "stages_time_per_video_s": round(sum(stages.values()) / truth.duration_s, 3),
-        "stage_order": order,
         "load_scene": spec_reading(),
         "cached_rerun_s": round(second_s, 2),
         "cached_stages": second["stages"],
