@@ -290,3 +290,27 @@ def test_a_verb_asking_for_two_skills(spec_tree: Path) -> None:
     with pytest.raises(SpecError, match="verb 'mesh' \\(en\\) asks for two skills, 'engage' and 'place'") as err:
         check_files([domain])
     assert err.value.line == _line_of(domain, "en: [place, mesh, laid,")
+
+
+def test_specs_are_read_with_libyaml_and_it_reads_them_as_the_python_loader_does() -> None:
+    """The C safe loader (a plan reads its specs a dozen times; it is ~10× faster) gives every shipped spec the
+    same values and the same node lines (which error messages point at) as PyYAML's Python one."""
+    import yaml
+
+    from specs import loader
+
+    if yaml.__with_libyaml__:
+        assert loader._LOADER is yaml.CSafeLoader
+
+    def lines(node: yaml.Node) -> list[tuple[int, int]]:
+        out = [(node.start_mark.line, node.end_mark.line)]
+        children = node.value if isinstance(node.value, list) else []
+        for child in children:
+            for part in child if isinstance(child, tuple) else (child,):
+                out += lines(part)
+        return out
+
+    for path in loader.folder_files(loader.SPECS_ROOT):
+        text = path.read_text(encoding="utf-8")
+        assert yaml.load(text, Loader=loader._LOADER) == yaml.safe_load(text), path
+        assert lines(yaml.compose(text, Loader=loader._LOADER)) == lines(yaml.compose(text, Loader=yaml.SafeLoader))
