@@ -3,12 +3,19 @@
 Every frame — a real RealSense's, or one rendered from a simulator — gets its masks from the matching stage's
 detector (:func:`matching.detect.detect`: points standing above the table inside the workspace, minus the
 known fixtures' own surfaces (a gear on its shaft stays), cut at depth edges, split by watershed), each grown
-back by the pixel the detector's filters shave off its outline. They become the same anonymous
-:class:`InstanceMask` s the tracker reads; nothing downstream knows which segmenter made them. The
-segmentation ablation (:class:`perception.masks.MaskGenerator`) reads the renderer's segmentation instead.
+back by the pixel the detector's filters shave off its outline. Where the detector cannot tell touching parts
+apart (two meshing gears of one height, a gear stacked on another, a gear cut in two by its shaft), the
+parts' last trusted poses (``priors``: what the robot believes of the parts at rest) explain the region: each
+pixel goes to the part whose CAD footprint and face heights at its last pose fit it (:func:`explained`).
+They become the same anonymous :class:`InstanceMask` s the tracker reads; nothing downstream knows which
+segmenter made them. The segmentation ablation (:class:`perception.masks.MaskGenerator`) reads the renderer's
+segmentation instead.
 """
 
 from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
 
 import cv2
 import numpy as np
@@ -16,8 +23,9 @@ from numpy.typing import NDArray
 
 from perception.camera import CameraFrame
 from perception.masks import InstanceFrame, InstanceMask, MaskTruth
-from perception.pose import CameraModel
-from schemas.scene import Scene
+from perception.pose import CameraModel, PoseEstimate
+from schemas.scene import Scene, SceneObject
+from schemas.shapes import is_round, tiers
 
 GROW_ABOVE = 0.0025
 """A pixel next to a mask joins it when its point stands this high above the table (m; above the filtered noise)."""
@@ -27,8 +35,19 @@ RUNTIME_WORKSPACE = ((0.08, 0.85), (-0.6, 0.6))
 bench (a part pushed to the edge, or a plate reaching past the bench, must keep its whole mask)."""
 
 
-def detected_frame(shot: CameraFrame, scene: Scene) -> tuple[InstanceFrame, MaskTruth]:
-    """The frame's part masks from its depth (and colour, when there is one); no ground truth to report."""
+PRIOR_MARGIN = 0.006
+"""A point this far (m) outside a part's footprint at its last pose may still be the part's (pose noise, a pixel)."""
+
+PRIOR_HEIGHT_TOL = 0.005
+"""A point explained by a part stands no more than this (m) above the part's face at its place (nor below its
+bottom): depth noise, the teeth. A gear stacked on it stands a whole thickness higher."""
+
+
+def detected_frame(
+    shot: CameraFrame, scene: Scene, priors: Mapping[str, PoseEstimate] | None = None
+) -> tuple[InstanceFrame, MaskTruth]:
+    """The frame's part masks from its depth (and colour, when there is one); no ground truth to report.
+    ``priors``: the last trusted poses of the parts at rest (none carried), to tell touching parts apart."""
     from matching.detect import Camera, DetectConfig, detect
 
     cam = shot.camera
@@ -42,11 +61,14 @@ def detected_frame(shot: CameraFrame, scene: Scene) -> tuple[InstanceFrame, Mask
     xs, ys = RUNTIME_WORKSPACE
     config = DetectConfig(workspace_x=xs, workspace_y=ys, fixtures="surface")  # parts end up on the fixtures
     found = detect(rgb, depth, camera, scene, config)
+    blobs = [m.pixels for m in found.masks]
+    if priors:
+        blobs = explained(blobs, [m.points for m in found.masks], priors, scene, config.min_area_px)
     taken = np.zeros(depth.shape, bool)
-    for m in found.masks:
-        taken |= m.pixels
+    for b in blobs:
+        taken |= b
     free = ~taken & (found.depth > 0)
-    masks = [_grown(m.number, m.pixels, free, depth, cam) for m in found.masks]
+    masks = [_grown(i + 1, b, free, depth, cam) for i, b in enumerate(blobs)]
     return InstanceFrame(t=shot.t, masks=tuple(masks), depth=depth), MaskTruth()
 
 
@@ -79,3 +101,116 @@ def _grown(
         depth=float(np.median(depth[vs, us])),
         bbox=(int(us.min()), int(vs.min()), int(us.max()) + 1, int(vs.max()) + 1),
     )  # fmt: skip
+
+
+def explained(
+    blobs: Sequence[NDArray[np.bool_]],
+    points: Sequence[NDArray[np.float64]],
+    priors: Mapping[str, PoseEstimate],
+    scene: Scene,
+    min_px: int,
+) -> list[NDArray[np.bool_]]:
+    """The detector's ``blobs`` (with their world ``points``, row-major) re-cut by the parts' last poses.
+
+    A part at rest explains a point that lies over its CAD footprint at its last pose (plus
+    :data:`PRIOR_MARGIN`) no higher than its face there and no lower than its bottom (within
+    :data:`PRIOR_HEIGHT_TOL`). Blobs and parts that explain at least ``min_px`` of a blob's pixels form
+    groups; a group of several blobs or several parts, or of one of each where at least ``min_px`` pixels
+    stand over the part's footprint but above its face (a part stacked on it), is cut afresh: each pixel goes
+    to the part that explains it (the one it lies deepest inside), the rest to new blobs by connectivity. A
+    blob no part explains, or one part alone explains, stays as the detector made it: a part that moved away
+    from its last pose keeps its whole mask, so the move is seen."""
+    names = [n for n in priors if _solid_part(scene, n) is not None]
+    if not names or not blobs:
+        return list(blobs)
+    claims = [[_claims(pts, priors[n], scene.object(n)) for n in names] for pts in points]
+    parent = list(range(len(blobs) + len(names)))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            i = parent[i]
+        return i
+
+    for i, row in enumerate(claims):
+        for j, (score, _) in enumerate(row):
+            if int(np.isfinite(score).sum()) >= min_px:
+                parent[root(len(blobs) + j)] = root(i)
+    out: list[NDArray[np.bool_]] = []
+    groups: dict[int, list[int]] = {}
+    for i in range(len(blobs)):
+        groups.setdefault(root(i), []).append(i)
+    for members in groups.values():
+        parts = sorted({j for j in range(len(names)) if root(len(blobs) + j) == root(members[0])})
+        stacked = len(members) == 1 and len(parts) == 1 and int(claims[members[0]][parts[0]][1].sum()) >= min_px
+        if not parts or (len(members) == 1 and len(parts) == 1 and not stacked):
+            out.extend(blobs[i] for i in members)
+            continue
+        out.extend(_recut([blobs[i] for i in members], [[claims[i][j][0] for j in parts] for i in members], min_px))
+    return out
+
+
+def _recut(
+    blobs: list[NDArray[np.bool_]], scores: list[list[NDArray[np.float64]]], min_px: int
+) -> list[NDArray[np.bool_]]:
+    """One group's pixels: each to the part whose footprint it lies deepest inside; the rest by connectivity."""
+    shape = blobs[0].shape
+    owner = np.full(shape, -1, np.int32)  # -1: no part explains it; -2: not in the group
+    union = np.zeros(shape, bool)
+    for blob, row in zip(blobs, scores, strict=True):
+        best = np.argmin(np.stack(row), axis=0)
+        ok = np.isfinite(np.min(np.stack(row), axis=0))
+        vs, us = np.nonzero(blob)
+        owner[vs, us] = np.where(ok, best, -1)
+        union |= blob
+    out = []
+    rest = union & (owner == -1)
+    for j in range(len(scores[0])):
+        mine = union & (owner == j)
+        if int(mine.sum()) >= min_px:
+            out.append(mine)
+        else:
+            rest |= mine
+    n, labels = cv2.connectedComponents(rest.astype(np.uint8), connectivity=4)
+    for k in range(1, n):
+        piece = labels == k
+        if int(piece.sum()) >= min_px:
+            out.append(piece)
+    return out
+
+
+def _solid_part(scene: Scene, name: str) -> SceneObject | None:
+    try:
+        obj = scene.object(name)
+    except (KeyError, ValueError):
+        return None
+    return obj if obj.kind == "part" else None
+
+
+def _claims(
+    pts: NDArray[np.float64], est: PoseEstimate, obj: SceneObject
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Per point (n, 3): how deep inside the part's footprint at ``est`` it lies (signed distance to the
+    outline of the layer whose face it fits, m; ``inf`` where the part does not explain it), and whether it
+    stands over the footprint but above the face there (something stacked on the part)."""
+    g = obj.solid
+    x, y, _ = est.position
+    bottom = float(est.position[2])
+    dx, dy = pts[:, 0] - x, pts[:, 1] - y
+    rel = pts[:, 2] - bottom
+    round_part = is_round(g)
+    if round_part:
+        r = np.hypot(dx, dy)
+    else:
+        c, s = math.cos(est.pose.yaw), math.sin(est.pose.yaw)
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
+    face = np.full(len(pts), -np.inf)  # the highest face over each point
+    depth_in = np.full(len(pts), np.inf)
+    for tier in tiers(g):
+        hx, hy = tier.half
+        sd = r - hx if round_part else np.maximum(np.abs(lx) - hx, np.abs(ly) - hy)
+        over = sd <= PRIOR_MARGIN
+        face = np.where(over, np.maximum(face, tier.top), face)
+        depth_in = np.where(over, np.minimum(depth_in, sd), depth_in)
+    fits = np.isfinite(face) & (rel >= -PRIOR_HEIGHT_TOL) & (rel <= face + PRIOR_HEIGHT_TOL)
+    above = np.isfinite(face) & (rel > face + PRIOR_HEIGHT_TOL)
+    return np.where(fits, depth_in, np.inf), above

@@ -154,15 +154,25 @@ class PerceptionRuntime:
         """Take and segment one frame at the world's current time (no tracking).
 
         M1 "depth": the detector's masks on the depth image, with the sensor's noise added where the frame
-        is a render (a real camera brings its own). M1 "segmentation": the ablation's masks."""
+        is a render (a real camera brings its own), touching parts told apart by their last poses at rest.
+        M1 "segmentation": the ablation's masks."""
         shot = self.source.capture()
         if self.config.m1 == "depth":
             if self.world is not None:
                 shot = replace(shot, depth=self.config.depth_noise.apply(shot.depth, self._rng))
-            return detected_frame(shot, self.scene)
+            return detected_frame(shot, self.scene, self._at_rest())
         if shot.segmentation is None:
             raise PerceptionError("M1 'segmentation' needs frames with a rendered segmentation; this camera has none")
         return self.segment(shot.segmentation, shot.depth, shot.t, errors=errors)
+
+    def _at_rest(self) -> dict[str, PoseEstimate]:
+        """The last trusted estimate of each part the robot neither carries nor moved since (its belief of the
+        parts at rest): the depth M1 tells touching parts apart by their footprints there."""
+        return {
+            n: e
+            for n, e in self.memory.previous.items()
+            if n not in self._moving and e.t > self._moved_at.get(n, -math.inf)
+        }
 
     def segment(
         self, seg: NDArray[np.int32], depth: NDArray[np.float32], t: float, *, errors: bool = True
