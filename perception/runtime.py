@@ -48,7 +48,7 @@ from schemas.bt import Action
 from schemas.execution import DEFAULT_M1, M1, M1_CHOICES
 from schemas.match import MaskMatch, MatchResult
 from schemas.scene import Pose, Scene
-from schemas.world import Fact, WorldState
+from schemas.world import WorldState
 
 if TYPE_CHECKING:
     from sim.view import WorldView
@@ -135,8 +135,6 @@ class PerceptionRuntime:
         self._moved_at: dict[str, float] = {}
         self._moving: frozenset[str] = frozenset()
         self._rest: frozenset[str] = frozenset()
-        self._unknown: frozenset[str] = frozenset()
-        """Parts whose pose ω no longer holds known (rule 1 saw them move, or they were never confirmed)."""
         """The parts at rest whose last poses explained the latest depth frame's masks (the tracker's gates)."""
         if first_frame is None:
             first_frame, self.first_truth = self.frame(errors=False)
@@ -172,12 +170,12 @@ class PerceptionRuntime:
         return self.segment(shot.segmentation, shot.depth, shot.t, errors=errors)
 
     def _at_rest(self) -> dict[str, PoseEstimate]:
-        """The last trusted estimate of each part the robot neither carries nor moved since and whose pose ω holds
-        known (its belief of the parts at rest): the depth M1 tells touching parts apart by their footprints there."""
+        """The last trusted estimate of each part the robot neither carries nor moved since (its belief of the
+        parts at rest): the depth M1 tells touching parts apart by their footprints there."""
         return {
             n: e
             for n, e in self.memory.previous.items()
-            if n not in self._moving and n not in self._unknown and e.t > self._moved_at.get(n, -math.inf)
+            if n not in self._moving and e.t > self._moved_at.get(n, -math.inf)
         }
 
     def segment(
@@ -228,9 +226,6 @@ class PerceptionRuntime:
             state, action, m1, m2, scene=self.scene, memory=self.memory, rules=rules, moving=moving, vacated=gone
         )
         self.memory = update_memory(self.memory, state, new, action, m2, self.scene, rules, moving=moving, vacated=gone)
-        self._unknown = frozenset(
-            n for n in self.tracker.names if not new.holds(Fact(predicate="pose_is_known", args=(n,)))
-        )
         return new
 
     def _vacated(self, m1: MaskObservation) -> frozenset[str]:

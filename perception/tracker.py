@@ -121,9 +121,8 @@ class Tracker:
         """Associate a new frame's masks with the tracks; returns the tracks' states after it.
 
         ``at_rest``: the parts whose last poses the masks were explained by (``InstanceMask.explained_by``): a
-        mask one of them explains goes to none but them, and their tracks take only a mask they explain (a part
-        that left its place is lost, never continued onto a neighbour's mask; once rule 1 drops its pose it is no
-        longer at rest, and is re-detected wherever it is)."""
+        mask one of them explains goes to none but them, and their tracks follow only a mask they explain (a
+        part that left its place is lost, then re-detected, never continued onto a neighbour's mask)."""
         self._at_rest = frozenset(at_rest)
         masks = list(frame.masks)
         visible = [n for n, tr in self._tracks.items() if not tr.lost]
@@ -182,8 +181,8 @@ class Tracker:
 
     def _redetection_cost(self, track: ObjectTrack, m: InstanceMask) -> float:
         cfg = self.config
-        if self._reserved(track, m) or (track.name in self._at_rest and track.name not in m.explained_by):
-            return INFEASIBLE  # a part at rest is found again where it rests, or once ω no longer holds it there
+        if self._reserved(track, m):
+            return INFEASIBLE
         last = track.last_mask
         ratio = m.size / track.ref_size if track.ref_size > 0 else 1.0
         span = m.extent / track.ref_extent if track.ref_extent > 0 else 1.0
