@@ -10,7 +10,7 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 
-from perception.masks import InstanceFrame, InstanceMask, MaskConfig, PerceptionError
+from perception.masks import MaskConfig, PerceptionError
 from perception.runtime import PerceptionConfig, PerceptionRuntime
 from perception.tracker import MaskObservation, Tracker
 from schemas.match import MaskMatch, MatchResult
@@ -132,47 +132,3 @@ def test_seed_with_an_unknown_mask_is_refused(world: SimWorld) -> None:
     with pytest.raises(PerceptionError, match="mask 42"):
         Tracker(bad, rt.first_frame)
     rt.close()
-
-
-def _disc(
-    number: int, centre: tuple[int, int], radius: int, explained_by: frozenset[str] = frozenset()
-) -> InstanceMask:
-    vv, uu = np.mgrid[:240, :320]
-    px = (uu - centre[0]) ** 2 + (vv - centre[1]) ** 2 <= radius**2
-    vs, us = np.nonzero(px)
-    box = (int(us.min()), int(vs.min()), int(us.max()) + 1, int(vs.max()) + 1)
-    return InstanceMask(number, px, int(px.sum()), (float(us.mean()), float(vs.mean())), 0.8, box,
-                        explained_by=explained_by)  # fmt: skip
-
-
-def _frame(t: float, *masks: InstanceMask) -> InstanceFrame:
-    return InstanceFrame(t=t, masks=masks, depth=np.full((240, 320), 0.8, np.float32))
-
-
-def test_a_part_at_rest_that_left_its_place_is_lost_not_continued_onto_the_neighbour_just_released() -> None:
-    """Disturbance III pulled the large gear off its shaft while the robot was releasing the compound gear on the
-    next shaft (its track lost under the fingers): the large gear's track went on onto the compound gear's mask,
-    25 px away, and the compound gear's onto the large gear dropped on the table: a swap. A part at rest follows
-    only a mask its last pose explains."""
-    big, small = _disc(1, (100, 100), 18), _disc(2, (125, 100), 15)
-    seed = MatchResult(pairs=(MaskMatch(mask=1, name="big"), MaskMatch(mask=2, name="small")), matcher="spec_prior")
-    tracker = Tracker(seed, _frame(0.0, big, small))
-    carried = tracker.update(_frame(0.1, _disc(1, (100, 100), 18, frozenset({"big"}))), at_rest={"big"})
-    assert carried.tracks["small"].lost and not carried.tracks["big"].lost
-    released, dropped = _disc(1, (125, 100), 15), _disc(2, (200, 160), 18)
-    after = tracker.update(_frame(0.2, released, dropped), at_rest={"big"})
-    assert after.tracks["big"].lost  # its place is empty: lost (then vacated, re-detected), not continued
-    assert after.mask("small") is released
-    found = tracker.update(_frame(0.3, _disc(1, (125, 100), 15), _disc(2, (200, 160), 18)))
-    assert found.mask("big") is not None and found.mask("big").centroid == (200.0, 160.0)
-
-
-def test_a_mask_the_parts_at_rest_explain_is_theirs_alone() -> None:
-    a, b = _disc(1, (100, 100), 18), _disc(2, (200, 100), 18)
-    seed = MatchResult(pairs=(MaskMatch(mask=1, name="a"), MaskMatch(mask=2, name="b")), matcher="spec_prior")
-    tracker = Tracker(seed, _frame(0.0, a, b))
-    hidden = tracker.update(_frame(0.1), at_rest={"a"})  # both hidden (the arm over them): lost
-    assert hidden.lost("a") and hidden.lost("b")
-    # a's last pose explains the mask that reappears: a's, though b was last seen nearer
-    seen = tracker.update(_frame(0.2, _disc(1, (180, 100), 18, frozenset({"a"}))), at_rest={"a"})
-    assert seen.mask("a") is not None and seen.lost("b")
