@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import replace
 
 import cv2
 import numpy as np
@@ -62,15 +61,14 @@ def detected_frame(
     xs, ys = RUNTIME_WORKSPACE
     config = DetectConfig(workspace_x=xs, workspace_y=ys, fixtures="surface")  # parts end up on the fixtures
     found = detect(rgb, depth, camera, scene, config)
-    blobs: list[tuple[NDArray[np.bool_], frozenset[str]]] = [(m.pixels, frozenset()) for m in found.masks]
+    blobs = [m.pixels for m in found.masks]
     if priors:
-        blobs = explained([m.pixels for m in found.masks], [m.points for m in found.masks], priors, scene,
-                          config.min_area_px)  # fmt: skip
+        blobs = explained(blobs, [m.points for m in found.masks], priors, scene, config.min_area_px)
     taken = np.zeros(depth.shape, bool)
-    for b, _ in blobs:
+    for b in blobs:
         taken |= b
     free = ~taken & (found.depth > 0)
-    masks = [replace(_grown(i + 1, b, free, depth, cam), explained_by=names) for i, (b, names) in enumerate(blobs)]
+    masks = [_grown(i + 1, b, free, depth, cam) for i, b in enumerate(blobs)]
     return InstanceFrame(t=shot.t, masks=tuple(masks), depth=depth), MaskTruth()
 
 
@@ -111,9 +109,8 @@ def explained(
     priors: Mapping[str, PoseEstimate],
     scene: Scene,
     min_px: int,
-) -> list[tuple[NDArray[np.bool_], frozenset[str]]]:
-    """The detector's ``blobs`` (with their world ``points``, row-major) re-cut by the parts' last poses, each
-    with the parts that explain most of it (:attr:`perception.masks.InstanceMask.explained_by`).
+) -> list[NDArray[np.bool_]]:
+    """The detector's ``blobs`` (with their world ``points``, row-major) re-cut by the parts' last poses.
 
     A part at rest explains a point that lies over its CAD footprint at its last pose (plus
     :data:`PRIOR_MARGIN`) no higher than its face there and no lower than its bottom (within
@@ -125,7 +122,7 @@ def explained(
     from its last pose keeps its whole mask, so the move is seen."""
     names = [n for n in priors if _solid_part(scene, n) is not None]
     if not names or not blobs:
-        return [(b, frozenset()) for b in blobs]
+        return list(blobs)
     claims = [[_claims(pts, priors[n], scene.object(n)) for n in names] for pts in points]
     parent = list(range(len(blobs) + len(names)))
 
@@ -138,7 +135,7 @@ def explained(
         for j, (score, _) in enumerate(row):
             if int(np.isfinite(score).sum()) >= min_px:
                 parent[root(len(blobs) + j)] = root(i)
-    out: list[tuple[NDArray[np.bool_], frozenset[str]]] = []
+    out: list[NDArray[np.bool_]] = []
     groups: dict[int, list[int]] = {}
     for i in range(len(blobs)):
         groups.setdefault(root(i), []).append(i)
@@ -146,20 +143,16 @@ def explained(
         parts = sorted({j for j in range(len(names)) if root(len(blobs) + j) == root(members[0])})
         stacked = len(members) == 1 and len(parts) == 1 and int(claims[members[0]][parts[0]][1].sum()) >= min_px
         if not parts or (len(members) == 1 and len(parts) == 1 and not stacked):
-            for i in members:
-                most = 0.5 * len(points[i])
-                out.append((blobs[i], frozenset(names[j] for j in parts if np.isfinite(claims[i][j][0]).sum() >= most)))
+            out.extend(blobs[i] for i in members)
             continue
-        pieces = _recut([blobs[i] for i in members], [[claims[i][j][0] for j in parts] for i in members], min_px)
-        out.extend((b, frozenset() if j is None else frozenset({names[parts[j]]})) for b, j in pieces)
+        out.extend(_recut([blobs[i] for i in members], [[claims[i][j][0] for j in parts] for i in members], min_px))
     return out
 
 
 def _recut(
     blobs: list[NDArray[np.bool_]], scores: list[list[NDArray[np.float64]]], min_px: int
-) -> list[tuple[NDArray[np.bool_], int | None]]:
-    """One group's pixels: each to the part whose footprint it lies deepest inside (the piece names the part's
-    index), the rest by connectivity (``None``)."""
+) -> list[NDArray[np.bool_]]:
+    """One group's pixels: each to the part whose footprint it lies deepest inside; the rest by connectivity."""
     shape = blobs[0].shape
     owner = np.full(shape, -1, np.int32)  # -1: no part explains it; -2: not in the group
     union = np.zeros(shape, bool)
@@ -169,19 +162,19 @@ def _recut(
         vs, us = np.nonzero(blob)
         owner[vs, us] = np.where(ok, best, -1)
         union |= blob
-    out: list[tuple[NDArray[np.bool_], int | None]] = []
+    out = []
     rest = union & (owner == -1)
     for j in range(len(scores[0])):
         mine = union & (owner == j)
         if int(mine.sum()) >= min_px:
-            out.append((mine, j))
+            out.append(mine)
         else:
             rest |= mine
     n, labels = cv2.connectedComponents(rest.astype(np.uint8), connectivity=4)
     for k in range(1, n):
         piece = labels == k
         if int(piece.sum()) >= min_px:
-            out.append((piece, None))
+            out.append(piece)
     return out
 
 

@@ -84,9 +84,6 @@ class InstanceMask:
     """(u0, v0, u1, v1), exclusive upper bounds."""
     occlusion: float = 0.0
     """Fraction (0…1) of the mask's rim covered by a closer occluder (arm, tool)."""
-    explained_by: frozenset[str] = frozenset()
-    """The parts at rest whose last poses explain most of the mask (depth M1, :func:`perception.detected.explained`;
-    empty: none does, or the segmenter does not say): only their tracks may take it."""
 
     @property
     def size(self) -> float:

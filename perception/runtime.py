@@ -134,8 +134,6 @@ class PerceptionRuntime:
         self.memory = RuleMemory()
         self._moved_at: dict[str, float] = {}
         self._moving: frozenset[str] = frozenset()
-        self._rest: frozenset[str] = frozenset()
-        """The parts at rest whose last poses explained the latest depth frame's masks (the tracker's gates)."""
         if first_frame is None:
             first_frame, self.first_truth = self.frame(errors=False)
         self.first_frame = first_frame
@@ -162,9 +160,7 @@ class PerceptionRuntime:
         if self.config.m1 == "depth":
             if self.world is not None:
                 shot = replace(shot, depth=self.config.depth_noise.apply(shot.depth, self._rng))
-            priors = self._at_rest()
-            self._rest = frozenset(priors)
-            return detected_frame(shot, self.scene, priors)
+            return detected_frame(shot, self.scene, self._at_rest())
         if shot.segmentation is None:
             raise PerceptionError("M1 'segmentation' needs frames with a rendered segmentation; this camera has none")
         return self.segment(shot.segmentation, shot.depth, shot.t, errors=errors)
@@ -197,7 +193,7 @@ class PerceptionRuntime:
         frame, truth = self.frame()
         if now is not None:
             frame = InstanceFrame(t=now, masks=frame.masks, depth=frame.depth)
-        m1 = self.tracker.update(frame, at_rest=self._rest)
+        m1 = self.tracker.update(frame)
         if self.config.pose_scope == "action":
             names: Collection[str] = action_parts(action, self.scene)
         else:

@@ -12,7 +12,7 @@ other really produce losses and identity swaps.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Collection
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -109,7 +109,6 @@ class Tracker:
             m = first.mask(pair.mask)
             tracks[pair.name] = ObjectTrack(pair.name, m, m, first.t, lost=False, ref_size=m.size, ref_extent=m.extent)
         self._tracks = tracks
-        self._at_rest: frozenset[str] = frozenset()
         self.first = MaskObservation(t=first.t, frame=first, tracks=dict(tracks))
 
     @property
@@ -117,13 +116,8 @@ class Tracker:
         """The tracked object names."""
         return tuple(self._tracks)
 
-    def update(self, frame: InstanceFrame, at_rest: Collection[str] = ()) -> MaskObservation:
-        """Associate a new frame's masks with the tracks; returns the tracks' states after it.
-
-        ``at_rest``: the parts whose last poses the masks were explained by (``InstanceMask.explained_by``): a
-        mask one of them explains goes to none but them, and their tracks follow only a mask they explain (a
-        part that left its place is lost, then re-detected, never continued onto a neighbour's mask)."""
-        self._at_rest = frozenset(at_rest)
+    def update(self, frame: InstanceFrame) -> MaskObservation:
+        """Associate a new frame's masks with the tracks; returns the tracks' states after it."""
         masks = list(frame.masks)
         visible = [n for n, tr in self._tracks.items() if not tr.lost]
         lost = [n for n, tr in self._tracks.items() if tr.lost]
@@ -159,14 +153,8 @@ class Tracker:
             return None
         return abs(math.log(ratio))
 
-    def _reserved(self, track: ObjectTrack, m: InstanceMask) -> bool:
-        """The mask is explained by parts at rest other than this track's."""
-        return bool(m.explained_by) and track.name not in m.explained_by
-
     def _continuity_cost(self, track: ObjectTrack, m: InstanceMask) -> float:
         cfg = self.config
-        if self._reserved(track, m) or (track.name in self._at_rest and track.name not in m.explained_by):
-            return INFEASIBLE
         last = track.last_mask
         area = self._area_term(last, m)
         iou = last.iou(m)
@@ -181,8 +169,6 @@ class Tracker:
 
     def _redetection_cost(self, track: ObjectTrack, m: InstanceMask) -> float:
         cfg = self.config
-        if self._reserved(track, m):
-            return INFEASIBLE
         last = track.last_mask
         ratio = m.size / track.ref_size if track.ref_size > 0 else 1.0
         span = m.extent / track.ref_extent if track.ref_extent > 0 else 1.0
