@@ -102,12 +102,12 @@ def spec_reading() -> dict[str, float]:
     from specs import load_scene, loader
 
     out = {}
-    for name, chosen in (("python_loader_s", yaml.SafeLoader), ("libyaml_loader_s", loader._LOADER)):
-        saved, loader._LOADER = loader._LOADER, chosen
+    for name, chosen in (("python_loader_s", yaml.SafeLoader), ("libyaml_loader_s", loader.YAML_LOADER)):
+        saved, loader.YAML_LOADER = loader.YAML_LOADER, chosen
         try:
             out[name] = round(_best_s(load_scene, repeats=5)[0], 3)
         finally:
-            loader._LOADER = saved
+            loader.YAML_LOADER = saved
     return out
 
 

@@ -123,24 +123,28 @@ def explained(
     names = [n for n in priors if _solid_part(scene, n) is not None]
     if not names or not blobs:
         return list(blobs)
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
     claims = [[_claims(pts, priors[n], scene.object(n)) for n in names] for pts in points]
-    parent = list(range(len(blobs) + len(names)))
-
-    def root(i: int) -> int:
-        while parent[i] != i:
-            i = parent[i]
-        return i
-
-    for i, row in enumerate(claims):
-        for j, (score, _) in enumerate(row):
-            if int(np.isfinite(score).sum()) >= min_px:
-                parent[root(len(blobs) + j)] = root(i)
+    nb = len(blobs)
+    # a graph of blobs (0 … nb-1) and parts (nb + j), joined where the part explains enough of the blob
+    edges = [
+        (i, nb + j)
+        for i, row in enumerate(claims)
+        for j, (score, _) in enumerate(row)
+        if int(np.isfinite(score).sum()) >= min_px
+    ]
+    rows, cols = [e[0] for e in edges], [e[1] for e in edges]
+    size = nb + len(names)
+    graph = coo_matrix((np.ones(len(edges)), (rows, cols)), shape=(size, size))
+    _, label = connected_components(graph, directed=False)
     out: list[NDArray[np.bool_]] = []
     groups: dict[int, list[int]] = {}
-    for i in range(len(blobs)):
-        groups.setdefault(root(i), []).append(i)
-    for members in groups.values():
-        parts = sorted({j for j in range(len(names)) if root(len(blobs) + j) == root(members[0])})
+    for i in range(nb):
+        groups.setdefault(int(label[i]), []).append(i)
+    for key, members in groups.items():
+        parts = [j for j in range(len(names)) if label[nb + j] == key]
         stacked = len(members) == 1 and len(parts) == 1 and int(claims[members[0]][parts[0]][1].sum()) >= min_px
         if not parts or (len(members) == 1 and len(parts) == 1 and not stacked):
             out.extend(blobs[i] for i in members)

@@ -348,9 +348,9 @@ def folder_files(folder: Path) -> list[Path]:
     return sorted(p for d in kinds for suffix in ("*.yaml", "*.yml") for p in d.rglob(suffix) if p.is_file())
 
 
-_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+YAML_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 """PyYAML's safe loader in C (libyaml) when it was built with it: the same values and marks, ~10× faster than the
-Python one (a scene spec took 0.3 s to read twice, and a plan reads its specs a dozen times)."""
+Python one (a plan reads its specs a dozen times). Every reader of spec files uses it."""
 
 
 def _read(path: Path) -> tuple[Any, yaml.Node | None]:
@@ -358,13 +358,16 @@ def _read(path: Path) -> tuple[Any, yaml.Node | None]:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecError(path, f"cannot read: {exc}") from None
-    try:
-        root = yaml.compose(text, Loader=_LOADER)
-        data = yaml.load(text, Loader=_LOADER)
+    parser = YAML_LOADER(text)
+    try:  # parsed once: the values are constructed from the node tree whose marks give file:line
+        root = parser.get_single_node()
+        data = None if root is None else parser.construct_document(root)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         problem = getattr(exc, "problem", None) or str(exc)
         raise SpecError(path, f"not valid YAML: {problem}", mark.line + 1 if mark else None) from None
+    finally:
+        parser.dispose()
     if not isinstance(data, dict):
         raise SpecError(path, f"expected a mapping at the top level, got {type(data).__name__}", 1)
     return data, root

@@ -32,6 +32,7 @@ import yaml
 from prefect.cache_policies import CachePolicy
 
 from schemas.errors import Video2BTError
+from specs.loader import YAML_LOADER
 
 SPEC_PARAMETERS: Mapping[str, str] = MappingProxyType(
     {
@@ -114,7 +115,7 @@ def _references(kind: str, path: Path, data: Any) -> list[tuple[str, Path | None
 
 def _yaml(path: Path) -> Any:
     try:
-        return yaml.load(path.read_bytes(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+        return yaml.load(path.read_bytes(), Loader=YAML_LOADER)
     except (OSError, yaml.YAMLError):
         return None  # an unreadable spec contributes its bytes only; loading it fails in the stage
 

@@ -300,7 +300,7 @@ def test_specs_are_read_with_libyaml_and_it_reads_them_as_the_python_loader_does
     from specs import loader
 
     if yaml.__with_libyaml__:
-        assert loader._LOADER is yaml.CSafeLoader
+        assert loader.YAML_LOADER is yaml.CSafeLoader
 
     def lines(node: yaml.Node) -> list[tuple[int, int]]:
         out = [(node.start_mark.line, node.end_mark.line)]
@@ -312,5 +312,5 @@ def test_specs_are_read_with_libyaml_and_it_reads_them_as_the_python_loader_does
 
     for path in loader.folder_files(loader.SPECS_ROOT):
         text = path.read_text(encoding="utf-8")
-        assert yaml.load(text, Loader=loader._LOADER) == yaml.safe_load(text), path
-        assert lines(yaml.compose(text, Loader=loader._LOADER)) == lines(yaml.compose(text, Loader=yaml.SafeLoader))
+        assert yaml.load(text, Loader=loader.YAML_LOADER) == yaml.safe_load(text), path
+        assert lines(yaml.compose(text, Loader=loader.YAML_LOADER)) == lines(yaml.compose(text, Loader=yaml.SafeLoader))
